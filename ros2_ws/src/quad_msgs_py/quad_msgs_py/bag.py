@@ -1,0 +1,44 @@
+"""rosbag2 support through the `rosbags` library (no rosbag2 install here).
+
+Every contract message is a standard Jazzy message, so the stock Jazzy type
+store describes them all; bags written with it open in ``ros2 bag``, Foxglove
+and PlotJuggler.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
+
+from quad_msgs_py.topics import ALL_TOPICS, Durability, Reliability, Topic
+
+
+@lru_cache(maxsize=1)
+def jazzy_typestore() -> Typestore:
+    """The rosbags type store for ROS 2 Jazzy (cached)."""
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def missing_types() -> tuple[str, ...]:
+    """Contract message types absent from the Jazzy type store (should be empty)."""
+    known = jazzy_typestore().fielddefs
+    return tuple(sorted({t.type_name for t in ALL_TOPICS} - set(known)))
+
+
+def offered_qos(topic: Topic) -> Qos:
+    """The topic's QoS as a rosbags ``Qos``, for the bag's ``offered_qos_profiles``."""
+    infinite = QosTime(sec=9223372036, nsec=854775807)  # RMW_DURATION_INFINITE as rosbag2 Jazzy writes it
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=topic.qos.depth,
+        reliability=QosReliability.RELIABLE if topic.qos.reliability is Reliability.RELIABLE else QosReliability.BEST_EFFORT,
+        durability=QosDurability.TRANSIENT_LOCAL if topic.qos.durability is Durability.TRANSIENT_LOCAL else QosDurability.VOLATILE,
+        deadline=infinite,
+        lifespan=infinite,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=infinite,
+        avoid_ros_namespace_conventions=False,
+    )

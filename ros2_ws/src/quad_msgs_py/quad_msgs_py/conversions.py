@@ -1,0 +1,254 @@
+"""Conversions between the contract's messages and numpy / plain values.
+
+State vectors use the DESIGN.md order ``[phi theta psi p q r x y z vx vy vz]``
+(rad, rad/s body FLU, m and m/s world). On the wire an ``Odometry`` carries the
+orientation as a quaternion and, per REP-105, the twist in the child (body)
+frame; :func:`odometry_to_state` rotates the linear velocity back to the world
+frame with the message's own orientation, so a state survives the round trip to
+rounding error (~1e-16) whatever noise it carries.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from quad_msgs_py.topics import BODY_FRAME, ROTOR_NAMES, WORLD_FRAME
+
+_NS = 1_000_000_000
+
+
+class MessageError(ValueError):
+    """A received message does not follow the contract (names the field and the value)."""
+
+
+def stamp_from_ns(ns: int) -> Time:
+    """``builtin_interfaces/Time`` from integer nanoseconds (>= 0)."""
+    sec, nanosec = divmod(int(ns), _NS)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def ns_from_stamp(stamp: Time) -> int:
+    """Integer nanoseconds of a ``builtin_interfaces/Time``."""
+    return stamp.sec * _NS + stamp.nanosec
+
+
+def clock_message(ns: int) -> Clock:
+    """``rosgraph_msgs/Clock`` at `ns` nanoseconds."""
+    return Clock(clock=stamp_from_ns(ns))
+
+
+def euler_to_quaternion(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of R = Rz(psi) Ry(theta) Rx(phi) [rad]."""
+    cf, sf = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    ct, st = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cp, sp = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    return (
+        sf * ct * cp - cf * st * sp,
+        cf * st * cp + sf * ct * sp,
+        cf * ct * sp - sf * st * cp,
+        cf * ct * cp + sf * st * sp,
+    )
+
+
+def quaternion_to_euler(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
+    """ZYX Euler angles (phi, theta, psi) [rad] of a unit quaternion; psi in [-pi, pi]."""
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return phi, theta, psi
+
+
+def _rotation(phi: float, theta: float, psi: float) -> tuple[tuple[float, float, float], ...]:
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return (
+        (ct * cp, cp * st * sf - cf * sp, cf * cp * st + sf * sp),
+        (ct * sp, st * sf * sp + cf * cp, cf * st * sp - cp * sf),
+        (-st, ct * sf, ct * cf),
+    )
+
+
+def odometry_covariances(variances: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    """Pose and twist covariance arrays (36 each, row-major 6x6) from 12 state variances.
+
+    Velocity variance must be isotropic for the body-frame twist covariance to equal
+    the world-frame one; :class:`quad_sim.sensors.NoiseSpec` guarantees it.
+    """
+    v = np.asarray(variances, dtype=float)
+    if v.shape != (12,):
+        raise ValueError(f"odometry_covariances: expected 12 variances, got shape {v.shape}")
+    pose = np.diag(np.r_[v[6:9], v[0:3]]).ravel()
+    twist = np.diag(np.r_[v[9:12], v[3:6]]).ravel()
+    return pose, twist
+
+
+def state_to_odometry(
+    state: Sequence[float],
+    ns: int,
+    covariances: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Odometry:
+    """``nav_msgs/Odometry`` of a 12-state, stamped `ns` nanoseconds.
+
+    Parameters
+    ----------
+    state : sequence of 12 float
+        DESIGN.md order.
+    ns : int
+        Stamp [ns] (simulated time).
+    covariances : (pose, twist), optional
+        From :func:`odometry_covariances`; zeros when omitted.
+    """
+    phi, theta, psi, p, q, r, x, y, z, vx, vy, vz = (float(s) for s in state)
+    msg = Odometry()
+    msg.header.stamp = stamp_from_ns(ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.child_frame_id = BODY_FRAME
+    pose, twist = msg.pose, msg.twist
+    pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, z
+    o = pose.pose.orientation
+    o.x, o.y, o.z, o.w = euler_to_quaternion(phi, theta, psi)
+    rot = _rotation(phi, theta, psi)
+    lin = twist.twist.linear  # body frame: R^T v_world
+    lin.x = rot[0][0] * vx + rot[1][0] * vy + rot[2][0] * vz
+    lin.y = rot[0][1] * vx + rot[1][1] * vy + rot[2][1] * vz
+    lin.z = rot[0][2] * vx + rot[1][2] * vy + rot[2][2] * vz
+    ang = twist.twist.angular
+    ang.x, ang.y, ang.z = p, q, r
+    if covariances is not None:
+        pose.covariance, twist.covariance = covariances
+    return msg
+
+
+def odometry_to_state(msg: Odometry) -> np.ndarray:
+    """12-state (DESIGN.md order) from an ``Odometry``; see the module note on frames.
+
+    Raises
+    ------
+    MessageError
+        Wrong frames, non-unit or non-finite quaternion.
+    """
+    if msg.header.frame_id != WORLD_FRAME or msg.child_frame_id != BODY_FRAME:
+        raise MessageError(
+            f"Odometry frames '{msg.header.frame_id}' -> '{msg.child_frame_id}': expected '{WORLD_FRAME}' -> '{BODY_FRAME}'"
+        )
+    o = msg.pose.pose.orientation
+    norm = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
+    if not (abs(norm - 1.0) < 1e-6):
+        raise MessageError(f"Odometry pose.orientation has norm {norm!r}, expected a unit quaternion")
+    phi, theta, psi = quaternion_to_euler(o.x, o.y, o.z, o.w)
+    rot = _rotation(phi, theta, psi)
+    lin, ang, pos = msg.twist.twist.linear, msg.twist.twist.angular, msg.pose.pose.position
+    vb = (lin.x, lin.y, lin.z)
+    state = np.array(
+        [phi, theta, psi, ang.x, ang.y, ang.z, pos.x, pos.y, pos.z]
+        + [row[0] * vb[0] + row[1] * vb[1] + row[2] * vb[2] for row in rot]
+    )
+    if not np.all(np.isfinite(state)):
+        raise MessageError(f"Odometry carries non-finite values: {state.tolist()}")
+    return state
+
+
+def forces_to_joint_state(forces: Sequence[float], ns: int) -> JointState:
+    """``sensor_msgs/JointState`` with effort = rotor forces f1..f4 [N], stamped `ns`."""
+    msg = JointState()
+    msg.header.stamp = stamp_from_ns(ns)
+    msg.header.frame_id = BODY_FRAME
+    msg.name = list(ROTOR_NAMES)
+    msg.effort = [float(f) for f in forces]
+    return msg
+
+
+def joint_state_to_forces(msg: JointState) -> tuple[float, ...]:
+    """Rotor forces f1..f4 [N] from a ``JointState``, ordered by rotor name.
+
+    Names may come in any order (JointState allows it) but must be exactly
+    rotor1..rotor4; values are not range-checked here (see
+    :func:`quad_sim.validate_rotor_command`).
+
+    Raises
+    ------
+    MessageError
+        Missing, duplicated or unknown names, or effort of the wrong length.
+    """
+    names, effort = list(msg.name), list(msg.effort)
+    if len(effort) != len(ROTOR_NAMES):
+        raise MessageError(f"JointState.effort has {len(effort)} entries, expected {len(ROTOR_NAMES)} (f1..f4 in N)")
+    if names == list(ROTOR_NAMES):
+        return tuple(effort)
+    if sorted(names) != sorted(ROTOR_NAMES):
+        raise MessageError(f"JointState.name = {names}: expected each of {list(ROTOR_NAMES)} once")
+    by_name = dict(zip(names, effort))
+    return tuple(by_name[n] for n in ROTOR_NAMES)
+
+
+_LEVEL_BY_KIND = {
+    "healthy": DiagnosticStatus.OK,
+    "loss_of_effectiveness": DiagnosticStatus.WARN,
+    "loss_of_control": DiagnosticStatus.ERROR,
+    "loss_of_motor": DiagnosticStatus.ERROR,
+}
+
+
+def motor_conditions_to_diagnostics(conditions: Sequence[tuple[str, float, float]], ns: int) -> DiagnosticArray:
+    """Per-motor fault condition as a ``DiagnosticArray``.
+
+    Parameters
+    ----------
+    conditions : sequence of (kind, effectiveness, stuck_force)
+        For motors 1..4; kind is a ``quad_sim.FaultKind`` value string.
+    ns : int
+        Stamp [ns].
+    """
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp_from_ns(ns)
+    for index, (kind, effectiveness, stuck_force) in enumerate(conditions, start=1):
+        msg.status.append(
+            DiagnosticStatus(
+                level=_LEVEL_BY_KIND[kind],
+                name=f"quad_sim/motor{index}",
+                hardware_id=f"M{index}",
+                message=kind,
+                values=[
+                    KeyValue(key="kind", value=kind),
+                    KeyValue(key="effectiveness", value=repr(float(effectiveness))),
+                    KeyValue(key="stuck_force", value=repr(float(stuck_force))),
+                ],
+            )
+        )
+    return msg
+
+
+def diagnostics_to_motor_conditions(msg: DiagnosticArray) -> tuple[tuple[str, float, float], ...]:
+    """Inverse of :func:`motor_conditions_to_diagnostics`, motors 1..4."""
+    by_name = {s.name: {kv.key: kv.value for kv in s.values} for s in msg.status}
+    try:
+        return tuple(
+            (v["kind"], float(v["effectiveness"]), float(v["stuck_force"]))
+            for v in (by_name[f"quad_sim/motor{i}"] for i in range(1, len(ROTOR_NAMES) + 1))
+        )
+    except (KeyError, ValueError) as exc:
+        raise MessageError(f"fault-state DiagnosticArray is malformed: {exc!r}") from None
+
+
+def status_message(node_name: str, level: int, message: str, values: dict[str, object], ns: int) -> DiagnosticArray:
+    """A one-status ``DiagnosticArray`` describing a node's health."""
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp_from_ns(ns)
+    msg.status.append(
+        DiagnosticStatus(
+            level=level,
+            name=node_name,
+            message=message,
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+        )
+    )
+    return msg

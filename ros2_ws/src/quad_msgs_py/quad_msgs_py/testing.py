@@ -1,0 +1,72 @@
+"""Helpers to test a graph with every node spun in one process.
+
+Usage::
+
+    with isolated_graph() as graph:
+        sim = SimNode(context=graph.context, parameter_overrides=[...])
+        graph.add(sim, probe)
+        graph.spin_until(lambda: sim.finished, timeout_s=30)
+
+Each graph gets its own rclpy context on a leased ROS domain id with
+localhost-only discovery, so tests running in parallel never see each other.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
+from quad_msgs_py.runtime import make_executor
+
+
+class GraphTimeout(TimeoutError):
+    """A graph did not reach the awaited condition in time."""
+
+
+class InProcessGraph:
+    """Nodes sharing one context and one executor."""
+
+    def __init__(self, context, domain_id: int, executor_kind: str | None) -> None:
+        self.context = context
+        self.domain_id = domain_id
+        self.executor = make_executor(executor_kind, context=context)
+        self._nodes = []
+
+    def add(self, *nodes) -> None:
+        for node in nodes:
+            self.executor.add_node(node)
+            self._nodes.append(node)
+
+    def spin_until(self, predicate: Callable[[], bool], timeout_s: float) -> None:
+        """Spin until `predicate()` holds; raise :class:`GraphTimeout` after `timeout_s` wall seconds."""
+        deadline = time.monotonic() + timeout_s
+        while not predicate():
+            if time.monotonic() > deadline:
+                raise GraphTimeout(f"graph on domain {self.domain_id}: condition not met within {timeout_s} s")
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        for node in self._nodes:
+            node.destroy_node()
+
+
+@contextmanager
+def isolated_graph(executor_kind: str | None = None) -> Iterator[InProcessGraph]:
+    """An :class:`InProcessGraph` on its own context and domain; everything torn down on exit."""
+    import rclpy
+    from rclpy.context import Context
+
+    os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises
+    with lease_domain_id() as lease:
+        context = Context()
+        rclpy.init(context=context, domain_id=lease.domain_id)
+        graph = InProcessGraph(context, lease.domain_id, executor_kind)
+        try:
+            yield graph
+        finally:
+            graph.close()
+            rclpy.try_shutdown(context=context)

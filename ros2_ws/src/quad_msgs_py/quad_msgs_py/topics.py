@@ -1,0 +1,130 @@
+"""The topic contract: names, message types, QoS, frames and units of every topic.
+
+This table is the single source of truth (its README mirrors it and a test keeps
+the two equal). Nodes take topic names from here and nothing else hard-codes a
+topic string. Only standard ``common_interfaces`` messages are used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+WORLD_FRAME = "world"  # REP-103 ENU-like, z up, gravity along -z (the seed's inertial frame)
+BODY_FRAME = "base_link"  # body FLU: x forward (M1), y left (M4), z up
+ROTOR_NAMES = ("rotor1", "rotor2", "rotor3", "rotor4")  # M1 front, M2 right, M3 rear, M4 left
+
+
+class Reliability(Enum):
+    RELIABLE = "reliable"
+    BEST_EFFORT = "best_effort"
+
+
+class Durability(Enum):
+    VOLATILE = "volatile"
+    TRANSIENT_LOCAL = "transient_local"
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """A QoS profile (history KEEP_LAST with `depth`), independent of rclpy."""
+
+    reliability: Reliability = Reliability.RELIABLE
+    durability: Durability = Durability.VOLATILE
+    depth: int = 10
+
+    def describe(self) -> str:
+        """Short text for the topic table."""
+        return f"{self.reliability.value}, {self.durability.value}, keep_last {self.depth}"
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One row of the topic table.
+
+    Attributes
+    ----------
+    name : str
+        Absolute topic name.
+    type_name : str
+        ROS 2 interface name, e.g. ``nav_msgs/msg/Odometry``.
+    qos : QosSpec
+        Profile used by publishers and subscribers alike.
+    publisher : str
+        Node that publishes it.
+    rate : str
+        When it is published.
+    frame : str
+        ``header.frame_id`` (and child frame where relevant).
+    content : str
+        Fields used, with units.
+    """
+
+    name: str
+    type_name: str
+    qos: QosSpec
+    publisher: str
+    rate: str
+    frame: str
+    content: str
+
+
+_STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
+_LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 10)
+
+CLOCK = Topic(
+    "/clock", "rosgraph_msgs/msg/Clock", QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1), "quad_sim",
+    "every control period", "-", "simulated time; other nodes run with use_sim_time",
+)
+SENSORS = Topic(
+    "/quad/sensors/odom", "nav_msgs/msg/Odometry", _STREAM, "quad_sim",
+    "every control period", f"{WORLD_FRAME} -> {BODY_FRAME}",
+    "measured (noisy, delayed) state: pose.position [m] and pose.orientation (ZYX Euler as quaternion) in world; "
+    "twist.linear [m/s] and twist.angular [rad/s] in base_link (REP-105); covariances = noise variances",
+)
+GROUND_TRUTH = Topic(
+    "/quad/ground_truth/odom", "nav_msgs/msg/Odometry", _STREAM, "quad_sim",
+    "every control period", f"{WORLD_FRAME} -> {BODY_FRAME}", "true state, same layout as the sensors; for evaluation only",
+)
+ROTOR_COMMANDS = Topic(
+    "/quad/rotor_commands", "sensor_msgs/msg/JointState", _STREAM, "inner controller",
+    "one per sensor sample", BODY_FRAME,
+    "name = rotor1..rotor4, effort = demanded thrust f1..f4 [N] >= 0; header.stamp = stamp of the sensor sample it answers",
+)
+ROTOR_FORCES = Topic(
+    "/quad/ground_truth/rotor_forces", "sensor_msgs/msg/JointState", _STREAM, "quad_sim",
+    "every control period", BODY_FRAME, "effort = delivered thrust f1..f4 [N] (after limits, faults and rotor lag)",
+)
+FAULT_STATE = Topic(
+    "/quad/ground_truth/faults", "diagnostic_msgs/msg/DiagnosticArray", _LATCHED, "quad_sim",
+    "at start and whenever a motor's condition changes", "-",
+    "one status per motor (name quad_sim/motorN, hardware_id MN): level OK healthy, WARN loss of effectiveness, "
+    "ERROR loss of control or motor; values kind, effectiveness, stuck_force [N]; for evaluation only",
+)
+DIAGNOSTICS = Topic(
+    "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", _STREAM, "every node",
+    "every simulated second, on each rejected input and at the end", "-",
+    "node health: status name = node name; values such as commands_accepted, commands_rejected, rejected_<reason>, outcome",
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS)
+
+
+def topic_table_markdown() -> str:
+    """The topic table as Markdown (the README embeds exactly this)."""
+    rows = ["| topic | type | publisher | rate | QoS | frame | content and units |", "|---|---|---|---|---|---|---|"]
+    for t in ALL_TOPICS:
+        rows.append(f"| `{t.name}` | `{t.type_name}` | {t.publisher} | {t.rate} | {t.qos.describe()} | {t.frame} | {t.content} |")
+    return "\n".join(rows)
+
+
+def rclpy_qos(topic: Topic):
+    """The rclpy ``QoSProfile`` of `topic` (imports rclpy lazily; the table itself does not)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=topic.qos.depth,
+        reliability=ReliabilityPolicy.RELIABLE if topic.qos.reliability is Reliability.RELIABLE else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if topic.qos.durability is Durability.TRANSIENT_LOCAL else DurabilityPolicy.VOLATILE,
+    )

@@ -1,0 +1,272 @@
+"""Nonlinear quadcopter plant: eqs. (4.36)-(4.44) plus rotor lag, thrust limits and faults.
+
+State order (DESIGN.md)::
+
+    x = [phi, theta, psi, p, q, r, x, y, z, vx, vy, vz]      (12, true state)
+    f = [f1, f2, f3, f4]                                    (4, delivered rotor forces, N)
+
+Angles in rad, rates in rad/s (body FLU), position in m and velocity in m/s
+(world, z up). Each rotor follows f_dot = (u_eff - f) / tau where u_eff is the
+command clipped to the thrust limits and then acted on by any fault (see
+:mod:`quad_sim.faults`). Seed typos fixed here: R33 = cos(theta) cos(phi) in the
+heave equation (4.44, not 4.35) and (I_yy - I_xx) in the yaw equation (4.41, not 4.26).
+
+The core is written in plain Python floats: on 16-element states this is several
+times faster than numpy (array creation dominates), see ``bench/bench_plant.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from quad_sim.errors import CommandError, SingularAttitudeError
+from quad_sim.faults import MOTOR_COUNT, FaultSchedule, MotorFaultState
+from quad_sim.kinematics import wrap_angle
+from quad_sim.params import VehicleParams
+
+STATE_SIZE = 12
+ROTOR_COUNT = MOTOR_COUNT
+FULL_STATE_SIZE = STATE_SIZE + ROTOR_COUNT
+DEFAULT_MAX_STEP = 1e-3  # s; the plant integrates at >= 1 kHz
+_THETA_LIMIT = 0.5 * math.pi - 1e-6  # |theta| this close to 90 deg is the Euler singularity
+
+Derivative = Callable[[Sequence[float], Sequence[float]], list]
+
+
+def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
+    """Return ``f(x, forces) -> x_dot`` for the 12-state rigid body, eqs. (4.36)-(4.44).
+
+    `forces` are the four delivered rotor forces [N]; the returned list has 12 entries.
+    """
+    ixx, iyy, izz = params.inertia_xx, params.inertia_yy, params.inertia_zz
+    arm, d, kr, kt = params.arm_length, params.yaw_moment_coefficient, params.rotational_drag, params.translational_drag
+    inv_m, g = 1.0 / params.mass, params.gravity
+    c_p, c_q, c_r = (izz - iyy) / ixx, (ixx - izz) / iyy, (iyy - ixx) / izz
+
+    def rigid_body_derivative(x: Sequence[float], forces: Sequence[float]) -> list:
+        phi, theta, psi, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
+        f1, f2, f3, f4 = forces[0], forces[1], forces[2], forces[3]
+        sf, cf = math.sin(phi), math.cos(phi)
+        st, ct = math.sin(theta), math.cos(theta)
+        sp, cp = math.sin(psi), math.cos(psi)
+        turn = q * sf + r * cf
+        thrust = (f1 + f2 + f3 + f4) * inv_m
+        return [
+            p + turn * st / ct,  # (4.36)
+            q * cf - r * sf,  # (4.37)
+            turn / ct,  # (4.38)
+            (arm * (f4 - f2) - kr * p) / ixx - c_p * q * r,  # (4.39)
+            (arm * (f3 - f1) - kr * q) / iyy - c_q * p * r,  # (4.40)
+            (d * (f1 - f2 + f3 - f4) - kr * r) / izz - c_r * p * q,  # (4.41)
+            x[9],
+            x[10],
+            x[11],
+            thrust * (cf * cp * st + sf * sp) - kt * inv_m * x[9],  # (4.42)
+            thrust * (cf * st * sp - cp * sf) - kt * inv_m * x[10],  # (4.43)
+            thrust * ct * cf - kt * inv_m * x[11] - g,  # (4.44)
+        ]
+
+    return rigid_body_derivative
+
+
+def make_full_derivative(params: VehicleParams) -> Derivative:
+    """Return ``f(x16, u_eff) -> x16_dot``: rigid body plus first-order rotor lag.
+
+    `x16` is the 12-state followed by the four delivered forces; `u_eff` are the
+    effective rotor inputs [N] after clipping and faults.
+    """
+    rigid_body = make_rigid_body_derivative(params)
+    inv_tau = 1.0 / params.rotor_time_constant
+
+    def full_derivative(x: Sequence[float], u_eff: Sequence[float]) -> list:
+        forces = x[12:16]
+        dx = rigid_body(x, forces)
+        dx += [(u - f) * inv_tau for u, f in zip(u_eff, forces)]
+        return dx
+
+    return full_derivative
+
+
+def effective_inputs(
+    commands: Sequence[float], fault_states: Sequence[MotorFaultState], params: VehicleParams
+) -> list:
+    """Rotor inputs after the thrust-limit clip and the faults, four values [N]."""
+    low, high = params.min_rotor_force, params.max_rotor_force
+    return [
+        state.effectiveness * min(max(u, low), high) + state.stuck_force
+        for u, state in zip(commands, fault_states)
+    ]
+
+
+def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
+    """Check a rotor force demand: four finite values >= 0 [N].
+
+    Raises
+    ------
+    CommandError
+        Wrong length, non-numeric, non-finite or negative entries.
+    """
+    try:
+        values = tuple(float(c) for c in commands)
+    except (TypeError, ValueError) as exc:
+        raise CommandError(f"rotor command {commands!r}: expected {ROTOR_COUNT} numbers ({exc})", "malformed") from None
+    if len(values) != ROTOR_COUNT:
+        raise CommandError(f"rotor command has {len(values)} entries, expected {ROTOR_COUNT} (f1..f4 in N)", "malformed")
+    for i, v in enumerate(values):
+        if not math.isfinite(v):
+            raise CommandError(f"rotor command f{i + 1} = {v!r} is not finite", "not_finite")
+        if v < 0.0:
+            raise CommandError(f"rotor command f{i + 1} = {v!r} N is negative; rotors only push", "negative")
+    return values
+
+
+def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
+    """One classical Runge-Kutta step of size `h` [s] with input `u` held constant."""
+    hh = 0.5 * h
+    k1 = f(x, u)
+    k2 = f([a + hh * b for a, b in zip(x, k1)], u)
+    k3 = f([a + hh * b for a, b in zip(x, k2)], u)
+    k4 = f([a + h * b for a, b in zip(x, k3)], u)
+    h6 = h / 6.0
+    return [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
+
+
+class Plant:
+    """The true quadcopter: fixed-step RK4 integration of the nonlinear model.
+
+    Noise-free; sensor noise lives in :class:`quad_sim.sensors.SensorModel`.
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Vehicle parameters; Table 4.1 by default.
+    faults : FaultSchedule, optional
+        Actuator faults; none by default.
+    max_step : float
+        Largest RK4 step [s] (default 1e-3, i.e. >= 1 kHz); ``step(commands, dt)``
+        subdivides `dt` into equal sub-steps no longer than this.
+    """
+
+    def __init__(
+        self,
+        params: VehicleParams | None = None,
+        faults: FaultSchedule | None = None,
+        max_step: float = DEFAULT_MAX_STEP,
+    ) -> None:
+        self.params = params if params is not None else VehicleParams()
+        self.faults = faults if faults is not None else FaultSchedule()
+        if not isinstance(self.params, VehicleParams):
+            raise TypeError(f"params must be VehicleParams, got {type(self.params).__name__}")
+        if not isinstance(self.faults, FaultSchedule):
+            raise TypeError(f"faults must be FaultSchedule, got {type(self.faults).__name__}")
+        if not (math.isfinite(max_step) and 0.0 < max_step <= 0.01):
+            raise ValueError(f"max_step = {max_step!r} s: expected 0 < max_step <= 0.01")
+        self.max_step = float(max_step)
+        self._derivative = make_full_derivative(self.params)
+        self._healthy = tuple(self.faults.states(math.inf)) if self.faults.is_empty else None
+        self.reset()
+
+    def reset(
+        self,
+        state: Sequence[float] | None = None,
+        rotor_forces: Sequence[float] | None = None,
+        time: float = 0.0,
+    ) -> np.ndarray:
+        """Set the state; by default hover at the origin with rotors at m g / 4.
+
+        Parameters
+        ----------
+        state : sequence of 12 float, optional
+            True state in DESIGN.md order.
+        rotor_forces : sequence of 4 float, optional
+            Delivered rotor forces [N]; hover force by default.
+        time : float
+            Simulated time [s] (fault schedules are evaluated against it).
+
+        Returns
+        -------
+        numpy.ndarray, shape (12,)
+            The state.
+        """
+        x = [0.0] * STATE_SIZE if state is None else [float(v) for v in state]
+        f = [self.params.hover_force] * ROTOR_COUNT if rotor_forces is None else [float(v) for v in rotor_forces]
+        if len(x) != STATE_SIZE or len(f) != ROTOR_COUNT:
+            raise ValueError(f"reset: expected {STATE_SIZE} states and {ROTOR_COUNT} rotor forces, got {len(x)} and {len(f)}")
+        if not all(math.isfinite(v) for v in x + f):
+            raise ValueError("reset: state and rotor forces must be finite")
+        self._x = x + f
+        self._time = float(time)
+        return self.state
+
+    @property
+    def state(self) -> np.ndarray:
+        """True 12-state, shape (12,), DESIGN.md order."""
+        return np.array(self._x[:STATE_SIZE])
+
+    @property
+    def rotor_forces(self) -> np.ndarray:
+        """Delivered rotor forces f1..f4 [N], shape (4,)."""
+        return np.array(self._x[STATE_SIZE:])
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] (fault schedules are evaluated against it)."""
+        return self._time
+
+    @time.setter
+    def time(self, value: float) -> None:
+        # A caller counting time in integer ticks re-anchors the float clock here,
+        # so fault onsets are hit on the exact physics sub-step however long the run.
+        if not math.isfinite(value):
+            raise ValueError(f"Plant.time = {value!r}: expected a finite time [s]")
+        self._time = float(value)
+
+    def fault_states(self, t: float | None = None) -> tuple[MotorFaultState, ...]:
+        """Motor conditions at time `t` [s] (default: now)."""
+        if self._healthy is not None:
+            return self._healthy
+        return self.faults.states(self._time if t is None else t)
+
+    def step(self, commands: Sequence[float], dt: float) -> np.ndarray:
+        """Advance by `dt` [s] with the rotor force demands held constant.
+
+        Parameters
+        ----------
+        commands : sequence of 4 float
+            Demanded forces f1..f4 [N], finite and >= 0; clipped to the thrust limits.
+        dt : float
+            Time to advance [s], > 0; integrated in ceil(dt / max_step) RK4 sub-steps,
+            faults evaluated at the start of each sub-step.
+
+        Returns
+        -------
+        numpy.ndarray, shape (12,)
+            The new true state.
+
+        Raises
+        ------
+        CommandError
+            Malformed command (it never reaches the integrator).
+        SingularAttitudeError
+            The vehicle reached |theta| = 90 deg or a non-finite state (lost).
+        """
+        u = validate_rotor_command(commands)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
+        n = max(1, math.ceil(dt / self.max_step - 1e-9))
+        h = dt / n
+        x, t0, derivative, params = self._x, self._time, self._derivative, self.params
+        for k in range(n):
+            x = rk4_step(derivative, x, effective_inputs(u, self.fault_states(t0 + k * h), params), h)
+        x[2] = wrap_angle(x[2])
+        if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT:
+            raise SingularAttitudeError(
+                f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(x[:STATE_SIZE], 4).tolist()} "
+                "(|theta| reached 90 deg or the state diverged)"
+            )
+        self._x = x
+        self._time = t0 + dt
+        return np.array(x[:STATE_SIZE])

@@ -1,0 +1,289 @@
+"""ROS 2 node ``quad_sim``: the plant simulator behind the topic contract.
+
+Thin edge over :class:`quad_sim.simulation.Simulation`: declares and validates
+parameters, converts messages, publishes ``/clock``, sensors, ground truth and
+the true fault state, and feeds rotor commands to the core. Topic names, types
+and QoS come from :mod:`quad_msgs_py.topics`.
+
+Run it with ``ros2 run quad_sim sim_node --ros-args --params-file FILE`` (or the
+``sim_node`` console script). The simulator owns time: it never uses sim time
+itself and its timers run on the wall clock.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import fields
+
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from quad_msgs_py import topics
+from quad_msgs_py.conversions import (
+    MessageError,
+    clock_message,
+    forces_to_joint_state,
+    joint_state_to_forces,
+    motor_conditions_to_diagnostics,
+    ns_from_stamp,
+    odometry_covariances,
+    state_to_odometry,
+    status_message,
+)
+from quad_msgs_py.runtime import run_node
+from quad_sim.errors import ParameterError
+from quad_sim.faults import FaultSchedule
+from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
+from quad_sim.sensors import NoiseSpec
+from quad_sim.simulation import NS_PER_S, Outcome, RejectReason, Sample, SimConfig, SimMode, Simulation
+
+NODE_NAME = "quad_sim"
+_START_POLL_S = 0.01  # wall-clock period of the "is the graph connected yet" check
+
+
+def _float_range(low: float, high: float) -> list[FloatingPointRange]:
+    return [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+
+
+def _int_range(low: int, high: int) -> list[IntegerRange]:
+    return [IntegerRange(from_value=low, to_value=high, step=1)]
+
+
+class SimNode(Node):
+    """The simulator node; see the module docstring and the package README."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare_parameters()
+        if self.get_parameter("use_sim_time").value:
+            raise ParameterError(f"{NODE_NAME}: use_sim_time must be false: this node is the clock")
+        self.sim = Simulation(self._config_from_parameters())
+        self.finished = False
+        self.exit_code = 0
+        self._started = False
+        self._last_faults = None
+        self._covariances = odometry_covariances(self.sim.config.noise.variances())
+        self._zero_covariances = odometry_covariances([0.0] * 12)
+        self._stall_wall_ns = 0
+
+        qos = topics.rclpy_qos
+        self._pub_clock = self.create_publisher(Clock, topics.CLOCK.name, qos(topics.CLOCK))
+        self._pub_sensors = self.create_publisher(Odometry, topics.SENSORS.name, qos(topics.SENSORS))
+        self._pub_truth = self.create_publisher(Odometry, topics.GROUND_TRUTH.name, qos(topics.GROUND_TRUTH))
+        self._pub_forces = self.create_publisher(JointState, topics.ROTOR_FORCES.name, qos(topics.ROTOR_FORCES))
+        self._pub_faults = self.create_publisher(DiagnosticArray, topics.FAULT_STATE.name, qos(topics.FAULT_STATE))
+        self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        self._sub_commands = self.create_subscription(
+            JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS)
+        )
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        if self.sim.config.mode is SimMode.LOCKSTEP:
+            self._timer = self.create_timer(_START_POLL_S, self._lockstep_tick)
+        else:
+            self._timer = self.create_timer(self._realtime_period(), self._realtime_tick)
+        self.get_logger().info(
+            f"{self.sim.config.mode.value} simulation, control {self.sim.config.control_rate_hz} Hz, "
+            f"physics {self.sim.config.physics_rate_hz} Hz, seed {self.sim.config.seed}, "
+            f"{len(self.sim.config.faults.faults)} fault(s); waiting for the graph"
+        )
+
+    # -- parameters -------------------------------------------------------------------
+
+    def _declare_parameters(self) -> None:
+        fixed = dict(read_only=True)
+        declare = self.declare_parameter
+        declare("mode", "lockstep", ParameterDescriptor(description="lockstep | realtime", **fixed))
+        declare("seed", 0, ParameterDescriptor(description="sensor-noise seed", integer_range=_int_range(0, 2**31 - 1), **fixed))
+        declare("control_rate_hz", 250, ParameterDescriptor(description="sensor/command rate [Hz]", integer_range=_int_range(1, 10000), **fixed))
+        declare("physics_rate_hz", 1000, ParameterDescriptor(description="RK4 rate [Hz], a multiple of control_rate_hz, >= 1000", integer_range=_int_range(1000, 100000), **fixed))
+        declare("duration_s", 0.0, ParameterDescriptor(description="run length [s]; 0 = until stopped", floating_point_range=_float_range(0.0, 1e6), **fixed))
+        declare("sensor_delay_s", 0.0, ParameterDescriptor(description="measurement delay [s], whole control periods", floating_point_range=_float_range(0.0, 10.0), **fixed))
+        declare("initial_state", [0.0] * 12, ParameterDescriptor(description="[phi theta psi p q r x y z vx vy vz] (rad, rad/s, m, m/s)", **fixed))
+        declare("faults", "[]", ParameterDescriptor(description="fault list as YAML text (see quad_sim.faults.FaultSchedule.from_config)", **fixed))
+        declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
+        declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
+        declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
+        declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
+        declare("linger_s", 0.3, ParameterDescriptor(description="wall time to keep publishers alive after the end so the last messages are delivered", floating_point_range=_float_range(0.0, 10.0), **fixed))
+        for field in fields(VehicleParams):
+            low, high = VEHICLE_PARAM_RANGES[field.name]
+            declare(f"vehicle.{field.name}", field.default, ParameterDescriptor(description="see quad_sim.VehicleParams", floating_point_range=_float_range(low, high), **fixed))
+        for field in fields(NoiseSpec):
+            declare(f"noise.{field.name}", field.default, ParameterDescriptor(description="variance, see quad_sim.sensors.NoiseSpec", floating_point_range=_float_range(0.0, 1.0), **fixed))
+
+    def _config_from_parameters(self) -> SimConfig:
+        value = lambda name: self.get_parameter(name).value  # noqa: E731
+        vehicle = VehicleParams.from_mapping({f.name: value(f"vehicle.{f.name}") for f in fields(VehicleParams)}, source=f"{NODE_NAME} parameters vehicle.*")
+        noise = NoiseSpec.from_mapping({f.name: value(f"noise.{f.name}") for f in fields(NoiseSpec)}, source=f"{NODE_NAME} parameters noise.*")
+        try:
+            fault_entries = yaml.safe_load(value("faults"))
+        except yaml.YAMLError as exc:
+            raise ParameterError(f"{NODE_NAME} parameter 'faults': not valid YAML: {exc}") from None
+        faults = FaultSchedule.from_config(fault_entries, source=f"{NODE_NAME} parameter 'faults'")
+        try:
+            mode = SimMode(value("mode"))
+        except ValueError:
+            raise ParameterError(f"{NODE_NAME} parameter 'mode' = {value('mode')!r}: expected 'lockstep' or 'realtime'") from None
+        duration = value("duration_s")
+        return SimConfig(
+            params=vehicle,
+            faults=faults,
+            noise=noise,
+            seed=value("seed"),
+            mode=mode,
+            control_rate_hz=value("control_rate_hz"),
+            physics_rate_hz=value("physics_rate_hz"),
+            sensor_delay_s=value("sensor_delay_s"),
+            duration_s=duration if duration > 0 else math.inf,
+            initial_state=tuple(float(v) for v in value("initial_state")),
+        )
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for param in params:
+            if param.name == "use_sim_time" and param.value:
+                return SetParametersResult(successful=False, reason="quad_sim is the clock; use_sim_time must stay false")
+            if param.name == "realtime_factor" and not (isinstance(param.value, float) and param.value > 0):
+                return SetParametersResult(successful=False, reason=f"realtime_factor = {param.value!r}: expected a float > 0")
+        if any(p.name == "realtime_factor" for p in params) and self.sim.config.mode is SimMode.REALTIME:
+            factor = next(p.value for p in params if p.name == "realtime_factor")
+            self._timer.timer_period_ns = round(self.sim.period_ns / factor)
+        return SetParametersResult(successful=True)
+
+    def _realtime_period(self) -> float:
+        return self.sim.period_ns / NS_PER_S / self.get_parameter("realtime_factor").value
+
+    # -- time stepping ----------------------------------------------------------------
+
+    def _graph_ready(self) -> bool:
+        return (
+            self._pub_sensors.get_subscription_count() >= self.get_parameter("wait_for_sensor_subscribers").value
+            and self._sub_commands.get_publisher_count() >= self.get_parameter("wait_for_command_publishers").value
+        )
+
+    def _start(self) -> None:
+        self._started = True
+        self._stall_wall_ns = self.get_clock().now().nanoseconds
+        self.get_logger().info("graph connected; simulation started")
+        self._publish_sample(self.sim.sample())
+
+    def _lockstep_tick(self) -> None:
+        if self.finished or self.sim.finished:
+            return
+        if not self._started:
+            if self._graph_ready():
+                self._start()
+            return
+        waited = (self.get_clock().now().nanoseconds - self._stall_wall_ns) / NS_PER_S
+        if waited > self.get_parameter("stall_warning_s").value:
+            self.get_logger().warn(
+                f"lockstep stalled: no valid command for t = {self.sim.stamp_ns / NS_PER_S:.3f} s after {waited:.1f} s wall",
+                throttle_duration_sec=5.0,
+            )
+
+    def _realtime_tick(self) -> None:
+        if self.sim.finished:
+            return
+        if not self._started:
+            if self._graph_ready():
+                self._start()
+            return
+        self._advance()
+
+    def _advance(self) -> None:
+        outcome = self.sim.advance()
+        if outcome is Outcome.VEHICLE_LOST:
+            self.get_logger().error(self.sim.lost_reason)
+            self._publish_status()
+            self._finish()
+            return
+        self._publish_sample(self.sim.sample())
+        if outcome is Outcome.COMPLETED:
+            self.get_logger().info(f"simulation completed at t = {self.sim.stamp_ns / NS_PER_S:.3f} s")
+            self._publish_status()
+            self._finish()
+
+    def _finish(self) -> None:
+        self._timer.cancel()
+        linger = self.get_parameter("linger_s").value
+
+        def done() -> None:
+            self.finished = True
+            linger_timer.cancel()
+
+        linger_timer = self.create_timer(max(linger, 1e-3), done)
+
+    # -- messages ---------------------------------------------------------------------
+
+    def _on_command(self, msg) -> None:
+        stamp = ns_from_stamp(msg.header.stamp)
+        try:
+            forces = joint_state_to_forces(msg)
+        except MessageError as exc:
+            self.sim.rejected[RejectReason.MALFORMED] += 1
+            self._report_rejection(RejectReason.MALFORMED, stamp, str(exc))
+            return
+        reason = self.sim.submit(stamp, forces)
+        if reason is RejectReason.FINISHED:
+            return
+        if reason is not None:
+            self._report_rejection(reason, stamp, f"forces {list(forces)}")
+            return
+        self._stall_wall_ns = self.get_clock().now().nanoseconds
+        if self.sim.config.mode is SimMode.LOCKSTEP:
+            self._advance()
+
+    def _report_rejection(self, reason: RejectReason, stamp_ns: int, detail: str) -> None:
+        self.get_logger().warn(
+            f"rejected rotor command stamped {stamp_ns / NS_PER_S:.6f} s at t = {self.sim.stamp_ns / NS_PER_S:.6f} s "
+            f"({reason.value}): {detail}",
+            throttle_duration_sec=1.0,
+        )
+        self._publish_status()
+
+    def _publish_sample(self, sample: Sample) -> None:
+        ns = sample.stamp_ns
+        self._pub_clock.publish(clock_message(ns))
+        self._pub_sensors.publish(state_to_odometry(sample.measured, ns, self._covariances))
+        self._pub_truth.publish(state_to_odometry(sample.true_state, ns, self._zero_covariances))
+        self._pub_forces.publish(forces_to_joint_state(sample.rotor_forces, ns))
+        conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
+        if conditions != self._last_faults:
+            self._pub_faults.publish(motor_conditions_to_diagnostics(conditions, ns))
+            self._last_faults = conditions
+        if ns % NS_PER_S == 0:
+            self._publish_status()
+
+    def _publish_status(self) -> None:
+        sim = self.sim
+        rejected = sum(sim.rejected.values())
+        if sim.outcome is Outcome.VEHICLE_LOST:
+            level, text = DiagnosticStatus.ERROR, f"vehicle lost: {sim.lost_reason}"
+        elif rejected:
+            level, text = DiagnosticStatus.WARN, f"{rejected} rotor command(s) rejected"
+        else:
+            level, text = DiagnosticStatus.OK, sim.outcome.value
+        values = {
+            "mode": sim.config.mode.value,
+            "outcome": sim.outcome.value,
+            "sim_time_s": f"{sim.stamp_ns / NS_PER_S:.6f}",
+            "commands_accepted": sim.accepted,
+            "commands_rejected": rejected,
+        }
+        values.update({f"rejected_{r.value}": sim.rejected[r] for r in RejectReason})
+        self._pub_diag.publish(status_message(NODE_NAME, level, text, values, sim.stamp_ns))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``sim_node``)."""
+    return run_node(SimNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

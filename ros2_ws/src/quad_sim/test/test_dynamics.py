@@ -1,0 +1,154 @@
+"""Plant dynamics against the seed's equations (4.36)-(4.44) and closed-form solutions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_sim import CommandError, FaultSchedule, IntermittentSchedule, LossOfMotor, Plant, SingularAttitudeError, VehicleParams
+from quad_sim.dynamics import make_rigid_body_derivative
+
+P = VehicleParams()
+
+
+def fly(plant, commands, duration, dt=0.004):
+    for _ in range(round(duration / dt)):
+        state = plant.step(commands, dt)
+    return state
+
+
+def test_hover_equilibrium_holds_for_ten_seconds():
+    plant = Plant()
+    state = fly(plant, [P.hover_force] * 4, 10.0)
+    assert np.max(np.abs(state)) < 1e-9
+    assert np.allclose(plant.rotor_forces, P.hover_force, atol=1e-12)
+    assert plant.time == pytest.approx(10.0)
+
+
+def test_translational_free_decay_has_time_constant_m_over_kt():
+    plant = Plant()
+    v0 = np.array([1.0, -0.5, 0.3])
+    plant.reset(state=np.r_[np.zeros(9), v0])
+    tau = P.mass / P.translational_drag  # 8.07 s
+    for t_end in (1.0, 4.0):
+        state = fly(plant, [P.hover_force] * 4, t_end - plant.time)
+        np.testing.assert_allclose(state[9:12], v0 * math.exp(-t_end / tau), rtol=1e-9)
+
+
+@pytest.mark.parametrize("axis, inertia", [(3, P.inertia_xx), (4, P.inertia_yy), (5, P.inertia_zz)])
+def test_rotational_free_decay_has_time_constant_i_over_kr(axis, inertia):
+    plant = Plant()
+    x0 = np.zeros(12)
+    x0[axis] = 0.4
+    plant.reset(state=x0)
+    state = fly(plant, [P.hover_force] * 4, 0.2)
+    assert state[axis] == pytest.approx(0.4 * math.exp(-0.2 * P.rotational_drag / inertia), rel=1e-9)
+
+
+def test_lost_motor_three_with_balanced_pair_spins_at_r_eq():
+    # M3 lost, M1 off to balance pitch, M2 and M4 carry half the weight each (seed 6.2.2).
+    faults = FaultSchedule((LossOfMotor(3, IntermittentSchedule.always()),))
+    plant = Plant(faults=faults)
+    half = P.weight / 2
+    state = fly(plant, [0.0, half, 3.0, half], 6.0)
+    r_eq = -P.mass * P.gravity * P.yaw_moment_coefficient / P.rotational_drag
+    assert r_eq == pytest.approx(-3.0024, abs=1e-4)  # the thesis's 172 deg/s
+    assert state[5] == pytest.approx(r_eq, abs=1e-6)
+    assert np.max(np.abs(state[[0, 1, 3, 4]])) < 1e-12  # roll/pitch stay level by symmetry
+    assert abs(state[11]) < 1e-6  # weight balanced: no heave velocity after the transient
+    assert plant.rotor_forces[2] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_rotor_lag_is_first_order_with_tau():
+    plant = Plant()
+    plant.step([2.0, P.hover_force, P.hover_force, P.hover_force], 0.2)
+    expected = 2.0 + (P.hover_force - 2.0) * math.exp(-1.0)
+    assert plant.rotor_forces[0] == pytest.approx(expected, rel=1e-9)
+
+
+def test_commands_are_clipped_to_thrust_limits():
+    plant = Plant()
+    state = fly(plant, [50.0] * 4, 3.0)
+    np.testing.assert_allclose(plant.rotor_forces, P.max_rotor_force, atol=1e-5)
+    # Climb acceleration with the clipped thrust: 4 f_max / m - g, minus drag.
+    assert state[11] > 0 and state[11] < 3.0 * (4 * P.max_rotor_force / P.mass - P.gravity)
+
+
+def test_derivative_matches_seed_equations_at_a_generic_state():
+    # Eqs. (4.36)-(4.44) typed from the seed (with R33 = cos(theta)cos(phi), (Iyy - Ixx) in 4.41).
+    x = np.array([0.1, -0.2, 0.7, 0.3, -0.4, 0.5, 1.0, 2.0, 3.0, 0.6, -0.7, 0.8])
+    f = np.array([1.0, 1.5, 0.8, 1.2])
+    phi, th, psi, p, q, r = x[:6]
+    uf = f.sum()
+    m, L, d, kr, kt, g = P.mass, P.arm_length, P.yaw_moment_coefficient, P.rotational_drag, P.translational_drag, P.gravity
+    ixx, iyy, izz = P.inertia_xx, P.inertia_yy, P.inertia_zz
+    expected = [
+        p + q * math.sin(phi) * math.tan(th) + r * math.cos(phi) * math.tan(th),
+        q * math.cos(phi) - r * math.sin(phi),
+        q * math.sin(phi) / math.cos(th) + r * math.cos(phi) / math.cos(th),
+        (L * (f[3] - f[1]) - q * r * (izz - iyy) - kr * p) / ixx,
+        (L * (f[2] - f[0]) - p * r * (ixx - izz) - kr * q) / iyy,
+        (d * (f[0] - f[1] + f[2] - f[3]) - p * q * (iyy - ixx) - kr * r) / izz,
+        x[9], x[10], x[11],
+        uf / m * (math.cos(phi) * math.cos(psi) * math.sin(th) + math.sin(phi) * math.sin(psi)) - kt / m * x[9],
+        uf / m * (math.cos(phi) * math.sin(th) * math.sin(psi) - math.cos(psi) * math.sin(phi)) - kt / m * x[10],
+        uf / m * math.cos(th) * math.cos(phi) - kt / m * x[11] - g,
+    ]
+    np.testing.assert_allclose(make_rigid_body_derivative(P)(x, f), expected, rtol=1e-13, atol=1e-13)
+
+
+def test_rk4_converges_at_fourth_order():
+    def final(dt):
+        plant = Plant(max_step=dt)
+        plant.reset(state=[0.2, -0.1, 0.3, 1.0, -1.0, 2.0, 0, 0, 0, 0.5, 0.2, -0.1])
+        return fly(plant, [1.0, 1.6, 0.7, 1.3], 0.4, dt=0.008)
+
+    ref = final(1e-4)
+    e1 = np.max(np.abs(final(2e-3) - ref))
+    e2 = np.max(np.abs(final(1e-3) - ref))
+    assert 12.0 < e1 / e2 < 20.0  # 2^4 = 16
+
+
+def test_yaw_is_wrapped_and_state_is_a_copy():
+    plant = Plant()
+    plant.reset(state=[0, 0, 3.1, 0, 0, 1.0, 0, 0, 0, 0, 0, 0])
+    state = plant.step([P.hover_force] * 4, 0.1)
+    assert -math.pi <= state[2] < math.pi and state[2] < 0  # crossed +pi
+    state[0] = 99.0
+    assert plant.state[0] != 99.0
+
+
+@pytest.mark.parametrize(
+    "command, match",
+    [
+        ([1.0, 1.0, 1.0], "3 entries"),
+        ([1.0, 1.0, 1.0, 1.0, 1.0], "5 entries"),
+        ([1.0, float("nan"), 1.0, 1.0], "f2 = nan is not finite"),
+        ([1.0, 1.0, float("inf"), 1.0], "f3 = inf is not finite"),
+        ([1.0, 1.0, 1.0, -0.1], "f4 = -0.1 N is negative"),
+        (["a", 1.0, 1.0, 1.0], "expected 4 numbers"),
+    ],
+)
+def test_bad_commands_raise_and_do_not_touch_the_state(command, match):
+    plant = Plant()
+    before = plant.state
+    with pytest.raises(CommandError, match=match):
+        plant.step(command, 0.004)
+    np.testing.assert_array_equal(plant.state, before)
+    assert plant.time == 0.0
+
+
+def test_flipping_over_raises_singular_attitude():
+    plant = Plant()
+    plant.reset(state=[0, 1.5, 0, 0, 5.0, 0, 0, 0, 0, 0, 0, 0])
+    with pytest.raises(SingularAttitudeError, match="vehicle lost"):
+        fly(plant, [P.hover_force] * 4, 1.0)
+
+
+def test_step_subdivides_long_periods():
+    coarse, fine = Plant(), Plant(max_step=1e-3)
+    commands = [1.0, 1.4, 0.9, 1.2]
+    a = coarse.step(commands, 0.004)
+    for _ in range(4):
+        b = fine.step(commands, 0.001)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-15)

@@ -1,0 +1,137 @@
+"""Fault profiles, schedules and their effect on the plant."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_sim import (
+    EffectivenessProfile,
+    FaultKind,
+    FaultSchedule,
+    IntermittentSchedule,
+    LossOfControl,
+    LossOfEffectiveness,
+    LossOfMotor,
+    ParameterError,
+    Plant,
+    VehicleParams,
+)
+
+# The seed's ILOM schedule for motor 3 (Fig. 6.19).
+ILOM = [[20, 39], [45, 60], [75, 85], [92, 104], [107, 110], [114, 120]]
+
+
+def test_effectiveness_constant_steps_ramp_and_points():
+    assert EffectivenessProfile.constant(0.5).value(123.0) == 0.5
+    steps = EffectivenessProfile.steps(1.0, [(5.0, 0.5), (10.0, 0.8)])
+    assert [steps.value(t) for t in (0.0, 4.999, 5.0, 9.0, 10.0, 50.0)] == [1.0, 1.0, 0.5, 0.5, 0.8, 0.8]
+    ramp = EffectivenessProfile.ramp(2.0, 4.0, 1.0, 0.5)
+    assert [ramp.value(t) for t in (0.0, 2.0, 3.0, 4.0, 9.0)] == pytest.approx([1.0, 1.0, 0.75, 0.5, 0.5])
+    pts = EffectivenessProfile.piecewise_linear([(0, 1), (10, 0.5), (20, 0.5), (20, 1.0)])
+    assert [pts.value(t) for t in (5.0, 15.0, 19.99, 20.0)] == pytest.approx([0.75, 0.5, 0.5, 1.0])
+    assert EffectivenessProfile.steps(1.0, [(0.0, 0.3)]).value(0.0) == 0.3
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(times=(0.0,), values=(1.2,)), "outside"),
+        (dict(times=(1.0, 0.5), values=(1.0, 1.0)), "non-decreasing"),
+        (dict(times=(1.0, 1.0, 1.0), values=(1.0, 0.5, 0.2)), "more than twice"),
+        (dict(times=(), values=()), "equally many"),
+    ],
+)
+def test_bad_profiles_are_refused(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        EffectivenessProfile(**kwargs)
+
+
+def test_intermittent_schedule_is_closed_open():
+    sched = IntermittentSchedule.from_pairs(ILOM)
+    assert not sched.active(19.999) and sched.active(20.0) and sched.active(38.9) and not sched.active(39.0)
+    assert sched.active(119.0) and not sched.active(120.0)
+    assert sched.onsets() == (20, 45, 75, 92, 107, 114)
+    with pytest.raises(ParameterError, match="overlaps"):
+        IntermittentSchedule.from_pairs([[0, 10], [5, 12]])
+    with pytest.raises(ParameterError, match="end must be after start"):
+        IntermittentSchedule.from_pairs([[5, 5]])
+
+
+def test_random_schedule_is_seeded_and_respects_min_dwell():
+    make = lambda seed: IntermittentSchedule.random(np.random.default_rng(seed), 0.0, 200.0, mean_on=4.0, mean_off=6.0, min_dwell=1.5)
+    a, b, c = make(7), make(7), make(8)
+    assert a == b and a != c
+    edges = [0.0] + [e for iv in a.intervals for e in (iv.start, iv.end)]
+    durations = np.diff(edges)
+    assert len(a.intervals) > 10
+    assert np.all(durations[:-1] >= 1.5 - 1e-12)  # the last one may be cut by the window
+    with pytest.raises(ParameterError, match="numpy.random.Generator"):
+        IntermittentSchedule.random(7, 0, 10, 2, 2, 1)
+
+
+def test_fault_precedence_and_states():
+    faults = FaultSchedule(
+        (
+            LossOfEffectiveness(3, EffectivenessProfile.constant(0.6)),
+            LossOfControl(3, 1.0, IntermittentSchedule.from_pairs([[5, 10]])),
+            LossOfMotor(3, IntermittentSchedule.from_pairs([[8, 9]])),
+        )
+    )
+    kinds = [faults.motor_state(3, t).kind for t in (1.0, 6.0, 8.5)]
+    assert kinds == [FaultKind.LOSS_OF_EFFECTIVENESS, FaultKind.LOSS_OF_CONTROL, FaultKind.LOSS_OF_MOTOR]
+    assert faults.motor_state(3, 6.0).stuck_force == 1.0
+    assert all(s.kind is FaultKind.HEALTHY for s in faults.states(6.0)[:2])
+    assert faults.onsets() == ((3, 5.0), (3, 8.0))
+    with pytest.raises(ParameterError, match="more than one loss-of-effectiveness"):
+        FaultSchedule((LossOfEffectiveness(1, EffectivenessProfile.constant(0.5)),) * 2)
+    with pytest.raises(ParameterError, match="motor 5 must be an integer 1..4"):
+        LossOfMotor(5, IntermittentSchedule.always())
+
+
+def test_faults_act_on_the_rotor_input_through_the_lag():
+    p = VehicleParams()
+    h = p.hover_force
+    faults = FaultSchedule(
+        (
+            LossOfEffectiveness(1, EffectivenessProfile.constant(0.5)),
+            LossOfControl(2, 0.3, IntermittentSchedule.always()),
+            LossOfMotor(3, IntermittentSchedule.always(start=0.1)),
+        )
+    )
+    plant = Plant(faults=faults)
+    for _ in range(50):
+        plant.step([h] * 4, 0.004)  # 0.2 s = one rotor time constant
+    decay = math.exp(-1.0)
+    f = plant.rotor_forces
+    assert f[0] == pytest.approx(0.5 * h + 0.5 * h * decay, rel=1e-9)
+    assert f[1] == pytest.approx(0.3 + (h - 0.3) * decay, rel=1e-9)
+    assert f[2] == pytest.approx(h * math.exp(-0.5), rel=1e-9)  # off from 0.1 s
+    assert f[3] == pytest.approx(h, rel=1e-12)
+
+
+def test_fault_config_parsing_and_errors():
+    config = [
+        {"type": "loss_of_motor", "motor": 3, "intervals": ILOM},
+        {"type": "loss_of_control", "motor": 3, "force": 1.15, "intervals": [[5, float("inf")]]},
+        {"type": "loss_of_effectiveness", "motor": 2, "profile": {"points": [[0, 1], [10, 0.5]]}},
+        {"type": "loss_of_effectiveness", "motor": 1, "profile": {"ramp": {"t_start": 1, "t_end": 2, "k_start": 1, "k_end": 0}}},
+        {"type": "loss_of_effectiveness", "motor": 4, "profile": {"steps": {"initial": 1, "steps": [[3, 0.2]]}}},
+        {"type": "loss_of_motor", "motor": 1, "random": {"seed": 3, "start": 0, "end": 50, "mean_on": 3, "mean_off": 5, "min_dwell": 1}},
+    ]
+    faults = FaultSchedule.from_config(config)
+    assert len(faults.faults) == 6
+    assert faults.motor_state(2, 5.0).effectiveness == pytest.approx(0.75)
+    assert FaultSchedule.from_config(None).is_empty
+    bad = [
+        ([{"type": "loss_of_thrust", "motor": 1}], r"faults\[0\]: unknown fault type 'loss_of_thrust'"),
+        ([{"type": "loss_of_motor", "motor": 0, "intervals": []}], r"faults\[0\]: LossOfMotor: motor 0"),
+        ([config[0], {"type": "loss_of_motor", "motor": 2}], r"faults\[1\]: expected exactly one of 'intervals' or 'random'"),
+        ([{"type": "loss_of_control", "motor": 2, "intervals": []}], r"faults\[0\]: missing key 'force'"),
+        ([{"type": "loss_of_effectiveness", "motor": 2, "profile": {"cubic": 1}}], r"unknown form 'cubic'"),
+        ([{"type": "loss_of_motor", "motor": 2, "intervals": [], "colour": "red"}], r"unknown key\(s\) \['colour'\]"),
+        ({"type": "loss_of_motor"}, "expected a list of faults"),
+    ]
+    for entries, match in bad:
+        with pytest.raises(ParameterError, match=match):
+            FaultSchedule.from_config(entries)
