@@ -31,7 +31,10 @@ STATE_SIZE = 12
 ROTOR_COUNT = MOTOR_COUNT
 FULL_STATE_SIZE = STATE_SIZE + ROTOR_COUNT
 DEFAULT_MAX_STEP = 1e-3  # s; the plant integrates at >= 1 kHz
-_THETA_LIMIT = 0.5 * math.pi - 1e-6  # |theta| this close to 90 deg is the Euler singularity
+# The vehicle is lost when it leaves the seed's flight envelope (4.2: |phi|, |theta| < 90 deg,
+# no reverse flight) or nears the ZYX singularity, where 1/cos(theta) in (4.36)/(4.38)
+# makes the Euler rates meaningless (at 89 deg it is already 57).
+_THETA_LIMIT = math.radians(89.0)
 
 Derivative = Callable[[Sequence[float], Sequence[float]], list]
 
@@ -262,10 +265,10 @@ class Plant:
         for k in range(n):
             x = rk4_step(derivative, x, effective_inputs(u, self.fault_states(t0 + k * h), params), h)
         x[2] = wrap_angle(x[2])
-        if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT:
+        if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT or math.cos(x[0]) * math.cos(x[1]) <= 0.0:
             raise SingularAttitudeError(
                 f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(x[:STATE_SIZE], 4).tolist()} "
-                "(|theta| reached 90 deg or the state diverged)"
+                "(inverted, |theta| >= 89 deg, or diverged)"
             )
         self._x = x
         self._time = t0 + dt

@@ -34,6 +34,7 @@ class CommandError(QuadSimError, ValueError):
 class SingularAttitudeError(QuadSimError, ArithmeticError):
     """The integrated state left the domain of the ZYX Euler parametrisation.
 
-    Raised when |theta| reaches 90 deg (cos(theta) = 0 makes eqs. 4.36 and 4.38
-    singular) or when a state becomes non-finite; the vehicle is lost.
+    Raised when the vehicle turns over (cos(phi) cos(theta) <= 0, the seed's
+    "reverse flight"), when |theta| reaches 89 deg (cos(theta) -> 0 makes eqs.
+    4.36 and 4.38 singular) or when a state becomes non-finite; the vehicle is lost.
     """
