@@ -69,11 +69,15 @@ class Topic:
     content: str
 
 
-_STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
-_LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 10)
+# Deep histories: a reliable KEEP_LAST writer overwrites samples a slow reader has
+# not acknowledged yet, and a reader that is not spinning yet drops the oldest.
+# 1000 samples = 4 s at 250 Hz of slack for a recorder; the lockstep loop itself
+# never has more than one sample in flight.
+_STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1000)
+_LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 100)
 
 CLOCK = Topic(
-    "/clock", "rosgraph_msgs/msg/Clock", QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1), "quad_sim",
+    "/clock", "rosgraph_msgs/msg/Clock", _STREAM, "quad_sim",
     "every control period", "-", "simulated time; other nodes run with use_sim_time",
 )
 SENSORS = Topic(

@@ -109,6 +109,7 @@ class SimNode(Node):
         declare("faults", "[]", ParameterDescriptor(description="fault list as YAML text (see quad_sim.faults.FaultSchedule.from_config)", **fixed))
         declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
+        declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
         declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
         declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
         declare("linger_s", 0.3, ParameterDescriptor(description="wall time to keep publishers alive after the end so the last messages are delivered", floating_point_range=_float_range(0.0, 10.0), **fixed))
@@ -162,9 +163,13 @@ class SimNode(Node):
     # -- time stepping ----------------------------------------------------------------
 
     def _graph_ready(self) -> bool:
+        # Matched endpoints, not merely discovered ones: a reliable message published
+        # after this is delivered, so nobody misses the first sample.
+        publishers = (self._pub_clock, self._pub_truth, self._pub_forces, self._pub_faults, self._pub_diag)
         return (
             self._pub_sensors.get_subscription_count() >= self.get_parameter("wait_for_sensor_subscribers").value
             and self._sub_commands.get_publisher_count() >= self.get_parameter("wait_for_command_publishers").value
+            and (not self.get_parameter("wait_for_all_topics").value or all(p.get_subscription_count() for p in publishers))
         )
 
     def _start(self) -> None:

@@ -1,0 +1,161 @@
+"""Start a graph of nodes, one OS process each, isolate it, supervise it, stop it cleanly.
+
+Like ``ros2 launch`` without a ROS install: each node runs as
+``python -m MODULE --ros-args --params-file FILE`` with a leased
+``ROS_DOMAIN_ID`` and localhost-only discovery, in its own process group, its
+output captured to ``logs/<node>.log``. The run ends when the *primary* node
+(the simulator) exits; then every other node gets SIGINT, SIGTERM and, as a last
+resort, SIGKILL, so nothing is left behind. A node that dies early, or the
+primary exiting non-zero, fails the run with a message naming it.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from quad_msgs_py.isolation import isolated_environment, lease_domain_id
+
+_STOP_GRACE_S = 5.0  # per escalation step (SIGINT, then SIGTERM, then SIGKILL)
+
+
+class LaunchError(RuntimeError):
+    """A node failed; the message names it and points at its log."""
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node process.
+
+    Attributes
+    ----------
+    name : str
+        Node name (also the key of its parameters in the params file).
+    module : str
+        Python module run with ``-m``.
+    parameters : dict
+        Its ``ros__parameters``.
+    """
+
+    name: str
+    module: str
+    parameters: dict = field(default_factory=dict)
+
+
+@dataclass
+class LaunchResult:
+    """How a launch ended."""
+
+    exit_codes: dict[str, int]
+    wall_s: float
+    domain_id: int
+    interrupted: bool = False
+
+
+class Launch:
+    """A running graph; use :meth:`run` (or start/wait/stop) from the main thread."""
+
+    def __init__(self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float) -> None:
+        if primary not in {n.name for n in nodes}:
+            raise ValueError(f"primary node {primary!r} is not among {[n.name for n in nodes]}")
+        self.nodes = nodes
+        self.primary = primary
+        self.run_dir = Path(run_dir)
+        self.timeout_s = timeout_s
+        self.processes: dict[str, subprocess.Popen] = {}
+        self._lease = None
+        self._stop_signal: int | None = None
+
+    def _write_params(self, node: NodeSpec) -> Path:
+        path = self.run_dir / "params" / f"{node.name}.yaml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(yaml.safe_dump({node.name: {"ros__parameters": node.parameters}}, sort_keys=True))
+        return path
+
+    def start(self) -> None:
+        """Lease a domain and start every node."""
+        self._lease = lease_domain_id()
+        env = isolated_environment(self._lease.domain_id)
+        logs = self.run_dir / "logs"
+        logs.mkdir(parents=True, exist_ok=True)
+        for node in self.nodes:
+            params = self._write_params(node)
+            log = open(logs / f"{node.name}.log", "wb")
+            cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
+            self.processes[node.name] = subprocess.Popen(
+                cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+            )
+            log.close()
+
+    def wait(self) -> None:
+        """Block until the primary exits; raise LaunchError if another node dies first or time runs out."""
+        deadline = time.monotonic() + self.timeout_s
+        primary = self.processes[self.primary]
+        while primary.poll() is None and self._stop_signal is None:
+            for name, proc in self.processes.items():
+                if name != self.primary and proc.poll() is not None:
+                    raise LaunchError(self._failure(name, f"exited early with status {proc.returncode}"))
+            if time.monotonic() > deadline:
+                raise LaunchError(f"node '{self.primary}' did not finish within {self.timeout_s:.0f} s wall (see {self._log(self.primary)})")
+            time.sleep(0.05)
+        if self._stop_signal is None and primary.returncode != 0:
+            raise LaunchError(self._failure(self.primary, f"exited with status {primary.returncode}"))
+
+    def stop(self) -> dict[str, int]:
+        """Stop every process still running (SIGINT, SIGTERM, SIGKILL), release the domain."""
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            running = [p for p in self.processes.values() if p.poll() is None]
+            if not running:
+                break
+            for proc in running:
+                try:
+                    os.killpg(proc.pid, sig)  # its own session: reaches its children too
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + _STOP_GRACE_S
+            while time.monotonic() < deadline and any(p.poll() is None for p in running):
+                time.sleep(0.02)
+        for proc in self.processes.values():
+            proc.wait()
+        if self._lease is not None:
+            self._lease.release()
+            self._lease = None
+        return {name: proc.returncode for name, proc in self.processes.items()}
+
+    def run(self) -> LaunchResult:
+        """start + wait + stop, turning SIGINT/SIGTERM of this process into a clean stop."""
+        t0 = time.monotonic()
+        previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+        def on_signal(signum, _frame):
+            self._stop_signal = signum
+
+        for s in previous:
+            signal.signal(s, on_signal)
+        try:
+            self.start()
+            domain = self._lease.domain_id
+            self.wait()
+        finally:
+            codes = self.stop()
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+        return LaunchResult(codes, time.monotonic() - t0, domain, interrupted=self._stop_signal is not None)
+
+    def _log(self, name: str) -> Path:
+        return self.run_dir / "logs" / f"{name}.log"
+
+    def _failure(self, name: str, what: str) -> str:
+        tail = ""
+        try:
+            tail = "\n    ".join(self._log(name).read_text(errors="replace").strip().splitlines()[-8:])
+        except OSError:
+            pass
+        return f"node '{name}' {what}; log {self._log(name)}:\n    {tail}"

@@ -1,0 +1,113 @@
+"""``quad run [SCENARIO]``: fly a scenario through the ROS graph and write bag, plots and report.
+
+Every node runs in its own process on a private ROS domain (see
+:mod:`quad_bringup.launcher`); the simulator runs lockstep to the end of the
+scenario; the recorder writes ``bag/``; then ``plots/flight.png``,
+``report.md`` and ``report.json`` are made from the bag alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+from pathlib import Path
+
+from quad_bringup.launcher import Launch, LaunchError, NodeSpec
+from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
+
+NOT_BUILT = (
+    "Closed-loop control is not built yet: the rotors get the open-loop hover feed-forward "
+    "m g / 4 and nothing corrects a fault or a disturbance. The controllers land with later issues."
+)
+
+
+def scenarios_dir() -> Path:
+    """Directory of the shipped scenario files."""
+    here = Path(__file__).resolve().parent.parent / "scenarios"
+    if here.is_dir():
+        return here
+    from ament_index_python.packages import get_package_share_directory
+
+    return Path(get_package_share_directory("quad_bringup")) / "scenarios"
+
+
+def resolve_scenario(arg: str | None) -> Path:
+    """A path, or the name of a shipped scenario (``default`` when omitted)."""
+    if arg is None:
+        return scenarios_dir() / "default.yaml"
+    path = Path(arg)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    return scenarios_dir() / f"{arg}.yaml"
+
+
+def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
+    """The node processes flying `scenario`, recording to `bag`."""
+    params = scenario.node_parameters(recording=True)
+    return [
+        NodeSpec("recorder", "quad_bringup.recorder", {"output": str(bag), "use_sim_time": True}),
+        NodeSpec("feedforward", "quad_bringup.feedforward_node", params["feedforward"]["ros__parameters"]),
+        NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"]["ros__parameters"]),
+    ]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="quad run", description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
+    parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
+    parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit [s] (default 600)")
+    args = parser.parse_args(argv)
+    try:
+        scenario = load_scenario(resolve_scenario(args.scenario))
+    except ScenarioError as exc:
+        print(f"quad run: {exc}", file=sys.stderr)
+        return 2
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    run_dir = args.out or Path.cwd() / "runs" / f"{scenario.name}-{stamp}"
+    if run_dir.exists() and any(run_dir.iterdir()):
+        print(f"quad run: {run_dir} exists and is not empty; choose another --out", file=sys.stderr)
+        return 2
+    bag = run_dir / "bag"
+    print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated) -> {run_dir}")
+    print(f"quad run: NOTE {NOT_BUILT}")
+    launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+    try:
+        result = launch.run()
+    except LaunchError as exc:
+        print(f"quad run: FAILED: {exc}", file=sys.stderr)
+        return 1
+    if result.interrupted:
+        print("quad run: interrupted; every node stopped", file=sys.stderr)
+        return 130
+    return _finish(scenario, run_dir, bag, result.wall_s)
+
+
+def _finish(scenario: Scenario, run_dir: Path, bag: Path, wall_s: float) -> int:
+    from quad_bringup.flight_log import FlightLogError, read_flight
+    from quad_bringup.flight_report import flight_summary, plot_flight, write_report
+
+    try:
+        log = read_flight(bag)
+    except FlightLogError as exc:
+        print(f"quad run: FAILED: {exc}", file=sys.stderr)
+        return 1
+    summary = flight_summary(log)
+    summary["wall_s"] = wall_s
+    summary["real_time_factor"] = summary["simulated_s"] / wall_s if wall_s > 0 else 0.0
+    plot = run_dir / "plots" / "flight.png"
+    plot_flight(log, plot, f"{scenario.name}: {scenario.description}".strip(": "))
+    report_md, report_json = run_dir / "report.md", run_dir / "report.json"
+    write_report(summary, scenario.name, [NOT_BUILT], report_md, report_json)
+    print(
+        f"quad run: {summary['outcome']} after {summary['simulated_s']:.2f} s simulated in {wall_s:.1f} s wall "
+        f"({summary['real_time_factor']:.1f}x real time)"
+    )
+    print(f"  bag:    {bag}")
+    print(f"  plots:  {plot}")
+    print(f"  report: {report_md} (+ {report_json.name})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,181 @@
+"""Scenario files: one YAML describes a whole flight; it becomes each node's parameter file.
+
+Schema (every key optional except ``name``)::
+
+    name: ilom_motor3            # [a-z0-9_-]+, names the run directory
+    description: free text
+    duration_s: 10.0             # simulated seconds
+    seed: 1                      # sensor-noise seed
+    mode: lockstep               # lockstep | realtime
+    control_rate_hz: 250
+    physics_rate_hz: 1000
+    sensor_delay_s: 0.0
+    vehicle: {mass: 0.468, ...}  # overrides of Table 4.1 (quad_sim.VehicleParams fields)
+    noise: {roll: 6.0e-5, ...}   # variances (quad_sim.sensors.NoiseSpec fields)
+    initial_state: [12 numbers]  # [phi theta psi p q r x y z vx vy vz]
+    faults: [...]                # quad_sim.faults.FaultSchedule.from_config entries
+    controller: feedforward      # the only one until the control issue lands
+
+Loading validates everything by building the core objects the nodes will build,
+so a bad file fails here, naming the file and the key, before any process starts.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from quad_sim.errors import ParameterError
+from quad_sim.faults import FaultSchedule
+from quad_sim.params import VehicleParams
+from quad_sim.sensors import NoiseSpec
+from quad_sim.simulation import SimConfig, SimMode
+
+CONTROLLERS = ("feedforward",)
+_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
+_KEYS = {
+    "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
+    "sensor_delay_s", "vehicle", "noise", "initial_state", "faults", "controller",
+}
+
+
+class ScenarioError(ParameterError):
+    """A scenario file is unreadable or invalid; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes
+    ----------
+    name, description : str
+    sim : SimConfig
+        The simulator's whole configuration.
+    controller : str
+        Which command source flies the vehicle.
+    source : str
+        Where it was loaded from.
+    raw_faults : tuple
+        The fault entries as written (passed verbatim to the sim node).
+    """
+
+    name: str
+    description: str
+    sim: SimConfig
+    controller: str
+    source: str
+    raw_faults: tuple
+
+    def node_parameters(self, recording: bool) -> dict[str, dict[str, Any]]:
+        """``{node_name: {"ros__parameters": {...}}}`` for the simulator and the command source.
+
+        With `recording`, the simulator also waits for the recorder to subscribe
+        to every topic before its first sample.
+        """
+        sim = self.sim
+        quad_sim = {
+            "mode": sim.mode.value,
+            "seed": sim.seed,
+            "control_rate_hz": sim.control_rate_hz,
+            "physics_rate_hz": sim.physics_rate_hz,
+            "duration_s": float(sim.duration_s),
+            "sensor_delay_s": float(sim.sensor_delay_s),
+            "initial_state": [float(v) for v in sim.initial_state],
+            "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True).strip(),
+            "wait_for_sensor_subscribers": 1 + int(recording),
+            "wait_for_command_publishers": 1,
+            "wait_for_all_topics": recording,
+        }
+        quad_sim.update({f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()})
+        quad_sim.update({f"noise.{k}": v for k, v in asdict(sim.noise).items()})
+        return {
+            "quad_sim": {"ros__parameters": quad_sim},
+            "feedforward": {"ros__parameters": {"use_sim_time": True, "hover_force": sim.params.hover_force}},
+        }
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises
+    ------
+    ScenarioError
+        Unreadable YAML, unknown keys, wrong types or values out of range.
+    """
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
+    return scenario_from_mapping(data, str(path))
+
+
+def scenario_from_mapping(data: Any, source: str) -> Scenario:
+    """Validate a scenario given as a mapping; `source` prefixes every error."""
+    if not isinstance(data, Mapping):
+        raise ScenarioError(f"{source}: expected a mapping at the top level, got {type(data).__name__}")
+    unknown = sorted(set(data) - _KEYS)
+    if unknown:
+        raise ScenarioError(f"{source}: unknown key(s) {unknown}; expected some of {sorted(_KEYS)}")
+    name = data.get("name")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise ScenarioError(f"{source}: key 'name' = {name!r}: expected lower-case letters, digits, '_' or '-' (<= 64)")
+
+    def typed(key: str, kind: type | tuple[type, ...], default: Any) -> Any:
+        value = data.get(key, default)
+        if isinstance(value, bool) and kind is not bool or not isinstance(value, kind):
+            raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected {getattr(kind, '__name__', kind)}")
+        return value
+
+    controller = typed("controller", str, "feedforward")
+    if controller not in CONTROLLERS:
+        raise ScenarioError(f"{source}: key 'controller' = {controller!r}: expected one of {list(CONTROLLERS)}")
+    mode_text = typed("mode", str, "lockstep")
+    try:
+        mode = SimMode(mode_text)
+    except ValueError:
+        raise ScenarioError(f"{source}: key 'mode' = {mode_text!r}: expected 'lockstep' or 'realtime'") from None
+    raw_faults = data.get("faults") or []
+    try:
+        vehicle = VehicleParams.from_mapping(data.get("vehicle") or {}, source=f"{source}: key 'vehicle'")
+        noise = NoiseSpec.from_mapping(data.get("noise") or {}, source=f"{source}: key 'noise'")
+        initial = data.get("initial_state", [0.0] * 12)
+        if not isinstance(initial, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in initial):
+            raise ScenarioError(f"{source}: key 'initial_state' = {initial!r}: expected a list of 12 numbers")
+        duration = float(typed("duration_s", (int, float), 10.0))
+        if not (0.0 < duration < math.inf):
+            raise ScenarioError(f"{source}: key 'duration_s' = {duration!r}: expected a finite duration > 0 s")
+        sim = SimConfig(
+            params=vehicle,
+            faults=FaultSchedule.from_config(raw_faults, source=f"{source}: key 'faults'"),
+            noise=noise,
+            seed=typed("seed", int, 0),
+            mode=mode,
+            control_rate_hz=typed("control_rate_hz", int, 250),
+            physics_rate_hz=typed("physics_rate_hz", int, 1000),
+            sensor_delay_s=float(typed("sensor_delay_s", (int, float), 0.0)),
+            duration_s=duration,
+            initial_state=tuple(float(v) for v in initial),
+        )
+    except ScenarioError:
+        raise
+    except ParameterError as exc:
+        message = str(exc)
+        raise ScenarioError(message if message.startswith(source) else f"{source}: {message}") from None
+    return Scenario(
+        name=name,
+        description=typed("description", str, ""),
+        sim=sim,
+        controller=controller,
+        source=source,
+        raw_faults=tuple(raw_faults),
+    )

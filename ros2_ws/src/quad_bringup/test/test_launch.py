@@ -1,0 +1,114 @@
+"""Multi-process runs through the launcher: a whole flight, a killed node, no orphans."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quad_bringup.flight_log import FlightLogError, read_flight
+from quad_bringup.launcher import Launch, LaunchError
+from quad_bringup.run import graph, main
+from quad_bringup.scenario import scenario_from_mapping
+
+pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
+
+SHORT = {
+    "name": "smoke",
+    "duration_s": 1.0,
+    "seed": 5,
+    "faults": [{"type": "loss_of_motor", "motor": 2, "intervals": [[0.5, 0.7]]}],
+}
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def write(tmp_path, mapping):
+    import yaml
+
+    path = tmp_path / "scenario.yaml"
+    path.write_text(yaml.safe_dump(mapping))
+    return path
+
+
+def test_run_flies_records_and_reports(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main([str(write(tmp_path, SHORT)), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "not built yet" in printed and f"bag:    {out / 'bag'}" in printed
+    log = read_flight(out / "bag")
+    assert log.t.size == 251 and log.t[0] == 0.0 and log.t[-1] == pytest.approx(1.0)  # nothing lost
+    assert all(n == 251 for k, n in log.counts.items() if k not in ("/quad/ground_truth/faults", "/diagnostics"))
+    assert [k[1] for _, k in log.fault_events] == ["healthy", "loss_of_motor", "healthy"]
+    assert log.sim_status["outcome"] == "completed"
+    np.testing.assert_allclose(log.commands, 0.468 * 9.81 / 4)
+    assert (out / "plots" / "flight.png").stat().st_size > 10_000
+    assert "| outcome | completed |" in (out / "report.md").read_text()
+    # Determinism across processes: a second run records the same ground truth.
+    out2 = tmp_path / "run2"
+    assert main([str(write(tmp_path, SHORT)), "--out", str(out2)]) == 0
+    again = read_flight(out2 / "bag")
+    np.testing.assert_array_equal(log.truth, again.truth)
+    np.testing.assert_array_equal(log.measured, again.measured)
+
+
+def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
+    scenario = scenario_from_mapping({**SHORT, "duration_s": 200.0}, "inline")
+    launch = Launch(graph(scenario, tmp_path / "bag"), primary="quad_sim", run_dir=tmp_path, timeout_s=60)
+
+    def kill_feedforward():
+        deadline = time.monotonic() + 30
+        while "feedforward" not in launch.processes and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(3.0)  # let the graph connect and fly a little
+        launch.processes["feedforward"].kill()
+
+    killer = threading.Thread(target=kill_feedforward)
+    killer.start()
+    with pytest.raises(LaunchError, match=r"node 'feedforward' exited early with status -9"):
+        launch.run()
+    killer.join()
+    pids = [p.pid for p in launch.processes.values()]
+    assert all(p.returncode is not None for p in launch.processes.values())
+    assert not any(alive(pid) for pid in pids)
+    # The recorder was stopped with SIGINT and closed its bag properly.
+    log = read_flight(tmp_path / "bag")
+    assert log.t.size > 10
+
+
+def test_sigint_to_quad_run_stops_every_node(tmp_path):
+    path = write(tmp_path, {**SHORT, "duration_s": 500.0})
+    env = dict(os.environ)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
+    )
+    time.sleep(6.0)
+    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    assert len(children) == 3, children
+    proc.send_signal(signal.SIGINT)
+    output, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 130, output
+    assert b"interrupted; every node stopped" in output
+    assert not any(alive(int(pid)) for pid in children)
+
+
+def test_corrupt_bag_gives_a_clear_error(tmp_path):
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {version: 9}\n")
+    with pytest.raises(FlightLogError, match="cannot read as a rosbag2 bag"):
+        read_flight(bag)
+    with pytest.raises(FlightLogError):
+        read_flight(tmp_path / "missing")
