@@ -1,0 +1,176 @@
+"""The ``quad`` command-line interface.
+
+``./quad`` at the top of the repository bootstraps the virtual environment and
+then runs ``python -m quad_bringup.cli``. This module parses the subcommand
+and dispatches to its handler:
+
+``quad run [ARGS...]``
+    Fly a scenario; everything after ``run`` is handed to
+    :func:`quad_bringup.run.main`.
+``quad test [PYTEST ARGS...]``
+    Run the test suite with pytest, using the repository's ``pytest.ini``.
+    Everything after ``test`` is passed on to pytest (e.g. ``-k``, ``-x``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Callable, Sequence
+
+#: pytest's exit code when it collected no tests.
+PYTEST_NO_TESTS_COLLECTED = 5
+
+
+def repo_root() -> Path:
+    """Return the root of the quadft repository.
+
+    Returns
+    -------
+    pathlib.Path
+        ``$QUADFT_ROOT`` if set (``./quad`` sets it), else the nearest
+        directory above this file, or above the current directory, that holds
+        both ``pytest.ini`` and ``ros2_ws/``.
+
+    Raises
+    ------
+    SystemExit
+        If no such directory is found.
+    """
+    env = os.environ.get('QUADFT_ROOT')
+    if env:
+        return Path(env).resolve()
+    for start in (Path(__file__).resolve().parent, Path.cwd().resolve()):
+        for candidate in (start, *start.parents):
+            if (candidate / 'pytest.ini').is_file() and (candidate / 'ros2_ws').is_dir():
+                return candidate
+    raise SystemExit('quad: cannot find the quadft repository root; set QUADFT_ROOT')
+
+
+def _cmd_run(argv: Sequence[str]) -> int:
+    """Run ``quad_bringup.run.main`` with the arguments after ``run``."""
+    try:
+        # Imported lazily: it pulls in rclpy and the whole node suite.
+        run = importlib.import_module('quad_bringup.run')
+    except ModuleNotFoundError as exc:
+        if exc.name != 'quad_bringup.run':
+            raise
+        print('quad run: quad_bringup.run is not available yet', file=sys.stderr)
+        return 1
+    rc = run.main(list(argv))
+    return 0 if rc is None else int(rc)
+
+
+#: pytest options whose next argument is a value, never a test path.
+_PYTEST_VALUE_OPTIONS = frozenset({'-k', '-m', '-p', '-o', '-W', '-c', '--deselect'})
+
+
+def _absolute_test_paths(argv: Sequence[str]) -> list[str]:
+    """Make test paths given relative to the caller's directory absolute.
+
+    pytest runs from the repository root (its ``testpaths`` only apply there),
+    so ``quad test test/test_x.py::test_y`` typed in a package directory must
+    still find the file.
+    """
+    out: list[str] = []
+    previous = ''
+    for arg in argv:
+        if not arg.startswith('-') and previous not in _PYTEST_VALUE_OPTIONS:
+            path, sep, node = arg.partition('::')
+            if path and Path(path).exists():
+                arg = str(Path(path).resolve()) + sep + node
+        out.append(arg)
+        previous = arg
+    return out
+
+
+def _cmd_test(argv: Sequence[str]) -> int:
+    """Run pytest over the repository's test paths and return its exit code.
+
+    pytest's exit code 5 (no tests collected) is turned into a failure: a test
+    run that executed nothing must never look green.
+    """
+    root = repo_root()
+    cmd = [
+        sys.executable, '-m', 'pytest',
+        '-c', str(root / 'pytest.ini'),
+        '--rootdir', str(root),
+        *_absolute_test_paths(argv),
+    ]
+    rc = subprocess.call(cmd, cwd=root)
+    if rc == PYTEST_NO_TESTS_COLLECTED:
+        print(
+            'quad test: FAILED: pytest collected no tests '
+            '(looked in ros2_ws/src/*/test and tests/; check the paths and any -k/-m filter)',
+            file=sys.stderr,
+        )
+        return 1
+    return rc
+
+
+#: Subcommands; their arguments bypass argparse: name -> (handler, help).
+COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
+    'run': (_cmd_run, 'fly a scenario and write its bag, plots and report'),
+    'test': (_cmd_test, 'run the test suite with pytest (extra args go to pytest)'),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the top-level argument parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Parser with one subparser per entry of :data:`COMMANDS`.
+    """
+    parser = argparse.ArgumentParser(
+        prog='quad',
+        description='quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).',
+    )
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
+    run = sub.add_parser('run', help=COMMANDS['run'][1], add_help=False,
+                         description='Fly a scenario; arguments go to quad_bringup.run.')
+    run.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad_bringup.run')
+    test = sub.add_parser(
+        'test', help=COMMANDS['test'][1],
+        description='Run pytest with the repository pytest.ini over ros2_ws/src/*/test '
+                    'and tests/. Any further arguments (e.g. -k EXPR, -x, a test path) '
+                    'are passed to pytest unchanged. Exits non-zero if no test is collected.',
+    )
+    test.add_argument('pytest_args', nargs=argparse.REMAINDER, help='arguments for pytest')
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``quad``.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; defaults to ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Process exit code.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    if argv and argv[0] in COMMANDS:
+        name, rest = argv[0], argv[1:]
+        # `quad test -h` shows our help; every other argument is passed through
+        # verbatim (argparse would mangle pytest options such as `-k EXPR`).
+        if name == 'test' and rest in (['-h'], ['--help']):
+            parser.parse_args(argv)
+        return COMMANDS[name][0](rest)
+    parser.parse_args(argv)  # prints help / usage error and exits
+    parser.error('no command given')  # not reached: a command is required
+    return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

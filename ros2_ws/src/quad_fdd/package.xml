@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>quad_fdd</name>
+  <version>0.1.0</version>
+  <description>Actuator fault detection and diagnosis (FDD) nodes for quadft.</description>
+  <maintainer email="maintainers@quadft.invalid">quadft maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>quad_msgs_py</exec_depend>
+  <exec_depend>quad_sim</exec_depend>
+  <!-- Python libraries. In this repository they are installed from PyPI
+       (requirements/ + ./quad); the keys below are for rosdep users. -->
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
