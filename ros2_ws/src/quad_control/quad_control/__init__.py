@@ -1,6 +1,7 @@
-"""Nominal and fault-tolerant quadcopter controllers for quadft.
+"""quad_control: controllers of quadft and the offline synthesis of their gains.
 
-This package is not built yet: it exists so that the ROS 2 workspace and the
-virtual environment bootstrapped by ``./quad`` install cleanly. The
-controllers and their ROS 2 nodes land with later issues.
+- :mod:`quad_control.synthesis` (never imports rclpy): linear models derived from
+  the plant code, H-infinity / H2 designs of seed chapters 5-7, switching
+  certificates, gain files.
+- The controller cores and their ROS 2 nodes land with the closed-loop issue.
 """
