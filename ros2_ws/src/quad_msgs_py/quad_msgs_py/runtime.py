@@ -53,7 +53,12 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None) -> in
         executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except Exception:
+                if rclpy.ok():
+                    raise
+                return 0  # a signal shut the context down while a callback was publishing
         return int(getattr(node, "exit_code", 0))
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0

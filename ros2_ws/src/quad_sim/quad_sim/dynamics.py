@@ -262,8 +262,13 @@ class Plant:
         n = max(1, math.ceil(dt / self.max_step - 1e-9))
         h = dt / n
         x, t0, derivative, params = self._x, self._time, self._derivative, self.params
-        for k in range(n):
-            x = rk4_step(derivative, x, effective_inputs(u, self.fault_states(t0 + k * h), params), h)
+        if self._healthy is not None:  # no faults: the inputs are the same on every sub-step
+            u_eff = effective_inputs(u, self._healthy, params)
+            for _ in range(n):
+                x = rk4_step(derivative, x, u_eff, h)
+        else:
+            for k in range(n):
+                x = rk4_step(derivative, x, effective_inputs(u, self.fault_states(t0 + k * h), params), h)
         x[2] = wrap_angle(x[2])
         if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT or math.cos(x[0]) * math.cos(x[1]) <= 0.0:
             raise SingularAttitudeError(
