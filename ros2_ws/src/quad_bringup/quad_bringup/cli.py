@@ -88,6 +88,13 @@ def _absolute_test_paths(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _cmd_synth(argv: Sequence[str]) -> int:
+    """Run ``quad_control.synthesis.cli.main`` with the arguments after ``synth``."""
+    from quad_control.synthesis import cli as synth_cli  # lazy: pulls in cvxpy and python-control
+
+    return int(synth_cli.main(list(argv)) or 0)
+
+
 def _cmd_test(argv: Sequence[str]) -> int:
     """Run pytest over the repository's test paths and return its exit code.
 
@@ -116,6 +123,7 @@ def _cmd_test(argv: Sequence[str]) -> int:
 COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     'run': (_cmd_run, 'fly a scenario and write its bag, plots and report'),
     'test': (_cmd_test, 'run the test suite with pytest (extra args go to pytest)'),
+    'synth': (_cmd_synth, 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
 
 
@@ -135,6 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser('run', help=COMMANDS['run'][1], add_help=False,
                          description='Fly a scenario; arguments go to quad_bringup.run.')
     run.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad_bringup.run')
+    synth = sub.add_parser('synth', help=COMMANDS['synth'][1], add_help=False,
+                           description='Regenerate gain files; arguments go to quad_control.synthesis.cli.')
+    synth.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad synth')
     test = sub.add_parser(
         'test', help=COMMANDS['test'][1],
         description='Run pytest with the repository pytest.ini over ros2_ws/src/*/test '

@@ -108,7 +108,9 @@ class Design:
     modes : tuple of str
         Mode / vertex names, in the order of the model's list.
     controllers : mapping of str to StateSpace
-        Controller per mode (a single-mode design uses one key).
+        Controller per mode (a single-mode design uses one key), continuous time.
+    discrete_controllers : mapping of str to StateSpace
+        The same, discretised for the control rate (empty for designs not flown yet).
     achieved : mapping of str to float
         What the design reached (``gamma``, ``rho``, ``J``, ``hinf_norm``, ...).
     seed_reference : mapping of str to float
@@ -129,6 +131,7 @@ class Design:
     model_args: Mapping[str, Any]
     modes: tuple[str, ...]
     controllers: Mapping[str, StateSpace]
+    discrete_controllers: Mapping[str, StateSpace] = field(default_factory=dict)
     achieved: Mapping[str, float] = field(default_factory=dict)
     seed_reference: Mapping[str, float] = field(default_factory=dict)
     certificates: Mapping[str, Any] = field(default_factory=dict)
@@ -142,5 +145,7 @@ class Design:
         extra = [m for m in self.controllers if m not in self.modes]
         if missing or extra or not self.modes:
             raise ValueError(f"Design {self.name}: controllers {list(self.controllers)} do not match modes {list(self.modes)}")
-        for attr in ("model_args", "controllers", "achieved", "seed_reference", "certificates", "settings", "solver"):
+        if self.discrete_controllers and set(self.discrete_controllers) != set(self.modes):
+            raise ValueError(f"Design {self.name}: discrete controllers {list(self.discrete_controllers)} do not match modes {list(self.modes)}")
+        for attr in ("model_args", "controllers", "discrete_controllers", "achieved", "seed_reference", "certificates", "settings", "solver"):
             object.__setattr__(self, attr, _frozen(getattr(self, attr)))
