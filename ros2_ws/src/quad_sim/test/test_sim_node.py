@@ -156,3 +156,13 @@ def test_out_of_range_parameter_is_refused_by_its_descriptor():
     with isolated_graph() as graph:
         with pytest.raises(InvalidParameterValueException):
             SimNode(context=graph.context, parameter_overrides=[Parameter("vehicle.mass", value=-1.0)])
+
+
+def test_runtime_parameter_changes_are_validated():
+    with isolated_graph() as graph:
+        sim = SimNode(context=graph.context)
+        results = sim.set_parameters([Parameter("use_sim_time", value=True)])
+        assert not results[0].successful and "use_sim_time must stay false" in results[0].reason
+        assert sim.set_parameters([Parameter("realtime_factor", value=2.0)])[0].successful
+        assert not sim.set_parameters([Parameter("realtime_factor", value=500.0)])[0].successful  # outside its range
+        assert not sim.set_parameters([Parameter("seed", value=9)])[0].successful  # read-only after start
