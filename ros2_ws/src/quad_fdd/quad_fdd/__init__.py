@@ -1,6 +1,10 @@
-"""Actuator fault detection and diagnosis (FDD) for quadft.
+"""quad_fdd: actuator fault detection and diagnosis (seed Remarks 2 and 3).
 
-This package is not built yet: it exists so that the ROS 2 workspace and the
-virtual environment bootstrapped by ``./quad`` install cleanly. The fault
-detector and its ROS 2 node land with later issues.
+- :mod:`quad_fdd.observer`: observer with rotor-force and input-fault states,
+  nonlinear prediction, Kalman-designed constant gain; residual = estimated
+  input fault per motor [N].
+- :mod:`quad_fdd.detector`: threshold + persistence decisions with hysteresis,
+  Remark 3's yaw-rate recovery rule, and a decision delay T_D.
+
+Both are pure (no rclpy); the ROS node lands with the closed-loop issue.
 """

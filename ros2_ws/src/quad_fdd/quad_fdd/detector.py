@@ -1,0 +1,198 @@
+"""Fault decisions from the observer's residuals (seed Remark 2) and the yaw-rate rule (Remark 3).
+
+Per motor, a two-state machine with hysteresis:
+
+- HEALTHY -> FAULTY when |residual| >= ``threshold_n`` continuously for
+  ``persistence_s`` (Remark 2: "greater than a set threshold for longer than
+  some minimum time");
+- FAULTY -> HEALTHY when |residual| < ``clear_threshold_n`` for ``clear_persistence_s``,
+  or, with ``recovery = "yaw_rate"``, by Remark 3's rule.
+
+Remark 3 (loss of a motor): the vehicle spins near r_eq when a motor is lost,
+so |r| > J_th1 marks the fault and a drop of |r| by more than J_th2 within t_d
+marks the motor's return. Here the onset is detected by the residual (faster:
+the spin takes I_zz / k_r ~ 0.15 s to build) and |r| > J_th1 arms the recovery rule. The rule is read directionally — the *magnitude* of
+the yaw rate must fall — because the spin-up at the fault onset is itself a
+large change of r and must not count as a recovery. Residual-based recovery
+cannot see a lost motor come back while the faulty-mode controller commands it
+to zero; the yaw rule can.
+
+The published decision is delayed by ``decision_delay_s`` (the seed's detection
+delay T_D, beyond the persistence time), through a delay line, so that the
+switching supervisor sees exactly the configured latency.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+
+from quad_sim.faults import MOTOR_COUNT
+
+NS_PER_S = 1_000_000_000
+
+
+class Recovery(Enum):
+    """How a faulty motor is declared healthy again."""
+
+    RESIDUAL = "residual"
+    YAW_RATE = "yaw_rate"
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Decision thresholds and times.
+
+    Parameters
+    ----------
+    threshold_n : float
+        |residual| [N] that counts as faulty.
+    persistence_s : float
+        How long it must hold [s].
+    clear_threshold_n : float
+        |residual| [N] below which a faulty motor counts as recovered (<= threshold_n).
+    clear_persistence_s : float
+        How long that must hold [s].
+    decision_delay_s : float
+        Extra latency of the published decision [s] (seed T_D).
+    recovery : Recovery
+        Residual-based or Remark 3's yaw-rate rule.
+    yaw_fault_rate : float
+        J_th1 [rad/s]: |r| above it confirms the lost motor's spin; only then is the
+        yaw-rate recovery rule armed (yaw-rate recovery only).
+    yaw_recovery_drop : float
+        J_th2 [rad/s]: fall of |r| within `yaw_window_s` that marks recovery.
+    yaw_window_s : float
+        t_d [s] of Remark 3.
+    max_faulty_motors : int
+        How many motors may be declared faulty at once (1..4); 1 is the seed's
+        single-fault assumption and gives the cleanest isolation.
+    """
+
+    threshold_n: float = 0.2
+    persistence_s: float = 0.02
+    clear_threshold_n: float = 0.1
+    clear_persistence_s: float = 0.05
+    decision_delay_s: float = 0.0
+    recovery: Recovery = Recovery.RESIDUAL
+    yaw_fault_rate: float = 1.5
+    yaw_recovery_drop: float = 0.5
+    yaw_window_s: float = 0.1
+    max_faulty_motors: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("threshold_n", "clear_threshold_n", "yaw_fault_rate", "yaw_recovery_drop", "yaw_window_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite value > 0")
+        for name in ("persistence_s", "clear_persistence_s", "decision_delay_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite time >= 0 s")
+        if self.clear_threshold_n > self.threshold_n:
+            raise ValueError(
+                f"DetectorConfig: clear_threshold_n = {self.clear_threshold_n} must not exceed threshold_n = {self.threshold_n} (hysteresis)"
+            )
+        if self.max_faulty_motors not in (1, 2, 3, 4):
+            raise ValueError(f"DetectorConfig.max_faulty_motors = {self.max_faulty_motors!r}: expected 1..4")
+        if not isinstance(self.recovery, Recovery):
+            raise ValueError(f"DetectorConfig.recovery = {self.recovery!r}: expected a Recovery")
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The detector's verdict at one sample.
+
+    Attributes
+    ----------
+    stamp_ns : int
+        Time of the sample the verdict is published at [ns].
+    faulty_motors : tuple of int
+        Motors (1..4) currently declared faulty, ascending.
+    residuals : tuple of float
+        Residuals [N] of the sample the verdict was formed on (before the delay line).
+    """
+
+    stamp_ns: int
+    faulty_motors: tuple[int, ...]
+    residuals: tuple[float, ...]
+
+    @property
+    def healthy(self) -> bool:
+        """True when no motor is declared faulty."""
+        return not self.faulty_motors
+
+
+class FaultDetector:
+    """Runs the per-motor decision machines; call :meth:`update` once per sample, in time order."""
+
+    def __init__(self, config: DetectorConfig | None = None) -> None:
+        self.config = config or DetectorConfig()
+        self._faulty = [False] * MOTOR_COUNT
+        self._since = [None] * MOTOR_COUNT  # ns when the current transition condition began
+        self._armed = [False] * MOTOR_COUNT  # yaw-rate recovery: |r| has exceeded J_th1 in this fault
+        self._yaw_history: deque[tuple[int, float]] = deque()
+        self._pending: deque[Decision] = deque()
+        self._published = Decision(0, (), (0.0,) * MOTOR_COUNT)
+        self._last_ns: int | None = None
+
+    def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float) -> Decision:
+        """Feed one sample: residuals d_1..d_4 [N] and the measured yaw rate r [rad/s].
+
+        Returns the decision to publish at `stamp_ns` (delayed by ``decision_delay_s``).
+        """
+        if len(residuals) != MOTOR_COUNT:
+            raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals, got {len(residuals)}")
+        if self._last_ns is not None and stamp_ns <= self._last_ns:
+            raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
+        self._last_ns = stamp_ns
+        spin_drop = self._yaw_drop(stamp_ns, yaw_rate)
+        magnitudes = [abs(float(v)) for v in residuals]
+        # Single-fault isolation: while the estimates settle, a fault on M1 also shows
+        # (with the opposite sign, smaller) on M3, since the pitch torque first reveals
+        # only f3 - f1. Only the largest healthy residual may start a detection, and
+        # only while fewer than max_faulty_motors are faulty.
+        healthy = [i for i in range(MOTOR_COUNT) if not self._faulty[i]]
+        candidate = max(healthy, key=lambda i: magnitudes[i]) if healthy and sum(self._faulty) < self.config.max_faulty_motors else None
+        for i in range(MOTOR_COUNT):
+            if self._faulty[i] or i == candidate:
+                self._step_motor(i, stamp_ns, magnitudes[i], abs(yaw_rate), spin_drop)
+            else:
+                self._since[i] = None
+        raw = Decision(stamp_ns, tuple(i + 1 for i, f in enumerate(self._faulty) if f), tuple(float(v) for v in residuals))
+        self._pending.append(raw)
+        delay_ns = round(self.config.decision_delay_s * NS_PER_S)
+        while self._pending and self._pending[0].stamp_ns <= stamp_ns - delay_ns:
+            self._published = self._pending.popleft()
+        return Decision(stamp_ns, self._published.faulty_motors, self._published.residuals)
+
+    def _yaw_drop(self, stamp_ns: int, yaw_rate: float) -> float:
+        """Fall of |r| over the last yaw_window_s [rad/s] (positive when the spin slows)."""
+        window_ns = round(self.config.yaw_window_s * NS_PER_S)
+        self._yaw_history.append((stamp_ns, abs(yaw_rate)))
+        while len(self._yaw_history) > 1 and self._yaw_history[1][0] <= stamp_ns - window_ns:
+            self._yaw_history.popleft()
+        oldest_ns, oldest = self._yaw_history[0]
+        return oldest - abs(yaw_rate) if oldest_ns <= stamp_ns - window_ns else 0.0
+
+    def _step_motor(self, i: int, now_ns: int, residual: float, spin: float, spin_drop: float) -> None:
+        cfg = self.config
+        if not self._faulty[i]:
+            condition, hold_s = residual >= cfg.threshold_n, cfg.persistence_s
+        elif cfg.recovery is Recovery.YAW_RATE:
+            self._armed[i] = self._armed[i] or spin > cfg.yaw_fault_rate
+            condition, hold_s = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0.0
+        else:
+            condition, hold_s = residual < cfg.clear_threshold_n, cfg.clear_persistence_s
+        if not condition:
+            self._since[i] = None
+            return
+        if self._since[i] is None:
+            self._since[i] = now_ns
+        if now_ns - self._since[i] >= round(hold_s * NS_PER_S):
+            self._faulty[i] = not self._faulty[i]
+            self._since[i] = None
+            self._armed[i] = False

@@ -1,0 +1,179 @@
+"""Actuator observer (seed Remark 2): estimates the force each rotor really delivers.
+
+The seed's detector is a Luenberger observer on the linearised model with the
+actuator dynamics included, so that the actuator outputs are states. We keep
+that structure and make two choices a user of a real vehicle needs:
+
+- **Nonlinear prediction.** The prediction step integrates the plant's own
+  equations (:func:`quad_sim.dynamics.make_full_derivative`, RK4) rather than the
+  hover linearisation, so the estimate stays right while the vehicle spins at
+  r_eq ~ -3 rad/s after losing a motor, where the gyroscopic terms matter. The
+  correction gain is constant (a Luenberger gain), designed on the linearisation.
+- **Input-fault states.** Each rotor's effective input is modelled as
+  ``u_eff = u + d`` with d a random walk, so a lost, stuck or weakened motor
+  shows as a non-zero d instead of biasing the force estimate. The residual of
+  motor i is d_i [N]: what the motor is delivering minus what it was commanded
+  (after the thrust clip). For a loss of effectiveness k it tends to (k - 1) u,
+  for a lost motor to -u, for a stuck motor to F - u.
+
+The gain is the steady-state Kalman gain of the discretised 20-state model
+(12 rigid-body states, 4 rotor forces, 4 input faults) for the configured
+noise: the measurement-noise variances are the sensors', and the random-walk
+intensity of d sets how fast faults are tracked (the detector's bandwidth).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from quad_sim.dynamics import ROTOR_COUNT, STATE_SIZE, make_full_derivative, rk4_step
+from quad_sim.kinematics import wrap_angle
+from quad_sim.linearisation import full_jacobians, hover_trim
+from quad_sim.params import VehicleParams
+from quad_sim.sensors import NoiseSpec
+
+OBSERVER_STATES = STATE_SIZE + 2 * ROTOR_COUNT  # rigid body, rotor forces, input faults
+_PSI = 2
+
+
+@dataclass(frozen=True)
+class ObserverTuning:
+    """Design knobs of the observer gain.
+
+    Parameters
+    ----------
+    fault_rate : float
+        Random-walk intensity of each input fault d_i [N^2/s]: larger tracks faults
+        faster and passes more noise.
+    model_error : float
+        Process-noise intensity on the rigid-body rates and velocities
+        [(rad/s^2)^2 s, (m/s^2)^2 s], covering model error.
+    force_error : float
+        Process-noise intensity on the rotor-force states [N^2/s].
+    """
+
+    fault_rate: float = 0.2
+    model_error: float = 1e-3
+    force_error: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("fault_rate", "model_error", "force_error"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"ObserverTuning.{name} = {value!r}: expected a finite value > 0")
+
+
+def observer_gain(params: VehicleParams, noise: NoiseSpec, tuning: ObserverTuning, dt: float) -> np.ndarray:
+    """Steady-state Kalman gain of the discretised 20-state hover model, shape (20, 12).
+
+    Measurement noise: `noise`'s variances (a variance of 0 is floored at 1e-10 so
+    the Riccati equation stays well posed).
+    """
+    a16, b16 = full_jacobians(params, hover_trim(params))
+    n = OBSERVER_STATES
+    a = np.zeros((n, n))
+    a[:16, :16] = a16
+    a[:16, 16:] = b16  # d enters where the command does: u_eff = u + d
+    ad = scipy.linalg.expm(a * dt)
+    q = np.zeros(n)
+    q[3:6] = q[9:12] = tuning.model_error
+    q[12:16] = tuning.force_error
+    q[16:] = tuning.fault_rate
+    qd = np.diag(q) * dt  # first-order discretisation of the process-noise intensity
+    c = np.zeros((STATE_SIZE, n))
+    c[:, :STATE_SIZE] = np.eye(STATE_SIZE)
+    r = np.diag(np.maximum(noise.variances(), 1e-10))
+    p = scipy.linalg.solve_discrete_are(ad.T, c.T, qd, r)
+    return p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
+
+
+@dataclass(frozen=True)
+class ObserverEstimate:
+    """One observer output.
+
+    Attributes
+    ----------
+    state : numpy.ndarray, shape (12,)
+        Estimated rigid-body state.
+    rotor_forces : numpy.ndarray, shape (4,)
+        Estimated delivered forces f1..f4 [N].
+    residuals : numpy.ndarray, shape (4,)
+        Estimated input faults d_i [N] (delivered minus commanded effective input).
+    """
+
+    state: np.ndarray
+    rotor_forces: np.ndarray
+    residuals: np.ndarray
+
+
+class ActuatorObserver:
+    """Runs the observer at a fixed sample time.
+
+    Parameters
+    ----------
+    params : VehicleParams
+        Vehicle model (the observer's prediction uses the plant's equations).
+    noise : NoiseSpec
+        Sensor noise the gain is designed for.
+    dt : float
+        Sample time [s] (the control period).
+    tuning : ObserverTuning
+        Gain design knobs.
+    physics_steps : int
+        RK4 sub-steps per sample for the prediction.
+    """
+
+    def __init__(self, params: VehicleParams, noise: NoiseSpec, dt: float, tuning: ObserverTuning | None = None, physics_steps: int = 2) -> None:
+        if not (math.isfinite(dt) and 0 < dt <= 0.1):
+            raise ValueError(f"ActuatorObserver: dt = {dt!r} s, expected 0 < dt <= 0.1")
+        self.params = params
+        self.dt = dt
+        self.tuning = tuning or ObserverTuning()
+        self.gain = observer_gain(params, noise, self.tuning, dt)
+        self._derivative = make_full_derivative(params)
+        self._steps = int(physics_steps)
+        self._low, self._high = params.min_rotor_force, params.max_rotor_force
+        self.reset()
+
+    def reset(self, state: Sequence[float] | None = None) -> None:
+        """Start from `state` (12,) at hover trim forces with no fault; hover at the origin by default."""
+        x = np.zeros(STATE_SIZE) if state is None else np.asarray(state, dtype=float)
+        if x.shape != (STATE_SIZE,):
+            raise ValueError(f"ActuatorObserver.reset: expected a state of shape ({STATE_SIZE},), got {x.shape}")
+        self._z = np.concatenate([x, np.full(ROTOR_COUNT, self.params.hover_force), np.zeros(ROTOR_COUNT)])
+
+    def correct(self, measurement: Sequence[float]) -> ObserverEstimate:
+        """Correct the prediction with the measurement (12,) of the current sample; returns the estimate."""
+        y = np.asarray(measurement, dtype=float)
+        if y.shape != (STATE_SIZE,):
+            raise ValueError(f"ActuatorObserver.correct: expected a measurement of shape ({STATE_SIZE},), got {y.shape}")
+        innovation = y - self._z[:STATE_SIZE]
+        innovation[_PSI] = wrap_angle(float(innovation[_PSI]))
+        self._z = self._z + self.gain @ innovation
+        z = self._z
+        return ObserverEstimate(z[:STATE_SIZE].copy(), z[12:16].copy(), z[16:].copy())
+
+    def predict(self, command: Sequence[float]) -> None:
+        """Propagate one sample ahead with the rotor command (4) [N] sent for this period."""
+        u = np.clip(np.asarray(command, dtype=float), self._low, self._high)
+        if u.shape != (ROTOR_COUNT,) or not np.all(np.isfinite(u)):
+            raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
+        d = self._z[16:]
+        u_eff = (u + d).tolist()
+        x = self._z[:16].tolist()
+        h = self.dt / self._steps
+        for _ in range(self._steps):
+            x = rk4_step(self._derivative, x, u_eff, h)
+        x[_PSI] = wrap_angle(x[_PSI])
+        self._z = np.concatenate([x, d])
+
+    def update(self, measurement: Sequence[float], command: Sequence[float]) -> ObserverEstimate:
+        """:meth:`correct` with the sample's measurement, then :meth:`predict` with its command."""
+        estimate = self.correct(measurement)
+        self.predict(command)
+        return estimate

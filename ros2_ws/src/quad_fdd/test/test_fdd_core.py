@@ -1,0 +1,109 @@
+"""Observer and detector against the simulated plant: estimates, latency, isolation, no false alarms."""
+
+import numpy as np
+import pytest
+
+from quad_fdd.detector import DetectorConfig, FaultDetector, Recovery
+from quad_fdd.observer import ActuatorObserver, ObserverTuning
+from quad_sim import FaultSchedule, Plant, VehicleParams
+from quad_sim.sensors import NoiseSpec, SensorModel
+
+P = VehicleParams()
+H = P.hover_force
+DT = 0.004
+
+
+def fly(faults, seconds, seed=0, commands=None, config=None, tuning=None):
+    """Open-loop flight at the hover command; returns times, residuals, force estimates, true forces, decisions."""
+    plant = Plant(P, FaultSchedule.from_config(faults))
+    sensors = SensorModel(NoiseSpec(), np.random.default_rng(seed))
+    observer = ActuatorObserver(P, NoiseSpec(), DT, tuning)
+    detector = FaultDetector(config)
+    out = {"t": [], "res": [], "est": [], "true": [], "faulty": []}
+    for k in range(round(seconds / DT)):
+        u = commands(k * DT) if commands else [H] * 4
+        y = sensors.measure(plant.state)
+        estimate = observer.update(y, u)
+        decision = detector.update(k * 4_000_000, estimate.residuals, y[5])
+        out["t"].append(k * DT)
+        out["res"].append(estimate.residuals)
+        out["est"].append(estimate.rotor_forces)
+        out["true"].append(plant.rotor_forces)
+        out["faulty"].append(decision.faulty_motors)
+        plant.step(u, DT)
+    return {k: (np.array(v) if k != "faulty" else v) for k, v in out.items()}
+
+
+def first_time(run, predicate):
+    return next((t for t, f in zip(run["t"], run["faulty"]) if predicate(f)), None)
+
+
+@pytest.mark.parametrize(
+    "fault, expected_residual",
+    [
+        ({"type": "loss_of_effectiveness", "motor": 3, "profile": {"steps": {"initial": 1, "steps": [[0.3, 0.5]]}}}, -0.5 * H),
+        ({"type": "loss_of_motor", "motor": 2, "intervals": [[0.3, 9.0]]}, -H),
+        ({"type": "loss_of_control", "motor": 4, "force": 0.4, "intervals": [[0.3, 9.0]]}, 0.4 - H),
+    ],
+)
+def test_observer_estimates_the_delivered_force_and_isolates_the_motor(fault, expected_residual):
+    run = fly([fault], 0.8)
+    motor = fault["motor"]
+    late = run["t"] > 0.6
+    residual = run["res"][late].mean(axis=0)
+    assert residual[motor - 1] == pytest.approx(expected_residual, abs=0.05)
+    others = np.delete(residual, motor - 1)
+    assert np.all(np.abs(others) < 0.05)
+    # The force estimate follows the true (lagged, faulty) delivered force.
+    np.testing.assert_allclose(run["est"][late], run["true"][late], atol=0.08)
+    assert first_time(run, lambda f: f == (motor,)) == pytest.approx(0.3 + 0.05, abs=0.04)
+
+
+def test_decision_delay_adds_exactly_t_d():
+    fault = [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.3, 9.0]]}]
+    base = first_time(fly(fault, 0.8), lambda f: f == (3,))
+    delayed = first_time(fly(fault, 0.8, config=DetectorConfig(decision_delay_s=0.1)), lambda f: f == (3,))
+    assert delayed - base == pytest.approx(0.1, abs=1e-9)
+
+
+def test_no_false_alarm_in_a_noisy_healthy_flight():
+    run = fly([], 20.0, seed=11)
+    assert all(not f for f in run["faulty"])
+    assert np.abs(run["res"]).max() < DetectorConfig().threshold_n
+
+
+def test_residual_recovery_when_the_motor_comes_back():
+    fault = [{"type": "loss_of_control", "motor": 1, "force": 0.3, "intervals": [[0.2, 0.5]]}]
+    run = fly(fault, 1.2)
+    onset = first_time(run, lambda f: f == (1,))
+    cleared = next(t for t, f in zip(run["t"], run["faulty"]) if t > onset and not f)
+    assert 0.2 < onset < 0.3 and 0.5 < cleared < 0.7
+
+
+def test_yaw_rate_rule_recovers_a_lost_motor_commanded_to_zero():
+    # M3 lost 0.2 - 2.0 s; M1 switched off and M2/M4 carry the weight while it is lost,
+    # as a faulty-mode controller would (the residual of a motor commanded to 0 is 0).
+    def commands(t):
+        return [0.0, P.weight / 2, 0.0, P.weight / 2] if 0.25 <= t < 2.0 else [H] * 4
+
+    config = DetectorConfig(recovery=Recovery.YAW_RATE)
+    run = fly([{"type": "loss_of_motor", "motor": 3, "intervals": [[0.2, 2.0]]}], 3.0, commands=commands, config=config)
+    onset = first_time(run, lambda f: 3 in f)
+    assert onset < 0.25
+    # Spinning with M1 and M3 at zero: still faulty although the residuals vanish.
+    assert all(3 in f for t, f in zip(run["t"], run["faulty"]) if 0.3 < t < 2.0)
+    cleared = next(t for t, f in zip(run["t"], run["faulty"]) if t > 2.0 and 3 not in f)
+    assert cleared < 2.5
+
+
+def test_detector_rejects_bad_input_and_config():
+    detector = FaultDetector()
+    detector.update(10, [0.0] * 4, 0.0)
+    with pytest.raises(ValueError, match="not after the previous"):
+        detector.update(10, [0.0] * 4, 0.0)
+    with pytest.raises(ValueError, match="expected 4 residuals"):
+        detector.update(20, [0.0] * 3, 0.0)
+    with pytest.raises(ValueError, match="hysteresis"):
+        DetectorConfig(threshold_n=0.1, clear_threshold_n=0.2)
+    with pytest.raises(ValueError, match="fault_rate"):
+        ObserverTuning(fault_rate=0.0)
