@@ -1,0 +1,100 @@
+"""Outer translational-velocity loop (seed 6.3.2-6.3.3): velocity error -> virtual inputs -> attitude set-point.
+
+A discrete PI controller (from the ``ch6_outer_pi`` gain file) turns the world
+velocity error into virtual inputs u_hat = [u_x, u_y, u_z] [N] (6.12)-(6.14);
+:func:`quad_sim.kinematics.attitude_from_virtual_input` inverts them exactly into
+the desired roll and pitch (6.21)-(6.22) and the total thrust u_f. The tilt is
+limited, and the PI state is frozen while the set-point saturates (conditional
+integration) so the loop does not wind up during a fault.
+
+With a lost motor the heave is controlled through the yaw rate: the inner loop
+tracks r_ref = -(m g + u_z) d / k_r (6.3.1, Case B) — the spin rate at which the
+remaining pair carries m g + u_z.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_control.synthesis.design import StateSpace
+from quad_sim.kinematics import attitude_from_virtual_input
+from quad_sim.params import VehicleParams
+
+
+@dataclass(frozen=True)
+class AttitudeSetpoint:
+    """What the outer loop asks of the inner loop.
+
+    Attributes
+    ----------
+    roll, pitch : float
+        Desired phi_d, theta_d [rad].
+    thrust : float
+        Total thrust u_f = f1 + f2 + f3 + f4 [N].
+    virtual_input : tuple of float
+        u_hat = (u_x, u_y, u_z) [N] after limiting.
+    saturated : bool
+        True when the tilt or thrust limit was active.
+    """
+
+    roll: float
+    pitch: float
+    thrust: float
+    virtual_input: tuple[float, float, float]
+    saturated: bool
+
+
+def lost_motor_yaw_rate_reference(u_z: float, params: VehicleParams, lost_motor: int) -> float:
+    """r_ref [rad/s] that makes the remaining pair lift m g + u_z (seed 6.3.1, Case B).
+
+    Negative (= -(m g + u_z) d / k_r) with M1 or M3 lost, positive with M2 or M4 lost.
+    """
+    if lost_motor not in (1, 2, 3, 4):
+        raise ValueError(f"lost_motor = {lost_motor!r}: expected 1..4")
+    sign = -1.0 if lost_motor in (1, 3) else 1.0
+    return sign * (params.weight + u_z) * params.yaw_moment_coefficient / params.rotational_drag
+
+
+class VelocityLoop:
+    """The outer loop at the control rate.
+
+    Parameters
+    ----------
+    pi : StateSpace
+        Discrete PI controller, 3 inputs (world velocity error [m/s]) -> 3 outputs (u_hat [N]).
+    params : VehicleParams
+        Vehicle (m g for the inversion, thrust limits).
+    max_tilt : float
+        Limit on |phi_d| and |theta_d| [rad] (default 30 deg).
+    """
+
+    def __init__(self, pi: StateSpace, params: VehicleParams, max_tilt: float = math.radians(30.0)) -> None:
+        if pi.dt is None or pi.shape != (3, 3):
+            raise ValueError(f"VelocityLoop: expected a discrete 3x3 PI controller, got shape {pi.shape}, dt {pi.dt}")
+        if not (0.0 < max_tilt < 0.5 * math.pi):
+            raise ValueError(f"VelocityLoop: max_tilt = {max_tilt!r} rad, expected (0, pi/2)")
+        self.pi = pi
+        self.params = params
+        self.max_tilt = max_tilt
+        self.state = np.zeros(pi.order)
+        # The lift can never exceed what four saturated rotors give, nor drop below zero.
+        self._uz_range = (-params.weight + 1e-3, 4.0 * params.max_rotor_force - params.weight)
+
+    def step(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:
+        """One sample: world velocity reference and measurement [m/s], current yaw [rad]."""
+        e = np.asarray(v_ref, dtype=float) - np.asarray(v_measured, dtype=float)
+        u = self.pi.c @ self.state + self.pi.d @ e
+        u_z = float(np.clip(u[2], *self._uz_range))
+        phi, theta, thrust = attitude_from_virtual_input(float(u[0]), float(u[1]), u_z, psi, self.params.weight)
+        limited_phi = float(np.clip(phi, -self.max_tilt, self.max_tilt))
+        limited_theta = float(np.clip(theta, -self.max_tilt, self.max_tilt))
+        saturated = limited_phi != phi or limited_theta != theta or u_z != u[2]
+        if saturated:
+            thrust = (u_z + self.params.weight) / (math.cos(limited_phi) * math.cos(limited_theta))
+        else:
+            self.state = self.pi.a @ self.state + self.pi.b @ e  # conditional integration (anti-windup)
+        return AttitudeSetpoint(limited_phi, limited_theta, thrust, (float(u[0]), float(u[1]), u_z), saturated)
