@@ -127,3 +127,6 @@ def load_specs(path) -> dict[str, Mapping]:
     if unknown:
         raise ValueError(f"{path}: unknown design(s) {unknown}; registered: {sorted(DESIGNS)}")
     return {name: dict(spec or {}) for name, spec in doc["designs"].items()}
+
+
+register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi"))
