@@ -27,3 +27,35 @@ def ch6_outer_pi(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
 
     design = design_outer_pi(params, _section(spec, "design", "ch6_outer_pi"))
     return discretise_design(design, params, _section(spec, "discretisation", "ch6_outer_pi"))
+
+
+def _ch5(name: str):
+    def build(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
+        from quad_control.synthesis import ch5_designs
+
+        return ch5_designs.DESIGNS[name](params, _section(spec, "design", name))
+
+    build.__doc__ = f"Chapter 5 comparison design '{name}' (Table 5.3 analog)."
+    return build
+
+
+ch5_glover_doyle = _ch5("ch5_glover_doyle")
+ch5_lmi_full_order = _ch5("ch5_lmi_full_order")
+ch5_structured = _ch5("ch5_structured")
+
+
+def _ch6_inner(name: str):
+    def build(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
+        from quad_control.synthesis import ch6_inner
+        from quad_control.synthesis.dwell_time import certify_switched_design
+
+        design = ch6_inner.DESIGNS[name](params, _section(spec, "design", name))
+        design = certify_switched_design(design, params, _section(spec, "certificates", name))
+        return discretise_design(design, params, _section(spec, "discretisation", name))
+
+    build.__doc__ = f"Chapter 6 switched inner loop '{name}': structured H-infinity per mode, dwell-time and ADT certificates, discretised."
+    return build
+
+
+ch6_iloc_inner = _ch6_inner("ch6_iloc_inner")
+ch6_ilom_inner = _ch6_inner("ch6_ilom_inner")

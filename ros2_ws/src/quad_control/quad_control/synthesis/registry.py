@@ -130,3 +130,7 @@ def load_specs(path) -> dict[str, Mapping]:
 
 
 register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi"))
+for _name in ("ch5_glover_doyle", "ch5_lmi_full_order", "ch5_structured"):
+    register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}"))
+for _name in ("ch6_iloc_inner", "ch6_ilom_inner"):
+    register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}", "quad_control.synthesis.dwell_time:verify_switched_design"))
