@@ -14,6 +14,11 @@ designs:
       min_decay: 0.01
       backoff: 0.01
       gamma_tol: 1.0e-06
+    notes: {order: 16 = 8 plant + 8 weight states (W1 and W3 first order per output); the seed's 20 counts a larger
+        augmented plant., hinf_norm: 'Both full-order methods give gamma_opt = 1.8265 (Riccati) / 1.8277 (LMI) for
+        Table 5.2''s weights on the plant-code model; the bound comes from W2 K S at high frequency, so the seed''s
+        value is below what these weights allow. Built 1 % above the optimum (MATLAB''s default) on the plant shifted
+        by 0.01 1/s (the integrators break hinfsyn''s rank conditions).'}
   ch5_lmi_full_order:
     design:
       weights:
@@ -25,6 +30,11 @@ designs:
       min_decay: 0.01
       backoff: 0.01
       coupling: 1.5
+    notes: {order: 'Full order kept; the seed''s 11 comes from a rank truncation in its LMI controller reconstruction,
+        not reproduced.', hinf_norm: 'Both full-order methods give gamma_opt = 1.8265 (Riccati) / 1.8277 (LMI) for
+        Table 5.2''s weights on the plant-code model; the bound comes from W2 K S at high frequency, so the seed''s
+        value is below what these weights allow. Ours is 1 % above that optimum; the seed''s LMI result was 22 %
+        above its own.'}
   ch5_structured:
     design:
       weights:
@@ -45,6 +55,8 @@ designs:
       sampling_iterations: 3
       sampling_points: 0
       sampling_radius: 0.001
+    notes: {hinf_norm: 'Our optimiser (stabilisation, BFGS, gradient sampling, 4 seeded starts) reaches 1.829, 0.1
+        % above the full-order bound 1.8265; hinfstruct''s 1.936 was a poorer local optimum.'}
   ch6_iloc_inner:
     design:
       faulty_motor: 3
@@ -89,6 +101,18 @@ designs:
       kappa: 10000.0
       seed_reference: {dwell_time_s: 0.63, average_dwell_time_s: 0.7106, alpha: 0.21, beta: 0.01, mu: 1.04}
     discretisation: {method: tustin, dt_s: 0.004, prewarp_rad_s: null}
+    notes: {order: 'Chapter 6 prints no weights: ours (designs.yaml) follow 5.2.1 with first-order weights; the
+        optimiser meets them at order 2 (both modes share one order).', healthy/s_peak_db: 'Chapter 6 prints no
+        weights: ours (designs.yaml) follow 5.2.1 with first-order weights; different weights give a different S
+        peak; same frequency region.', faulty/s_peak_db: 'Chapter 6 prints no weights: ours (designs.yaml) follow
+        5.2.1 with first-order weights; the faulty loop is held at decay >= 0.5 1/s and a lower bandwidth weight.',
+      faulty/s_peak_frequency_rad_s: Follows from our faulty-mode weight (omega_BS = 3 rad/s)., dwell_time_s: 'The
+        pair admits a common quadratic Lyapunov function: any switching rate is stable; the bisection stops at its
+        1 ms tolerance. The seed''s 0.63 s is a property of its controllers.', average_dwell_time_s: 'Smallest T_a*
+        over the (mu, beta) grid with alpha bisected (Remark 5); the seed''s (mu, beta) = (1.04, 0.01) is infeasible
+        for our controllers with T_D = 0.5 s. The seed''s 0.7106 s needs its alpha/beta swapped (see dwell_time.py).',
+      adt_alpha: 'Bisected for the (mu, beta) that minimise T_a*.', adt_beta: See average_dwell_time_s., adt_mu: See
+        average_dwell_time_s.}
   ch6_ilom_inner:
     design:
       faulty_motor: 3
@@ -133,6 +157,15 @@ designs:
       kappa: 10000.0
       seed_reference: {dwell_time_s: 0.85, average_dwell_time_s: 1.1055, alpha: 0.04, beta: 0.01, mu: 1.04}
     discretisation: {method: tustin, dt_s: 0.004, prewarp_rad_s: null}
+    notes: {order: 'Chapter 6 prints no weights: ours (designs.yaml) follow 5.2.1 with first-order weights; order
+        3 is the lowest that holds the spinning faulty plant (no integrator in phi, theta, r there); the faulty
+        controller is also required to stabilise the healthy plant (robust_to: [healthy]), so the loop stays stable
+        while the detector lags a recovery.', dwell_time_s: 'Common quadratic Lyapunov function: any switching rate;
+        bisection floor 1 ms. The seed''s 0.85 s is a property of its controllers.', average_dwell_time_s: Smaller
+        than the seed's 1.1055 s because the faulty controller was designed to also stabilise the healthy plant;
+        T_D = 0.1 s., adt_alpha: 'Bisected for the (mu, beta) that minimise T_a*; the seed''s 0.04 is its beta (alpha/beta
+        swapped in the text).', adt_beta: Grid value minimising T_a*; the seed's 0.01 is its alpha (swapped)., adt_mu: Grid
+        value minimising T_a*.}
   ch6_outer_pi:
     design: {inner_bandwidth_rad_s: 3.5, separation_ratio: 5.0, damping: 0.7}
     discretisation: {method: tustin, dt_s: 0.02, prewarp_rad_s: null}
