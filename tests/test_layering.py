@@ -9,18 +9,62 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "ros2_ws" / "src"
-CORE_MODULES = [
-    "quad_sim", "quad_sim.dynamics", "quad_sim.faults", "quad_sim.sensors", "quad_sim.linearisation",
-    "quad_sim.simulation", "quad_sim.params", "quad_sim.kinematics",
-    "quad_msgs_py.topics", "quad_bringup.scenario",
-]
+# Modules allowed to import rclpy: the thin ROS edge (nodes, the recorder node) only.
+ROS_EDGE = {"node.py", "recorder.py", "feedforward_node.py"}
 
 
-@pytest.mark.parametrize("module", CORE_MODULES)
-def test_core_module_does_not_import_rclpy(module):
-    code = f"import sys, {module}; sys.exit(3 if 'rclpy' in sys.modules else 0)"
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, f"{module} pulls in rclpy: {result.stderr[-500:]}"
+def core_modules() -> list[str]:
+    """Every package module except the ROS edge, as dotted names."""
+    names = []
+    for path in sorted(SRC.glob("*/*/**/*.py")):
+        package_dir = path.relative_to(SRC).parts[0]
+        rel = path.relative_to(SRC / package_dir)
+        if rel.parts[0] != package_dir or path.name in ROS_EDGE or path.name == "__main__.py":
+            continue
+        names.append(".".join(rel.with_suffix("").parts).removesuffix(".__init__"))
+    return names
+
+
+CORE_MODULES = core_modules()
+
+
+_PROBE = """
+import importlib, importlib.abc, json, sys
+
+class NoRclpy(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == "rclpy" or name.startswith("rclpy."):
+            raise ImportError("rclpy is banned in the pure core")
+        return None
+
+sys.meta_path.insert(0, NoRclpy())
+offenders = {}
+for module in json.loads(sys.argv[1]):
+    try:
+        importlib.import_module(module)
+    except ImportError as exc:
+        offenders[module] = str(exc)
+print(json.dumps(offenders))
+"""
+
+
+def test_core_modules_do_not_import_rclpy():
+    # One interpreter with rclpy made unimportable: any core module that imports it at
+    # import time (directly or through another module) fails and is reported.
+    import json
+
+    result = subprocess.run([sys.executable, "-c", _PROBE, json.dumps(CORE_MODULES)], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    offenders = json.loads(result.stdout.strip().splitlines()[-1])
+    assert len(CORE_MODULES) > 30
+    assert offenders == {}, offenders
+
+
+def test_the_probe_catches_a_module_that_imports_rclpy():
+    import json
+
+    result = subprocess.run([sys.executable, "-c", _PROBE, json.dumps(["quad_sim.node"])], capture_output=True, text=True, timeout=120)
+    assert "quad_sim.node" in json.loads(result.stdout.strip().splitlines()[-1])
 
 
 def test_no_topic_string_outside_the_contract():
