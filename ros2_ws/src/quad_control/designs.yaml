@@ -2,6 +2,8 @@
 # design's build function is registered in quad_control/synthesis/registry.py;
 # its gain file is gains/<name>.yaml. Changing a value here and running
 # `./quad synth --only <name>` regenerates that file.
+# Chapter 7 line searches use coarse grids here so the whole set builds in about a
+# minute; the modules' DEFAULT_SPECS hold the finer grids (same optimum to < 1 %).
 designs:
   ch5_glover_doyle:
     design:
@@ -169,3 +171,76 @@ designs:
   ch6_outer_pi:
     design: {inner_bandwidth_rad_s: 3.5, separation_ratio: 5.0, damping: 0.7}
     discretisation: {method: tustin, dt_s: 0.02, prewarp_rad_s: null}
+  ch7_switched_hinf_min:
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      g2_factor: 0.05
+      f_reading: repeat
+      pole_radius: 200.0
+      gamma_grid: [10.0, 30.0, 100.0, 400.0]
+      refine_steps: 2
+    notes: {rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+        rho = 21.703 vs 21.70. Our default adds a pole-radius constraint |s| < 200 rad/s (without it the optimum
+        needs poles near -8000 rad/s and gains ~1e4 that no inner loop can run).', gamma: Line-search optimum of
+        rho over gamma; the seed's gamma = 400 was a grid choice.}
+  ch7_switched_hinf_relaxed:
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      g2_factor: 0.05
+      f_reading: repeat
+      pole_radius: 200.0
+      gamma_grid: [10.0, 30.0, 100.0, 400.0]
+      refine_steps: 2
+      mu: 1.09
+      mu_on_diagonal: true
+    notes: {rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+        rho = 23.057 vs 23.06 (the mu inequality must hold for i = j too; dropping it gives 21.85). Our default
+        adds a pole-radius constraint |s| < 200 rad/s (without it the optimum needs poles near -8000 rad/s and gains
+        ~1e4 that no inner loop can run).', gamma: Line-search optimum; the seed fixed gamma = 100.}
+  ch7_switched_h2_min:
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      h2_disturbance: column
+      f_reading: repeat
+      pole_radius: 200.0
+      gamma_grid: [1.0, 10.0, 100.0]
+      refine_steps: 0
+    notes: {J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+        J = 3.057 vs 3.05 (H~ read as one 9x1 column; the diagonal reading gives 4.63). J keeps falling as gamma
+        decreases, so the search ends at the grid edge gamma = 1: the seed''s gamma = 200 is not a minimiser here.',
+      gamma: Grid edge (see J).}
+  ch7_switched_h2_relaxed:
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      h2_disturbance: column
+      f_reading: repeat
+      pole_radius: 200.0
+      gamma_grid: [1.0, 10.0, 100.0]
+      refine_steps: 0
+      mu: 1.1
+      mu_on_diagonal: true
+    notes: {J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+        J = 10.845 vs 10.86. As for the min-switching H2 design, J falls with gamma and the search ends at gamma
+        = 1.', gamma: Grid edge (see J).}
+  ch7_robust_h2_constant:
+    design: {faulty_motor: 3, degraded_effectiveness: 0.5, h2_disturbance: column, f_reading: repeat, pole_radius: 200.0,
+      weights_mode: degraded, decay_rate: 4.0}
+    notes: {h2_norm: 'Reported as an H2 norm, as msfsyn''s h2opt is, with the degraded-mode H2 weights (healthy
+        weights give 6.58); pole region Re < -4 1/s. 1.7 % above the seed with Clarabel''s tolerances.'}
+  ch7_switched_hinf_output_feedback:
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      young_bound: schur
+      gamma_grid: [100.0, 700.0]
+      epsilon_grid: [0.003, 0.063]
+      refine_steps: 0
+    notes: {rho: 'rho can never be below ||G1||^2 = 2.0808 for these weights, so the seed''s rho = 2 is impossible;
+        the printed (7.47) bounds the cross term the wrong way and its controller violates (7.18). We use a sufficient
+        bound: rho = 21.07 at the seed''s gamma and epsilon, 19.06 after the search.', gamma: 'Coarse grid {100,
+        700} x epsilon {0.003, 0.063} in designs.yaml; the finer default grid gives the same optimum region.', epsilon: See
+        gamma; the optimum sits at the grid's lower epsilon edge.}

@@ -11,10 +11,12 @@ would change (for CI).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
 from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -101,28 +103,49 @@ def report_markdown(outcomes: list[SynthOutcome], notes: Mapping[str, Mapping[st
     return "\n".join(lines) + "\n"
 
 
-def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, progress=print) -> list[SynthOutcome]:
-    """Build, write and re-load each design; returns the outcomes in order."""
+def _build_and_write(name: str, spec: Mapping, params: VehicleParams, out_dir: Path) -> tuple[float, bool, str]:
+    """Build one design, write its file, re-load it through the validating loader; (seconds, changed, error)."""
+    t0 = time.perf_counter()
+    try:
+        design = builder(name)(params, spec)
+        if design.name != name:
+            raise ValueError(f"build function returned design {design.name!r}")
+        path = out_dir / f"{name}.yaml"
+        changed = write_gain_file(design, params, path)
+        load_gain_file(path, params)
+    except (ArithmeticError, ValueError, GainFileError) as exc:
+        return time.perf_counter() - t0, False, str(exc)
+    return time.perf_counter() - t0, changed, ""
+
+
+def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, progress=print, jobs: int = 1) -> list[SynthOutcome]:
+    """Build, write and re-load each design, `jobs` at a time; returns the outcomes in `names` order.
+
+    Designs are independent and deterministic, so running them in parallel
+    processes gives the same files as running them one after the other.
+    """
+    results: dict[str, tuple[float, bool, str]] = {}
+
+    def report(name: str, result: tuple[float, bool, str]) -> None:
+        results[name] = result
+        seconds, changed, error = result
+        done = f"[{len(results)}/{len(names)}] {name}"
+        progress(f"{done} FAILED after {seconds:.1f} s: {error}" if error else f"{done} done in {seconds:.1f} s{' (file changed)' if changed else ''}")
+
+    progress(f"synthesising {len(names)} design(s), {jobs} at a time: {', '.join(names)}")
+    if jobs <= 1:
+        for name in names:
+            report(name, _build_and_write(name, specs[name], params, out_dir))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(_build_and_write, name, specs[name], params, out_dir): name for name in names}
+            for future in as_completed(futures):
+                report(futures[future], future.result())
     outcomes = []
-    for index, name in enumerate(names, 1):
-        progress(f"[{index}/{len(names)}] {name} ...")
-        t0 = time.perf_counter()
-        try:
-            design = builder(name)(params, specs[name])
-            if design.name != name:
-                raise ValueError(f"build function returned design {design.name!r}")
-            path = out_dir / f"{name}.yaml"
-            changed = write_gain_file(design, params, path)
-            load_gain_file(path, params)
-        except (ArithmeticError, ValueError, GainFileError) as exc:
-            seconds = time.perf_counter() - t0
-            progress(f"[{index}/{len(names)}] {name} FAILED after {seconds:.1f} s: {exc}")
-            outcomes.append(SynthOutcome(name, None, seconds, False, str(exc)))
-            continue
-        seconds = time.perf_counter() - t0
-        summary = ", ".join(f"{k} {_fmt(v)} (seed {_fmt(design.seed_reference[k])})" if k in design.seed_reference else f"{k} {_fmt(v)}" for k, v in design.achieved.items())
-        progress(f"[{index}/{len(names)}] {name} done in {seconds:.1f} s{' (file changed)' if changed else ''}: {summary}")
-        outcomes.append(SynthOutcome(name, design, seconds, changed))
+    for name in names:
+        seconds, changed, error = results[name]
+        design = None if error else load_gain_file(out_dir / f"{name}.yaml", params)
+        outcomes.append(SynthOutcome(name, design, seconds, changed, error))
     return outcomes
 
 
@@ -133,6 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a gain file would change")
     parser.add_argument("--specs", type=Path, default=SPECS_FILE, help=f"design settings (default {SPECS_FILE})")
     parser.add_argument("--out", type=Path, default=GAINS_DIR, help=f"gain file directory (default {GAINS_DIR})")
+    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="designs built in parallel (default: 2 or the CPU count)")
     args = parser.parse_args(argv)
     try:
         specs = load_specs(args.specs)
@@ -155,14 +179,14 @@ def main(argv: list[str] | None = None) -> int:
                 src = args.out / f"{name}.yaml"
                 if src.exists():
                     (Path(tmp) / src.name).write_bytes(src.read_bytes())
-            outcomes = synthesise(names, specs, params, Path(tmp), progress)
+            outcomes = synthesise(names, specs, params, Path(tmp), progress, args.jobs)
             stale = [o.name for o in outcomes if o.changed or o.design is None]
         if stale:
             print(f"quad synth --check: would change {stale}", file=sys.stderr)
             return 1
         print(f"quad synth --check: {len(names)} gain file(s) up to date")
         return 0
-    outcomes = synthesise(names, specs, params, args.out, progress)
+    outcomes = synthesise(names, specs, params, args.out, progress, args.jobs)
     report = args.out / "REPORT.md"
     report.write_text(report_markdown(outcomes, {name: spec.get("notes", {}) for name, spec in specs.items()}))
     failed = [o.name for o in outcomes if o.design is None]

@@ -92,11 +92,31 @@ def translational(params: VehicleParams) -> ModeSet:
 
 # --- chapter 7 models are registered below this line ---------------------------------
 
+from quad_control.synthesis.augmented_model import integral_augmented, vertex_effectiveness  # noqa: E402
+
+
+def ch7_rotational(params: VehicleParams, faulty_motor: int = 3, degraded_effectiveness: float = 0.5) -> ModeSet:
+    """Seed (7.2)/(7.92): LOE polytope of [phi theta psi p q r] -> [phi theta psi]; vertex 2 has k = 0.5 on one motor."""
+    return ModeSet(
+        "ch7_rotational",
+        ("healthy", "degraded"),
+        (rotational_model(params), rotational_model(params, effectiveness=vertex_effectiveness(faulty_motor, degraded_effectiveness))),
+    )
+
+
+def ch7_augmented_rotational(params: VehicleParams, faulty_motor: int = 3, degraded_effectiveness: float = 0.5) -> ModeSet:
+    """Seed (7.83)/(7.84): :func:`ch7_rotational` plus integrated attitude errors, full-state output (9 states)."""
+    base = ch7_rotational(params, faulty_motor, degraded_effectiveness)
+    return ModeSet("ch7_augmented_rotational", base.modes, tuple(integral_augmented(m) for m in base.models))
+
+
 MODELS: dict[str, Callable[..., ModeSet]] = {
     "attitude_altitude": attitude_altitude,
     "iloc_rotational": iloc_rotational,
     "ilom_rotational": ilom_rotational,
     "translational": translational,
+    "ch7_rotational": ch7_rotational,
+    "ch7_augmented_rotational": ch7_augmented_rotational,
 }
 
 

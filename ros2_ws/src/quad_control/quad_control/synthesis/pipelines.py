@@ -7,6 +7,7 @@ and returns the finished :class:`Design` that ``quad synth`` writes.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
 from typing import Any
 
@@ -29,19 +30,26 @@ def ch6_outer_pi(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
     return discretise_design(design, params, _section(spec, "discretisation", "ch6_outer_pi"))
 
 
-def _ch5(name: str):
+def _direct(module: str, name: str, what: str):
+    """A design whose build function needs nothing after it (no certificate step, no discretisation)."""
+
     def build(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
-        from quad_control.synthesis import ch5_designs
+        designs = importlib.import_module(f"quad_control.synthesis.{module}").DESIGNS
+        return designs[name](params, _section(spec, "design", name))
 
-        return ch5_designs.DESIGNS[name](params, _section(spec, "design", name))
-
-    build.__doc__ = f"Chapter 5 comparison design '{name}' (Table 5.3 analog)."
+    build.__doc__ = f"{what} '{name}'."
     return build
 
 
-ch5_glover_doyle = _ch5("ch5_glover_doyle")
-ch5_lmi_full_order = _ch5("ch5_lmi_full_order")
-ch5_structured = _ch5("ch5_structured")
+ch5_glover_doyle = _direct("ch5_designs", "ch5_glover_doyle", "Chapter 5 comparison design")
+ch5_lmi_full_order = _direct("ch5_designs", "ch5_lmi_full_order", "Chapter 5 comparison design")
+ch5_structured = _direct("ch5_designs", "ch5_structured", "Chapter 5 comparison design")
+ch7_switched_hinf_min = _direct("ch7", "ch7_switched_hinf_min", "Chapter 7 design")
+ch7_switched_hinf_relaxed = _direct("ch7", "ch7_switched_hinf_relaxed", "Chapter 7 design")
+ch7_switched_h2_min = _direct("ch7", "ch7_switched_h2_min", "Chapter 7 design")
+ch7_switched_h2_relaxed = _direct("ch7", "ch7_switched_h2_relaxed", "Chapter 7 design")
+ch7_robust_h2_constant = _direct("ch7", "ch7_robust_h2_constant", "Chapter 7 design")
+ch7_switched_hinf_output_feedback = _direct("ch7", "ch7_switched_hinf_output_feedback", "Chapter 7 design")
 
 
 def _ch6_inner(name: str):

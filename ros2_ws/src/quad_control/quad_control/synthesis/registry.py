@@ -134,3 +134,21 @@ for _name in ("ch5_glover_doyle", "ch5_lmi_full_order", "ch5_structured"):
     register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}"))
 for _name in ("ch6_iloc_inner", "ch6_ilom_inner"):
     register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}", "quad_control.synthesis.dwell_time:verify_switched_design"))
+
+
+def _register_chapter7() -> None:
+    # Build through the pipelines (designs.yaml's "design" section); verify with the
+    # chapter-7 certificate checks (min-switching modes need not be stable alone).
+    entries = {
+        "ch7_switched_hinf_min": "quad_control.synthesis.switched_hinf:verify_switched_hinf",
+        "ch7_switched_hinf_relaxed": "quad_control.synthesis.switched_hinf:verify_switched_hinf",
+        "ch7_switched_h2_min": "quad_control.synthesis.switched_h2:verify_switched_h2",
+        "ch7_switched_h2_relaxed": "quad_control.synthesis.switched_h2:verify_switched_h2",
+        "ch7_robust_h2_constant": "quad_control.synthesis.switched_h2:verify_robust_h2_constant",
+        "ch7_switched_hinf_output_feedback": "quad_control.synthesis.output_feedback_ch7:verify_switched_hinf_output_feedback",
+    }
+    for name, verify in entries.items():
+        register(DesignEntry(name, f"quad_control.synthesis.pipelines:{name}", verify))
+
+
+_register_chapter7()
