@@ -55,3 +55,30 @@ def test_cli_errors(tmp_path, capsys):
     assert cli.main(["--specs", str(bad)]) == 2
     assert "unknown design(s) ['ghost']" in capsys.readouterr().err
     assert cli.main(["--list"]) == 0
+
+
+def _tamper(doc):
+    """Break the certificate: scale one Lyapunov matrix by 10, or flip the controller's sign."""
+    lyapunov = sorted(k for k in doc.get("certificates", {}) if k.startswith("lyapunov/"))
+    if lyapunov:
+        key = lyapunov[0]
+        doc["certificates"][key] = [[10.0 * v for v in row] for row in doc["certificates"][key]]
+        return f"certificates.{key} x 10"
+    for controller in doc["controllers"].values():
+        controller["d"] = [[-v for v in row] for row in controller["d"]]
+        controller["c"] = [[-v for v in row] for row in controller["c"]]
+    doc.pop("discrete_controllers", None)
+    return "controller sign flipped"
+
+
+@pytest.mark.parametrize("path", sorted(GAINS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_a_tampered_certificate_is_refused(tmp_path, path):
+    from quad_control.synthesis.gainfile import GainFileError
+
+    doc = yaml.safe_load(path.read_text())
+    what = _tamper(doc)
+    target = tmp_path / path.name
+    target.write_text(yaml.safe_dump(doc))
+    with pytest.raises(GainFileError, match=str(target)):
+        load_gain_file(target, VehicleParams())
+    assert what
