@@ -59,7 +59,9 @@ def test_cli_errors(tmp_path, capsys):
 
 def _tamper(doc):
     """Break the certificate: scale one Lyapunov matrix by 10, or flip the controller's sign."""
-    lyapunov = sorted(k for k in doc.get("certificates", {}) if k.startswith("lyapunov/"))
+    from quad_control.synthesis.gainfile import is_lyapunov_key
+
+    lyapunov = sorted(k for k in doc.get("certificates", {}) if is_lyapunov_key(k))
     if lyapunov:
         key = lyapunov[0]
         doc["certificates"][key] = [[10.0 * v for v in row] for row in doc["certificates"][key]]

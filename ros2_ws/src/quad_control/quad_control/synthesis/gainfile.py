@@ -7,7 +7,7 @@ Layout (``format: quadft-gains/1``)::
     controllers:  {mode: {a, b, c, d, dt}}          continuous-time design
     discrete_controllers: {mode: {...}}            as flown at the control rate (settings.discretisation)
     achieved / seed_reference: {quantity: value}
-    certificates: {key: matrix or number}   (``lyapunov/<mode>`` keys are SPD matrices)
+    certificates: {key: matrix or number}   (``[<theorem>_]lyapunov/<mode>`` keys are SPD matrices)
     settings:     everything that determined the result
     solver:       name, versions, tolerances, status
     provenance:   package versions
@@ -214,6 +214,11 @@ def _controller(doc: Any, where: str) -> StateSpace:
     return StateSpace(a, b, c, d, dt)
 
 
+def is_lyapunov_key(key: str) -> bool:
+    """Certificate keys naming a Lyapunov matrix: ``lyapunov/<mode>``, ``<theorem>_lyapunov/<mode>``."""
+    return "/" in key and key.split("/", 1)[0].endswith("lyapunov")
+
+
 def _certificate_value(value: Any, where: str) -> Any:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         if not math.isfinite(value):
@@ -290,7 +295,7 @@ def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Des
     certificates = {}
     for key, value in (doc.get("certificates") or {}).items():
         cert = _certificate_value(value, f"{where}: certificates.{key}")
-        if key.startswith("lyapunov/") and not (isinstance(cert, np.ndarray) and is_pd(cert)):
+        if is_lyapunov_key(key) and not (isinstance(cert, np.ndarray) and is_pd(cert)):
             raise GainFileError(f"{where}: certificates.{key}: expected a symmetric positive definite matrix")
         certificates[key] = cert
     try:
