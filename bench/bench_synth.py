@@ -11,12 +11,14 @@ Run: ``.venv/bin/python bench/bench_synth.py [--repeats N]`` (needs the repo ven
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
 
 import control
 
 from quad_control.synthesis import ch5_designs
-from quad_control.synthesis.cli import SPECS_FILE
+from quad_control.synthesis.cli import SPECS_FILE, synthesise
 from quad_control.synthesis.full_order import shifted_plant
 from quad_control.synthesis.models import attitude_altitude
 from quad_control.synthesis.registry import builder, load_specs
@@ -58,8 +60,14 @@ def main() -> None:
             best = min(best, time.perf_counter() - t0)
         total += best
         print(f"  {name:28s} {best:8.2f} {best / baseline:10.2f}")
-    verdict = "MET" if total < 60 else ("over target" if total < 120 else "DEFECT (> 2 min)")
-    print(f"  {'total':28s} {total:8.2f} {total / baseline:10.2f}   target < 60 s: {verdict}")
+    print(f"  {'total, one after another':28s} {total:8.2f} {total / baseline:10.2f}")
+    # What `quad synth` does: the independent designs on both cores.
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        synthesise(list(specs), specs, params, Path(tmp), progress=lambda _: None, jobs=2)
+        wall = time.perf_counter() - t0
+    verdict = "MET" if wall < 60 else ("over target" if wall < 120 else "DEFECT (> 2 min)")
+    print(f"  {'quad synth --jobs 2 (wall)':28s} {wall:8.2f} {wall / baseline:10.2f}   target < 60 s: {verdict}")
 
 
 if __name__ == "__main__":

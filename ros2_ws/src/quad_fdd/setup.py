@@ -20,6 +20,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'fdd_node = quad_fdd.node:main',
         ],
     },
 )

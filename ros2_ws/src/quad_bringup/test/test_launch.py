@@ -49,7 +49,10 @@ def test_run_flies_records_and_reports(tmp_path, capsys):
     assert "not built yet" in printed and f"bag:    {out / 'bag'}" in printed
     log = read_flight(out / "bag")
     assert log.t.size == 251 and log.t[0] == 0.0 and log.t[-1] == pytest.approx(1.0)  # nothing lost
-    assert all(n == 251 for k, n in log.counts.items() if k not in ("/quad/ground_truth/faults", "/diagnostics"))
+    from quad_msgs_py import topics
+
+    streams = (topics.CLOCK, topics.SENSORS, topics.GROUND_TRUTH, topics.ROTOR_COMMANDS, topics.ROTOR_FORCES)
+    assert [log.counts[t.name] for t in streams] == [251] * len(streams)
     assert [k[1] for _, k in log.fault_events] == ["healthy", "loss_of_motor", "healthy"]
     assert log.sim_status["outcome"] == "completed"
     np.testing.assert_allclose(log.commands, 0.468 * 9.81 / 4)

@@ -252,3 +252,46 @@ def status_message(node_name: str, level: int, message: str, values: dict[str, o
         )
     )
     return msg
+
+
+def decision_to_diagnostics(faulty_motors: Sequence[int], residuals: Sequence[float], ns: int) -> DiagnosticArray:
+    """The detector's verdict as a ``DiagnosticArray`` (layout in the topic table)."""
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp_from_ns(ns)
+    faulty = ",".join(str(m) for m in faulty_motors)
+    msg.status.append(
+        DiagnosticStatus(
+            level=DiagnosticStatus.ERROR if faulty_motors else DiagnosticStatus.OK,
+            name="quad_fdd",
+            message=f"faulty motor(s) {faulty}" if faulty_motors else "healthy",
+            values=[KeyValue(key="faulty_motors", value=faulty)],
+        )
+    )
+    for index, residual in enumerate(residuals, start=1):
+        msg.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.ERROR if index in faulty_motors else DiagnosticStatus.OK,
+                name=f"quad_fdd/motor{index}",
+                hardware_id=f"M{index}",
+                values=[KeyValue(key="residual_n", value=repr(float(residual)))],
+            )
+        )
+    return msg
+
+
+def diagnostics_to_decision(msg: DiagnosticArray) -> tuple[tuple[int, ...], tuple[float, ...]]:
+    """(faulty motors, residuals [N]) from a decision ``DiagnosticArray``.
+
+    Raises
+    ------
+    MessageError
+        Missing the ``quad_fdd`` status or a motor's residual.
+    """
+    by_name = {s.name: {kv.key: kv.value for kv in s.values} for s in msg.status}
+    try:
+        text = by_name["quad_fdd"]["faulty_motors"]
+        faulty = tuple(int(m) for m in text.split(",")) if text else ()
+        residuals = tuple(float(by_name[f"quad_fdd/motor{i}"]["residual_n"]) for i in range(1, len(ROTOR_NAMES) + 1))
+    except (KeyError, ValueError) as exc:
+        raise MessageError(f"fault-decision DiagnosticArray is malformed: {exc!r}") from None
+    return faulty, residuals

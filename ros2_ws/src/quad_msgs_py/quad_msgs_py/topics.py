@@ -111,7 +111,19 @@ DIAGNOSTICS = Topic(
     "node health: status name = node name; values such as commands_accepted, commands_rejected, rejected_<reason>, outcome",
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS)
+FDD_DECISION = Topic(
+    "/quad/fdd/decision", "diagnostic_msgs/msg/DiagnosticArray", _STREAM, "quad_fdd",
+    "one per sensor sample, once the rotor command of that sample is in", "-",
+    "status 'quad_fdd' (level OK healthy, ERROR faulty; values faulty_motors = comma-separated motor numbers or empty) "
+    "then one status per motor (quad_fdd/motorN, values residual_n [N]); header.stamp = the sample's stamp",
+)
+FDD_RESIDUALS = Topic(
+    "/quad/fdd/residuals", "sensor_msgs/msg/JointState", _STREAM, "quad_fdd",
+    "one per sensor sample", BODY_FRAME,
+    "effort = estimated input fault d_i per rotor [N] (delivered minus commanded), position = estimated delivered force [N]",
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS)
 
 
 def topic_table_markdown() -> str:

@@ -1,0 +1,167 @@
+"""ROS 2 node ``quad_fdd``: the actuator fault detector behind the topic contract.
+
+Thin edge over :class:`quad_fdd.observer.ActuatorObserver` and
+:class:`quad_fdd.detector.FaultDetector`. Inputs are paired by stamp, never by
+arrival order: the sample stamped t_k is processed once both its sensor
+reading and the rotor command that answers it are in (correct with the
+reading, decide, then predict with the command), so the same inputs always
+give the same decisions. Publishes the decision and the residuals for every
+sample, and its health on ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import fields
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from quad_fdd.detector import DetectorConfig, FaultDetector, Recovery
+from quad_fdd.observer import ActuatorObserver, ObserverTuning
+from quad_msgs_py import topics
+from quad_msgs_py.conversions import (
+    MessageError,
+    decision_to_diagnostics,
+    forces_to_joint_state,
+    joint_state_to_forces,
+    ns_from_stamp,
+    odometry_to_state,
+    status_message,
+)
+from quad_msgs_py.runtime import run_node
+from quad_sim.errors import ParameterError
+from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
+from quad_sim.sensors import NoiseSpec
+
+NODE_NAME = "quad_fdd"
+NS_PER_S = 1_000_000_000
+_MAX_PENDING = 1000  # samples buffered while waiting for their partner message
+
+
+def _range(low: float, high: float) -> list[FloatingPointRange]:
+    return [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+
+
+class FddNode(Node):
+    """The detector node; see the module docstring and the topic table."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        fixed = dict(read_only=True)
+        self.declare_parameter("control_rate_hz", 250, ParameterDescriptor(description="sample rate of sensors and commands [Hz]", integer_range=[IntegerRange(from_value=1, to_value=10000, step=1)], **fixed))
+        for field in fields(VehicleParams):
+            low, high = VEHICLE_PARAM_RANGES[field.name]
+            self.declare_parameter(f"vehicle.{field.name}", field.default, ParameterDescriptor(description="observer model, see quad_sim.VehicleParams", floating_point_range=_range(low, high), **fixed))
+        for field in fields(NoiseSpec):
+            self.declare_parameter(f"noise.{field.name}", field.default, ParameterDescriptor(description="sensor variance the gain is designed for", floating_point_range=_range(0.0, 1.0), **fixed))
+        for field in fields(ObserverTuning):
+            self.declare_parameter(f"observer.{field.name}", field.default, ParameterDescriptor(description="see quad_fdd.observer.ObserverTuning", floating_point_range=_range(1e-9, 1e6), **fixed))
+        for field in fields(DetectorConfig):
+            default = field.default.value if isinstance(field.default, Recovery) else field.default
+            self.declare_parameter(f"detector.{field.name}", default, ParameterDescriptor(description="see quad_fdd.detector.DetectorConfig", **fixed))
+        self.observer, self.detector = self._cores_from_parameters()
+        self._sensors: dict[int, object] = {}
+        self._commands: dict[int, tuple[float, ...]] = {}
+        self._last_ns = -1
+        self.processed = 0
+        self.rejected = 0
+        self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
+        qos = topics.rclpy_qos
+        self._pub_decision = self.create_publisher(DiagnosticArray, topics.FDD_DECISION.name, qos(topics.FDD_DECISION))
+        self._pub_residuals = self.create_publisher(JointState, topics.FDD_RESIDUALS.name, qos(topics.FDD_RESIDUALS))
+        self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS))
+        self.create_subscription(JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS))
+
+    def _cores_from_parameters(self) -> tuple[ActuatorObserver, FaultDetector]:
+        value = lambda name: self.get_parameter(name).value  # noqa: E731
+        where = f"{NODE_NAME} parameters"
+        vehicle = VehicleParams.from_mapping({f.name: value(f"vehicle.{f.name}") for f in fields(VehicleParams)}, source=f"{where} vehicle.*")
+        noise = NoiseSpec.from_mapping({f.name: value(f"noise.{f.name}") for f in fields(NoiseSpec)}, source=f"{where} noise.*")
+        try:
+            tuning = ObserverTuning(**{f.name: value(f"observer.{f.name}") for f in fields(ObserverTuning)})
+            detector = {f.name: value(f"detector.{f.name}") for f in fields(DetectorConfig)}
+            detector["recovery"] = Recovery(detector["recovery"])
+            config = DetectorConfig(**detector)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{where}: {exc}") from None
+        return ActuatorObserver(vehicle, noise, 1.0 / value("control_rate_hz"), tuning), FaultDetector(config)
+
+    def _on_sensors(self, msg: Odometry) -> None:
+        stamp = ns_from_stamp(msg.header.stamp)
+        try:
+            state = odometry_to_state(msg)
+        except MessageError as exc:
+            self._reject(f"sensor sample at {stamp} ns: {exc}")
+            return
+        if stamp <= self._last_ns:
+            self._reject(f"sensor sample at {stamp} ns is not newer than the last processed {self._last_ns} ns")
+            return
+        self._sensors[stamp] = state
+        self._drain()
+
+    def _on_command(self, msg: JointState) -> None:
+        stamp = ns_from_stamp(msg.header.stamp)
+        try:
+            forces = joint_state_to_forces(msg)
+        except MessageError as exc:
+            self._reject(f"rotor command at {stamp} ns: {exc}")
+            return
+        if stamp <= self._last_ns or not all(math.isfinite(f) for f in forces):
+            self._reject(f"rotor command at {stamp} ns is stale or not finite")
+            return
+        self._commands[stamp] = forces
+        self._drain()
+
+    def _drain(self) -> None:
+        """Process every sample whose sensor reading and command are both in, oldest first."""
+        while True:
+            ready = [s for s in self._sensors if s in self._commands]
+            if not ready:
+                break
+            stamp = min(ready)
+            for older in [s for s in self._sensors if s < stamp]:
+                del self._sensors[older]  # superseded: its command never came
+            self._process(stamp, self._sensors.pop(stamp), self._commands.pop(stamp))
+        for pending in (self._sensors, self._commands):
+            while len(pending) > _MAX_PENDING:
+                del pending[min(pending)]
+
+    def _process(self, stamp: int, state, command) -> None:
+        estimate = self.observer.correct(state)
+        decision = self.detector.update(stamp, estimate.residuals, float(state[5]))
+        self.observer.predict(command)
+        self._last_ns = stamp
+        self.processed += 1
+        if not self.decisions or self.decisions[-1][1] != decision.faulty_motors:
+            self.decisions.append((stamp, decision.faulty_motors))
+            self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
+        self._pub_decision.publish(decision_to_diagnostics(decision.faulty_motors, estimate.residuals, stamp))
+        residuals = forces_to_joint_state(estimate.residuals, stamp)
+        residuals.position = [float(f) for f in estimate.rotor_forces]
+        self._pub_residuals.publish(residuals)
+        if stamp % NS_PER_S == 0:
+            self._publish_status(stamp)
+
+    def _reject(self, what: str) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f"ignored {what}", throttle_duration_sec=1.0)
+
+    def _publish_status(self, stamp: int) -> None:
+        level = DiagnosticStatus.WARN if self.rejected else DiagnosticStatus.OK
+        values = {"samples_processed": self.processed, "inputs_rejected": self.rejected, "faulty_motors": ",".join(map(str, self.decisions[-1][1])) if self.decisions else ""}
+        self._pub_diag.publish(status_message(NODE_NAME, level, "running", values, stamp))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``fdd_node``)."""
+    return run_node(FddNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
