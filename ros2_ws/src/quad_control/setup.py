@@ -20,6 +20,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'controller_node = quad_control.node:main',
         ],
     },
 )

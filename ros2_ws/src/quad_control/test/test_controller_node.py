@@ -1,0 +1,61 @@
+"""The closed loop as a ROS graph in one process: simulator + detector + controller recover from an ILOM fault."""
+
+import math
+
+import numpy as np
+import pytest
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from quad_control.node import ControllerNode
+from quad_fdd.node import FddNode
+from quad_msgs_py import topics
+from quad_msgs_py.conversions import odometry_to_state
+from quad_msgs_py.testing import isolated_graph
+from quad_sim.node import SimNode
+
+pytestmark = [pytest.mark.ros]
+
+
+class Truth(Node):
+    def __init__(self, context):
+        super().__init__("truth_probe", context=context)
+        self.states = []
+        self.create_subscription(Odometry, topics.GROUND_TRUTH.name, lambda m: self.states.append(odometry_to_state(m)), topics.rclpy_qos(topics.GROUND_TRUTH))
+
+
+def fly(mode_source, duration=9.0):
+    faults = "[{type: loss_of_motor, motor: 3, intervals: [[2.0, 6.0]]}]"
+    with isolated_graph() as graph:
+        sim = SimNode(context=graph.context, parameter_overrides=[
+            Parameter("duration_s", value=duration), Parameter("faults", value=faults), Parameter("seed", value=4),
+            Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2 if mode_source == "fdd" else 1),
+        ])
+        nodes = [sim, ControllerNode(context=graph.context, parameter_overrides=[
+            Parameter("mode_source", value=mode_source), Parameter("reference", value="[[0, 0, 0, 0], [1, 0, 0, 0.3], [4, 0, 0, 0]]"),
+        ]), Truth(graph.context)]
+        if mode_source == "fdd":
+            nodes.append(FddNode(context=graph.context))
+        graph.add(*nodes)
+        graph.spin_until(lambda: sim.finished, timeout_s=120)
+        return sim, nodes[1], np.array(nodes[2].states)
+
+
+def test_switched_scheme_with_the_detector_recovers_from_a_lost_motor():
+    sim, controller, truth = fly("fdd")
+    assert sim.sim.outcome.value == "completed"
+    switches = [(t / 1e9, mode) for t, mode in controller.switch_log]
+    assert [m for _, m in switches] == ["faulty", "healthy"]
+    assert 2.0 < switches[0][0] < 2.1  # detection latency < 100 ms
+    assert 6.0 < switches[1][0] < 6.3  # residual recovery: the probe force shows the motor is back
+    tilt = np.degrees(np.abs(truth[:, :2])).max()
+    assert tilt < 30.0
+    assert abs(truth[-1, 5]) < 0.3  # spin stopped after the motor came back
+    assert np.abs(truth[-250:, 9:12]).max() < 0.5  # velocities back near the (zero) reference
+
+
+def test_healthy_only_controller_loses_the_vehicle():
+    sim, controller, truth = fly("healthy_only")
+    assert controller.switch_log == []
+    assert sim.sim.outcome.value == "vehicle_lost" or np.degrees(np.abs(truth[:, :2])).max() > 45.0
