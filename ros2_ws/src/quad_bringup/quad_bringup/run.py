@@ -17,8 +17,7 @@ from quad_bringup.launcher import Launch, LaunchError, NodeSpec
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
 
 NOT_BUILT = (
-    "Closed-loop control is not built yet: the rotors get the open-loop hover feed-forward "
-    "m g / 4 and nothing corrects a fault or a disturbance. The controllers land with later issues."
+    "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."
 )
 
 
@@ -44,12 +43,11 @@ def resolve_scenario(arg: str | None) -> Path:
 
 def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag`."""
-    params = scenario.node_parameters(recording=True)
-    return [
-        NodeSpec("recorder", "quad_bringup.recorder", {"output": str(bag), "use_sim_time": True}),
-        NodeSpec("feedforward", "quad_bringup.feedforward_node", params["feedforward"]["ros__parameters"]),
-        NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"]["ros__parameters"]),
-    ]
+    params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=True).items()}
+    modules = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node"}
+    nodes = [NodeSpec("recorder", "quad_bringup.recorder", {"output": str(bag), "use_sim_time": True})]
+    nodes += [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
+    return nodes + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     bag = run_dir / "bag"
     print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated) -> {run_dir}")
-    print(f"quad run: NOTE {NOT_BUILT}")
+    if scenario.controller == "feedforward":
+        print(f"quad run: NOTE {NOT_BUILT}")
     launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
@@ -98,7 +97,8 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, wall_s: float) -> int:
     plot = run_dir / "plots" / "flight.png"
     plot_flight(log, plot, f"{scenario.name}: {scenario.description}".strip(": "))
     report_md, report_json = run_dir / "report.md", run_dir / "report.json"
-    write_report(summary, scenario.name, [NOT_BUILT], report_md, report_json)
+    notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
+    write_report(summary, scenario.name, notes, report_md, report_json)
     print(
         f"quad run: {summary['outcome']} after {summary['simulated_s']:.2f} s simulated in {wall_s:.1f} s wall "
         f"({summary['real_time_factor']:.1f}x real time)"

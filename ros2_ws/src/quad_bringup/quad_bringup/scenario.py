@@ -14,7 +14,11 @@ Schema (every key optional except ``name``)::
     noise: {roll: 6.0e-5, ...}   # variances (quad_sim.sensors.NoiseSpec fields)
     initial_state: [12 numbers]  # [phi theta psi p q r x y z vx vy vz]
     faults: [...]                # quad_sim.faults.FaultSchedule.from_config entries
-    controller: feedforward      # the only one until the control issue lands
+    controller: switched         # switched | healthy_only | feedforward (open-loop hover)
+    inner_design: ch6_ilom_inner # inner-loop gain file (switched / healthy_only)
+    reinitialise: true           # bumpless re-initialisation (6.61) at each switch
+    reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s]
+    detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
 
 Loading validates everything by building the core objects the nodes will build,
 so a bad file fails here, naming the file and the key, before any process starts.
@@ -37,11 +41,12 @@ from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 from quad_sim.simulation import SimConfig, SimMode
 
-CONTROLLERS = ("feedforward",)
+CONTROLLERS = ("switched", "healthy_only", "feedforward")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
     "sensor_delay_s", "vehicle", "noise", "initial_state", "faults", "controller",
+    "inner_design", "reinitialise", "reference", "detector",
 }
 
 
@@ -72,6 +77,10 @@ class Scenario:
     controller: str
     source: str
     raw_faults: tuple
+    inner_design: str = "ch6_ilom_inner"
+    reinitialise: bool = True
+    reference: tuple = ((0.0, 0.0, 0.0, 0.0),)
+    detector: Mapping[str, Any] | None = None
 
     def node_parameters(self, recording: bool) -> dict[str, dict[str, Any]]:
         """``{node_name: {"ros__parameters": {...}}}`` for the simulator and the command source.
@@ -89,16 +98,34 @@ class Scenario:
             "sensor_delay_s": float(sim.sensor_delay_s),
             "initial_state": [float(v) for v in sim.initial_state],
             "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True).strip(),
-            "wait_for_sensor_subscribers": 1 + int(recording),
             "wait_for_command_publishers": 1,
             "wait_for_all_topics": recording,
         }
         quad_sim.update({f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()})
         quad_sim.update({f"noise.{k}": v for k, v in asdict(sim.noise).items()})
-        return {
-            "quad_sim": {"ros__parameters": quad_sim},
-            "feedforward": {"ros__parameters": {"use_sim_time": True, "hover_force": sim.params.hover_force}},
-        }
+        vehicle = {f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()}
+        nodes = {"quad_sim": quad_sim}
+        if self.controller == "feedforward":
+            nodes["feedforward"] = {"use_sim_time": True, "hover_force": sim.params.hover_force}
+        else:
+            nodes["quad_control"] = {
+                "use_sim_time": True,
+                "inner_design": self.inner_design,
+                "mode_source": "fdd" if self.controller == "switched" else "healthy_only",
+                "reinitialise": self.reinitialise,
+                "reference": yaml.safe_dump([list(r) for r in self.reference], default_flow_style=True).strip(),
+                **vehicle,
+            }
+        if self.controller == "switched":
+            nodes["quad_fdd"] = {
+                "use_sim_time": True,
+                "control_rate_hz": sim.control_rate_hz,
+                **vehicle,
+                **{f"noise.{k}": v for k, v in asdict(sim.noise).items()},
+                **{f"detector.{k}": v for k, v in (self.detector or {}).items()},
+            }
+        quad_sim["wait_for_sensor_subscribers"] = (2 if self.controller == "switched" else 1) + int(recording)
+        return {name: {"ros__parameters": p} for name, p in nodes.items()}
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -136,7 +163,7 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
             raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected {getattr(kind, '__name__', kind)}")
         return value
 
-    controller = typed("controller", str, "feedforward")
+    controller = typed("controller", str, "switched")
     if controller not in CONTROLLERS:
         raise ScenarioError(f"{source}: key 'controller' = {controller!r}: expected one of {list(CONTROLLERS)}")
     mode_text = typed("mode", str, "lockstep")
@@ -171,6 +198,19 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
     except ParameterError as exc:
         message = str(exc)
         raise ScenarioError(message if message.startswith(source) else f"{source}: {message}") from None
+    inner_design = typed("inner_design", str, "ch6_ilom_inner")
+    from quad_control.synthesis.cli import GAINS_DIR  # pure module: the gain-file directory
+
+    if controller != "feedforward" and not (GAINS_DIR / f"{inner_design}.yaml").exists():
+        raise ScenarioError(f"{source}: key 'inner_design' = {inner_design!r}: no gain file {GAINS_DIR / (inner_design + '.yaml')}")
+    reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
+    if not isinstance(reference, list) or not reference or any(
+        not isinstance(r, list) or len(r) != 4 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in r) for r in reference
+    ):
+        raise ScenarioError(f"{source}: key 'reference' = {reference!r}: expected a list of [t, vx, vy, vz] rows")
+    detector = data.get("detector") or {}
+    if not isinstance(detector, Mapping):
+        raise ScenarioError(f"{source}: key 'detector': expected a mapping of DetectorConfig fields")
     return Scenario(
         name=name,
         description=typed("description", str, ""),
@@ -178,4 +218,8 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
         controller=controller,
         source=source,
         raw_faults=tuple(raw_faults),
+        inner_design=inner_design,
+        reinitialise=bool(typed("reinitialise", bool, True)),
+        reference=tuple(tuple(float(v) for v in r) for r in reference),
+        detector=dict(detector),
     )

@@ -1,16 +1,20 @@
-# Default scenario of `./quad run` until the closed-loop controllers exist:
-# the plant at hover with the open-loop feed-forward m g / 4 per rotor, sensor
-# noise of the seed (6.6), and motor 3 losing 20 % of its effectiveness at 4 s.
-# Nothing corrects it, so the vehicle pitches away: that is what the flight shows.
-name: hover_feedforward
-description: open-loop hover, motor 3 at 80 % from t = 4 s (no controller yet)
-duration_s: 6.0
+# Default scenario of `./quad run`: the seed's intermittent loss of motor 3 (6.6.2,
+# Fig. 6.19) flown by the chapter-6 switched scheme on the detector's decisions.
+# Motor 3 is off during 20-39, 45-60, 75-85, 92-104, 107-110 and 114-120 s; the
+# heave-velocity profile approximates Fig. 6.19 (the text gives no levels: climb,
+# hover and descend at 0 / +-0.5 m/s with every level spanning fault switches).
+name: ilom_switched
+description: intermittent loss of motor 3 (seed Fig. 6.19), switched recovery with the detector
+duration_s: 125.0
 seed: 1
 mode: lockstep
 control_rate_hz: 250
 physics_rate_hz: 1000
-controller: feedforward
+controller: switched
+inner_design: ch6_ilom_inner
+reinitialise: true
+reference: [[0, 0, 0, 0], [10, 0, 0, 0.5], [30, 0, 0, 0], [50, 0, 0, -0.5], [70, 0, 0, 0], [90, 0, 0, 0.5], [105, 0, 0, 0]]
 faults:
-  - type: loss_of_effectiveness
+  - type: loss_of_motor
     motor: 3
-    profile: {steps: {initial: 1.0, steps: [[4.0, 0.8]]}}
+    intervals: [[20, 39], [45, 60], [75, 85], [92, 104], [107, 110], [114, 120]]

@@ -20,6 +20,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
 
 SHORT = {
     "name": "smoke",
+    "controller": "feedforward",
     "duration_s": 1.0,
     "seed": 5,
     "faults": [{"type": "loss_of_motor", "motor": 2, "intervals": [[0.5, 0.7]]}],
@@ -46,7 +47,7 @@ def test_run_flies_records_and_reports(tmp_path, capsys):
     out = tmp_path / "run"
     assert main([str(write(tmp_path, SHORT)), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "not built yet" in printed and f"bag:    {out / 'bag'}" in printed
+    assert "Open-loop feed-forward" in printed and f"bag:    {out / 'bag'}" in printed
     log = read_flight(out / "bag")
     assert log.t.size == 251 and log.t[0] == 0.0 and log.t[-1] == pytest.approx(1.0)  # nothing lost
     from quad_msgs_py import topics
@@ -115,3 +116,25 @@ def test_corrupt_bag_gives_a_clear_error(tmp_path):
         read_flight(bag)
     with pytest.raises(FlightLogError):
         read_flight(tmp_path / "missing")
+
+
+def test_switched_recovery_through_the_launcher(tmp_path):
+    # Every node in its own process: sim, detector, controller, recorder.
+    scenario = {
+        "name": "ilom_short",
+        "duration_s": 8.0,
+        "seed": 3,
+        "controller": "switched",
+        "reference": [[0, 0, 0, 0], [1, 0, 0, 0.3], [4, 0, 0, 0]],
+        "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[2.0, 6.0]]}],
+    }
+    out = tmp_path / "run"
+    assert main([str(write(tmp_path, scenario)), "--out", str(out)]) == 0
+    log = read_flight(out / "bag")
+    assert log.sim_status["outcome"] == "completed" and log.t[-1] == pytest.approx(8.0)
+    assert np.degrees(np.abs(log.truth[:, :2])).max() < 30.0
+    assert abs(log.truth[-1, 5]) < 0.3  # the spin stopped once motor 3 was back
+    assert log.counts["/quad/fdd/decision"] == 2001
+    # The motor-3 command carries the probe force only while the controller is in faulty mode.
+    faulty = (log.command_t > 2.1) & (log.command_t < 6.0)
+    assert np.all(log.commands[faulty, 2] >= 0.3 - 1e-12)

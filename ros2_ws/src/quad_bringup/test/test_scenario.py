@@ -14,7 +14,8 @@ def test_shipped_scenarios_load_and_map_to_node_parameters():
         scenario = load_scenario(path)
         params = scenario.node_parameters(recording=True)["quad_sim"]["ros__parameters"]
         assert params["duration_s"] == scenario.sim.duration_s
-        assert params["wait_for_sensor_subscribers"] == 2 and params["wait_for_all_topics"] is True
+        readers = {"switched": 2, "healthy_only": 1, "feedforward": 1}[scenario.controller]
+        assert params["wait_for_sensor_subscribers"] == readers + 1 and params["wait_for_all_topics"] is True
         # The fault text handed to the node parses back to the same schedule.
         from quad_sim.faults import FaultSchedule
 
@@ -30,6 +31,8 @@ def test_shipped_scenarios_load_and_map_to_node_parameters():
         ("name: x\nduration_s: -1\n", "key 'duration_s' = -1.0"),
         ("name: x\nseed: 1.5\n", "key 'seed' = 1.5: expected int"),
         ("name: x\ncontroller: pid\n", "key 'controller' = 'pid'"),
+        ("name: x\ninner_design: ch9_magic\n", "key 'inner_design' = 'ch9_magic': no gain file"),
+        ("name: x\nreference: [[0, 1]]\n", "key 'reference'"),
         ("name: x\nvehicle: {mass: 0}\n", r"key 'vehicle': VehicleParams.mass = 0"),
         ("name: x\nnoise: {yaw: -1}\n", r"key 'noise': NoiseSpec.yaw = -1"),
         ("name: x\nfaults: [{type: loss_of_motor, motor: 9, intervals: [[1, 2]]}]\n", r"key 'faults'\[0\]: LossOfMotor: motor 9"),
