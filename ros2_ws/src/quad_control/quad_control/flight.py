@@ -1,4 +1,4 @@
-"""ROS-free closed-loop flight: plant + sensors + outer velocity loop + switched inner loop (seed 6.6).
+"""ROS-free closed-loop flight: plant + sensors + outer velocity loop + switched inner loop (seed 6.6, 7.6).
 
 :func:`fly` runs the loop of seed Fig. 6.1 in one process at the inner-loop rate,
 the outer loop every ``outer.pi.dt / inner.dt`` periods, and returns a
@@ -15,6 +15,13 @@ Reference profiles: the seed prints its heave-velocity demands only as plots
 (Figs. 6.14, 6.19). :data:`FIG_6_14_HEAVE` and :data:`FIG_6_19_HEAVE` approximate
 them by piecewise-constant levels of 0 and +/-0.5 m/s (the magnitude the text
 gives, 6.6.1); see their docstrings for the breakpoints and why.
+
+Chapter 7 (:func:`chapter7_flight`): the inner loop is a
+:class:`~quad_control.min_switching.MinSwitchingInnerLoop`, which picks its gain from
+the measured state and reads no fault mode (``mode_signal=None``); the scenario is
+the time-varying loss of effectiveness of motor 3 of seed Fig. 7.10
+(:data:`FIG_7_10_EFFECTIVENESS`) under the heave demand of Fig. 7.11(a)
+(:data:`FIG_7_11_HEAVE`), both approximated from the text of 7.6.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, InnerLoopOptions, Problem
+from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import VelocityLoop
 from quad_control.synthesis.gainfile import load_gain_file
 from quad_sim.dynamics import Plant
@@ -89,6 +97,20 @@ FIG_6_14_HEAVE = HeaveProfile((5.0, 15.0, 30.0), (0.0, 0.5, 0.0, -0.5))
 #: descend over the recovery at 60 s).
 FIG_6_19_HEAVE = HeaveProfile((10.0, 30.0, 50.0, 70.0, 90.0, 105.0), (0.0, 0.5, 0.0, -0.5, 0.0, 0.5, 0.0))
 
+#: Seed Fig. 7.10, approximated: effectiveness k = 1 - LOE of motor 3 as ``(t [s], k)`` knots
+#: (piecewise linear, a repeated time is a step). The figure is not printed; 7.6 names its
+#: levels and times only: "LOE = 0.4" at t = 10 s, "a small fault, e.g. LOE = 0.1 at t = 32 s",
+#: "LOE = 0.5" at t = 40 s. Read as steps, with a return to fault-free at 25 s in between
+#: (the text calls the 0.1 at 32 s a new small fault, not a partial recovery; 25 s is our
+#: choice), and the 0.5 (the polytope's degraded vertex) held to the end.
+FIG_7_10_EFFECTIVENESS = ((0.0, 1.0), (10.0, 1.0), (10.0, 0.6), (25.0, 0.6), (25.0, 1.0), (32.0, 1.0), (32.0, 0.9), (40.0, 0.9), (40.0, 0.5))
+#: Seed Fig. 7.11(a), approximated: the heave demand is not printed either; levels of 0 and
+#: +/-0.5 m/s as in chapter 6, each fault change inside a level (onset at 10 s in a climb,
+#: recovery at 25 s in a descent, 32 s in a hover, 40 s in a climb). Horizontal demands are 0 (7.6).
+FIG_7_11_HEAVE = HeaveProfile((5.0, 15.0, 20.0, 28.0, 36.0, 44.0), (0.0, 0.5, 0.0, -0.5, 0.0, 0.5, 0.0))
+#: Length of the seed's chapter-7 flights [s] (its last quoted event is at t = 44 s).
+CH7_DURATION_S = 50.0
+
 
 @dataclass(frozen=True)
 class DelayedFaultMode:
@@ -149,7 +171,8 @@ class FlightRecord:
     mode : numpy.ndarray of int, shape (N,)
         True operating mode of the watched motor: 1 fault-free, 2 faulty (seed Fig. 6.22).
     controller : numpy.ndarray of int, shape (N,)
-        Active controller: 1 healthy, 2 faulty.
+        Active controller (the mode the inner loop used): 1 healthy (chapter 7: the healthy
+        vertex or the constant gain), 2 faulty (chapter 7: the degraded vertex).
     lost_at : float or None
         Time [s] the vehicle was lost (the record stops there), None if it flew the whole duration.
     """
@@ -175,10 +198,10 @@ def fly(
     plant: Plant,
     sensors: SensorModel,
     outer: VelocityLoop,
-    inner: InnerLoop,
+    inner: InnerLoop | MinSwitchingInnerLoop,
     reference: Reference,
     duration: float,
-    mode_signal: ModeSignal,
+    mode_signal: ModeSignal | None,
 ) -> FlightRecord:
     """Fly the closed loop for `duration` [s] from the plant's current state.
 
@@ -190,14 +213,16 @@ def fly(
         Measurement noise (and delay).
     outer : VelocityLoop
         Outer PI velocity loop; its sample time must be a whole number of inner periods.
-    inner : InnerLoop
-        Inner switched loop; its sample time is the control period.
+    inner : InnerLoop or MinSwitchingInnerLoop
+        Inner loop; its sample time is the control period.
     reference : callable
         ``t -> (vx, vy, vz)`` world velocity demand [m/s].
     duration : float
         Flight time [s], > 0.
-    mode_signal : callable
-        ``(t, measured) -> "healthy" | "faulty"``, e.g. :class:`DelayedFaultMode`.
+    mode_signal : callable or None
+        ``(t, measured) -> "healthy" | "faulty"``, e.g. :class:`DelayedFaultMode`, for an
+        inner loop that reads the fault mode (``inner.reads_fault_mode``); None for one
+        that does not (chapter 7).
 
     Returns
     -------
@@ -211,6 +236,9 @@ def fly(
         raise ValueError(f"fly: outer-loop period {outer.pi.dt} s is not a whole number of inner periods {dt} s")
     if not (math.isfinite(duration) and duration > 0.0):
         raise ValueError(f"fly: duration = {duration!r} s, expected > 0")
+    if inner.reads_fault_mode != (mode_signal is not None):
+        need = "needs a mode_signal" if inner.reads_fault_mode else "reads no fault mode: pass mode_signal=None"
+        raise ValueError(f"fly: the inner loop {type(inner).__name__} {need}")
     n = int(round(duration / dt))
     t0 = plant.time
     motor = inner.faulty_motor
@@ -229,13 +257,13 @@ def fly(
         ref = reference(t)
         if k % every == 0:
             setpoint = outer.step(ref, y[9:12], float(y[2]))
-        active = mode_signal(t, y)
+        active = None if mode_signal is None else mode_signal(t, y)
         command = inner.step(setpoint, y, active)
         state[k], measured[k], v_ref[k] = x, y, ref
         att_ref[k], thrust[k], commands[k] = command.reference, setpoint.thrust, command.forces
         forces[k] = plant.rotor_forces
         mode[k] = 1 if plant.faults.motor_state(motor, t).kind is FaultKind.HEALTHY else 2
-        controller[k] = CONTROLLER_INDEX[active]
+        controller[k] = CONTROLLER_INDEX[command.mode]
         try:
             x = plant.step(command.forces, dt)
         except SingularAttitudeError:
@@ -327,3 +355,61 @@ def chapter6_flight(
     plant = Plant(params, faults)
     sensors = SensorModel(noise, np.random.default_rng(seed))
     return fly(plant, sensors, outer, inner, reference, duration, mode_signal)
+
+
+def loss_of_effectiveness_schedule(points: Sequence[Sequence[float]] = FIG_7_10_EFFECTIVENESS, motor: int = 3) -> FaultSchedule:
+    """Time-varying loss of effectiveness of `motor`: ``(t [s], k)`` knots, default :data:`FIG_7_10_EFFECTIVENESS`."""
+    return FaultSchedule.from_config([{"type": "loss_of_effectiveness", "motor": motor, "profile": {"points": [list(p) for p in points]}}])
+
+
+def chapter7_flight(
+    design: str,
+    duration: float = CH7_DURATION_S,
+    *,
+    faults: FaultSchedule | None = None,
+    reference: Reference | None = None,
+    options: MinSwitchingOptions = MinSwitchingOptions(),
+    noise: NoiseSpec = NoiseSpec(),
+    seed: int = 0,
+    params: VehicleParams | None = None,
+    gains_dir: Path = GAINS_DIR,
+) -> FlightRecord:
+    """Fly the seed 7.6 scenario from hover at the origin with a chapter-7 state-feedback gain file; no fault detector.
+
+    Parameters
+    ----------
+    design : str
+        Gain file stem: ``ch7_switched_hinf_min``, ``ch7_switched_hinf_relaxed``,
+        ``ch7_switched_h2_min``, ``ch7_switched_h2_relaxed`` or ``ch7_robust_h2_constant``;
+        the outer loop is ``ch6_outer_pi``.
+    duration : float
+        Flight time [s].
+    faults : FaultSchedule, optional
+        Default :func:`loss_of_effectiveness_schedule` (Fig. 7.10 on the design's faulty motor).
+    reference : callable, optional
+        ``t -> (vx, vy, vz)`` [m/s]; default :data:`FIG_7_11_HEAVE`.
+    options : MinSwitchingOptions
+        Switching rule (default the design's own), rotor-lag compensation, heading.
+    noise : NoiseSpec
+        Sensor noise variances; the seed's by default.
+    seed : int
+        Seed of the sensor noise.
+    params : VehicleParams, optional
+        Vehicle; Table 4.1 by default (the gain files are re-checked against it).
+    gains_dir : Path
+        Where the gain files are.
+
+    Returns
+    -------
+    FlightRecord
+        ``controller`` is the gain the state-dependent rule picked (1 healthy vertex or constant, 2 degraded).
+    """
+    params = params or VehicleParams()
+    inner_design = load_gain_file(Path(gains_dir) / f"{design}.yaml", params)
+    outer_design = load_gain_file(Path(gains_dir) / "ch6_outer_pi.yaml", params)
+    inner = MinSwitchingInnerLoop(inner_design, params, options)
+    faults = loss_of_effectiveness_schedule(motor=inner.faulty_motor) if faults is None else faults
+    outer = VelocityLoop(outer_design.discrete_controllers["healthy"], params)
+    plant = Plant(params, faults)
+    sensors = SensorModel(noise, np.random.default_rng(seed))
+    return fly(plant, sensors, outer, inner, FIG_7_11_HEAVE if reference is None else reference, duration, None)

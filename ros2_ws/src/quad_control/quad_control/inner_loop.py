@@ -64,8 +64,12 @@ from quad_sim.params import VehicleParams
 HEALTHY = "healthy"
 FAULTY = "faulty"
 MODES = (HEALTHY, FAULTY)
-#: Controller index per mode, as plotted by the seed (Figs. 6.13, 6.22: 1 fault-free, 2 faulty).
-CONTROLLER_INDEX = {HEALTHY: 1, FAULTY: 2}
+#: Chapter 7 (:mod:`quad_control.min_switching`): the degraded LOE vertex, and the one gain of a constant design.
+DEGRADED = "degraded"
+COMMON = "common"
+#: Controller index per mode, as plotted by the seed (Figs. 6.13, 6.22: 1 fault-free, 2 faulty;
+#: chapter 7: 1 healthy vertex or the constant gain, 2 degraded vertex).
+CONTROLLER_INDEX = {HEALTHY: 1, FAULTY: 2, DEGRADED: 2, COMMON: 1}
 
 
 class Problem(Enum):
@@ -220,6 +224,9 @@ class InnerLoop:
     dt : float
         Control period [s] (the controllers' sample time).
     """
+
+    #: The chapter-6 loop follows the fault mode it is given each sample (see :func:`quad_control.flight.fly`).
+    reads_fault_mode = True
 
     def __init__(
         self,

@@ -1,0 +1,399 @@
+"""Chapter-7 inner loop: state-dependent (relaxed) min-switching state feedback that reads no fault mode.
+
+Seed 7.5, Figs. 7.1/7.6: the outer velocity loop's ``phi_d``, ``theta_d`` (and a
+fixed heading ``psi_d``) are tracked by a state feedback on the augmented state
+of (7.83)::
+
+    x~ = [phi - phi_d, theta - theta_d, psi - psi_d, p, q, r, z_phi, z_theta, z_psi]
+    z' = [phi_d, theta_d, psi_d] - [phi, theta, psi]          (integrals of e_eta, 7.82)
+    u  = trim + K_sigma x~                                      (seed: u = +K x~, no minus sign)
+
+with the gain of the vertex sigma picked by the rule of the design, on the
+*measured* augmented state at every control period, with no fault detector:
+
+- ``"min"``: sigma = argmin_i x~' P_i x~ (7.12 / 7.69);
+- ``"relaxed"``: keep the active i while x~' P_i x~ <= mu min_j x~' P_j x~, else the
+  argmin (7.28 / 7.75), with the design's mu;
+- ``"constant"``: the one gain of ``ch7_robust_h2_constant`` (7.5.3), never switches.
+
+``P_i`` are the gain file's ``lyapunov/<mode>`` certificates and ``K_i`` its
+``controllers[mode].d`` (shape (4, 9), N per state unit). The signs agree with
+:func:`quad_control.synthesis.augmented_model.integral_augmented`: its A~ has
+``z' = -angles`` (r_ref = 0), which is the derivative of the integral of the error
+``reference - angle``; the design's loop is ``x~' = (A~ + B~_j K_i) x~``.
+
+Reference entry. (7.83) keeps the raw angles in x~ and lets r_ref enter the
+integrators only. Here the angle entries are the *errors* ``angle - reference``:
+the rotational model's A has no angle columns (phi' = p, ... at hover), so for a
+constant reference the shifted state obeys exactly the design model, and the
+reference also acts through the angle gains, not only through the integrators
+(the outer loop, designed for an inner bandwidth of 3.5 rad/s, needs that).
+``MinSwitchingOptions(error_coordinates=False)`` flies the literal (7.83) form.
+
+Discretisation (explicit, at the control period ``MinSwitchingOptions.dt``, default
+0.004 s = 250 Hz, the inner rate of chapter 6; the chapter-7 gain files carry no
+discretisation): the gains are static, so they are used as designed; the integrators are
+forward Euler, ``z[k+1] = z[k] + dt e[k]`` with ``u[k]`` using ``z[k]`` -- the exact
+zero-order-hold discretisation of ``z' = e`` for the held sample e[k]. The yaw error
+is wrapped to [-pi, pi]. The integrators are not frozen at the rotor limits (the
+design has no saturation; in the 7.6 flights the switched designs send ~99 % of
+their rotor commands inside the limits).
+
+Trim and rotors. ``trim = u_f / 4`` per rotor (u_f from the outer loop); the design
+inputs are rotor-force deviations. The plant's 0.2 s rotor lag is in no chapter-7
+design model. :func:`frozen_loop_radius` closes each gain around each vertex *with*
+the lag at the control rate (zero-order hold, the forward-Euler integrators, the
+compensator if any). By default (``rotor_lag_compensation_s="auto"``) the loop uses
+the chapter-6 :class:`~quad_control.inner_loop.RotorLagCompensator` (target 0.05 s)
+only when some frozen loop is unstable without it. Measured on the committed files
+(``test/test_flight_ch7.py``): the switched H-inf gains tolerate the 0.2 s lag (and,
+under the seed's sensor noise, fly *better* without the compensator, whose gain of
+~3.9 on the demand change amplifies the noise into the rotor limits: the relaxed
+H-inf loop is lost at 3.7 s with it); the switched H2 gains need it; the constant
+robust H2 gain is unstable on both vertices without it and still on the degraded
+one at 0.05 s (radius 1.0089; 0.02 s would be stable).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+import scipy.linalg
+
+from quad_control.inner_loop import COMMON, RotorLagCompensator
+from quad_control.outer_loop import AttitudeSetpoint
+from quad_control.synthesis.design import Design, DesignKind
+from quad_control.synthesis.models import build_model
+from quad_control.synthesis.switching_rules import lyapunov_values
+from quad_sim.linearisation import LinearModel
+from quad_sim.params import VehicleParams
+
+#: Model every chapter-7 state-feedback gain file must be designed for.
+AUGMENTED_MODEL = "ch7_augmented_rotational"
+STATE_SIZE = 9
+#: Inner-loop period [s] (DESIGN.md: a few hundred Hz; the chapter-6 gain files' 250 Hz).
+DEFAULT_DT_S = 0.004
+#: ``rotor_lag_compensation_s`` value that compensates only designs whose frozen loops need it.
+AUTO = "auto"
+#: Target rotor time constant [s] used by :data:`AUTO` (the chapter-6 choice, :class:`~quad_control.inner_loop.InnerLoopOptions`).
+AUTO_COMPENSATION_S = 0.05
+
+
+class SwitchingRule(Enum):
+    """How the gain is chosen each period."""
+
+    MIN = "min"  # seed (7.12) / (7.69)
+    RELAXED = "relaxed"  # seed (7.28) / (7.75)
+    CONSTANT = "constant"  # one common gain (seed 7.5.3)
+
+
+@dataclass(frozen=True)
+class MinSwitchingOptions:
+    """Settings of :class:`MinSwitchingInnerLoop` beyond the gain file.
+
+    Attributes
+    ----------
+    rule : str or None
+        ``"min"``, ``"relaxed"`` or ``"constant"``; None takes the design's own:
+        ``"constant"`` for a ``state_feedback`` file, ``"relaxed"`` for a switched file
+        solved with mu > 1, ``"min"`` otherwise. ``"min"`` is also allowed on a relaxed
+        design (the relaxed inequalities (7.74)/(7.27) imply the min-switching ones,
+        since mu P_j >= P_j), which compares the two rules on the same gains.
+    rotor_lag_compensation_s : float, None or "auto"
+        Target rotor time constant ``tau_c`` [s] of the
+        :class:`~quad_control.inner_loop.RotorLagCompensator`, in ``(0, tau]``; None
+        sends the demands as they are; ``"auto"`` uses :data:`AUTO_COMPENSATION_S` only
+        if a frozen loop (:func:`frozen_loop_radius`) is unstable without compensation.
+    heading : float
+        Yaw reference ``psi_d`` [rad].
+    error_coordinates : bool
+        True: angle entries of x~ are ``angle - reference`` (see the module notes);
+        False: the raw angles of (7.83), the reference entering through the integrators only.
+    dt : float
+        Control period [s], > 0.
+    """
+
+    rule: str | None = None
+    rotor_lag_compensation_s: float | str | None = AUTO
+    heading: float = 0.0
+    error_coordinates: bool = True
+    dt: float = DEFAULT_DT_S
+
+    def __post_init__(self) -> None:
+        if self.rule is not None and self.rule not in {r.value for r in SwitchingRule}:
+            raise ValueError(f"MinSwitchingOptions.rule = {self.rule!r}: expected None or one of {[r.value for r in SwitchingRule]}")
+        lag = self.rotor_lag_compensation_s
+        if lag is not None and lag != AUTO and not (isinstance(lag, (int, float)) and math.isfinite(lag) and lag > 0.0):
+            raise ValueError(f"MinSwitchingOptions.rotor_lag_compensation_s = {lag!r}: expected a time constant > 0 s, None or {AUTO!r}")
+        if not math.isfinite(self.heading):
+            raise ValueError(f"MinSwitchingOptions.heading = {self.heading!r}: expected a finite angle [rad]")
+        if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
+            raise ValueError(f"MinSwitchingOptions.dt = {self.dt!r}: expected a control period > 0 s")
+
+
+@dataclass(frozen=True)
+class MinSwitchingCommand:
+    """One sample of the chapter-7 inner loop.
+
+    Attributes
+    ----------
+    forces : tuple of 4 float
+        Rotor force demands f1..f4 sent to the plant [N], within the rotor limits.
+    reference : tuple of 3 float
+        ``(phi_d, theta_d, psi_d)`` [rad].
+    error : tuple of 3 float
+        ``reference - measured angles`` [rad] (yaw wrapped to [-pi, pi]).
+    deviation : tuple of 4 float
+        ``K_sigma x~`` [N] (before trim, compensation and clipping).
+    mode : str
+        Mode of the gain used this sample (a vertex name, or ``"common"`` for the constant gain).
+    state : tuple of 9 float
+        The augmented state x~ the gain and the rule saw (integrals before this sample's update).
+    lyapunov : tuple of float
+        ``x~' P_i x~`` per vertex, in the design's mode order (empty for the constant gain).
+    """
+
+    forces: tuple[float, float, float, float]
+    reference: tuple[float, float, float]
+    error: tuple[float, float, float]
+    deviation: tuple[float, float, float, float]
+    mode: str
+    state: tuple[float, ...]
+    lyapunov: tuple[float, ...]
+
+
+def frozen_loop_radius(gain: np.ndarray, vertex: LinearModel, params: VehicleParams, dt: float, compensation_s: float | None = None) -> float:
+    """Spectral radius of one frozen gain on one vertex at the control rate, with the plant's rotor lag (stable iff < 1).
+
+    The loop of :class:`MinSwitchingInnerLoop` linearised at hover with a constant
+    reference (error coordinates) and no rotor limits: the rotational plant and the
+    rotor lag ``f' = (u - f) / tau`` under a zero-order hold over `dt`, the integrators
+    ``z[k+1] = z[k] - dt angles[k]``, ``w = K x~`` and, with compensation,
+    ``u = f + g (w - f)`` (the :class:`~quad_control.inner_loop.RotorLagCompensator`
+    with an exact estimate).
+
+    Parameters
+    ----------
+    gain : numpy.ndarray, shape (4, 9)
+        K_i [N per state unit].
+    vertex : LinearModel
+        A vertex of ``ch7_augmented_rotational`` (its first 6 states are the rotational plant).
+    params : VehicleParams
+        Rotor time constant tau [s].
+    dt : float
+        Control period [s].
+    compensation_s : float or None
+        Target time constant ``tau_c`` [s] of the compensator, None for none.
+
+    Returns
+    -------
+    float
+    """
+    gain = np.asarray(gain, dtype=float)
+    if gain.shape != (4, STATE_SIZE) or vertex.a.shape != (STATE_SIZE, STATE_SIZE):
+        raise ValueError(f"frozen_loop_radius: expected a (4, 9) gain and a 9-state vertex, got {gain.shape} and {vertex.a.shape}")
+    tau = params.rotor_time_constant
+    a6, b6 = np.asarray(vertex.a, dtype=float)[:6, :6], np.asarray(vertex.b, dtype=float)[:6]
+    # [x (6), f (4)] driven by the held command u (4): one matrix exponential gives the ZOH pair.
+    cont = np.zeros((14, 14))
+    cont[:6, :6], cont[:6, 6:10] = a6, b6
+    cont[6:10, 6:10], cont[6:10, 10:] = -np.eye(4) / tau, np.eye(4) / tau
+    zoh = scipy.linalg.expm(cont * dt)
+    phi, gamma = zoh[:10, :10], zoh[:10, 10:]
+    g = 1.0 if compensation_s is None else (1.0 - math.exp(-dt / compensation_s)) / (1.0 - math.exp(-dt / tau))
+    # u = g K [x; z] + (1 - g) f over the loop state X = [x (6), f (4), z (3)]
+    u_of = np.zeros((4, 13))
+    u_of[:, :6], u_of[:, 10:], u_of[:, 6:10] = g * gain[:, :6], g * gain[:, 6:], (1.0 - g) * np.eye(4)
+    loop = np.zeros((13, 13))
+    loop[:10, :10] = phi
+    loop[:10] += gamma @ u_of
+    loop[10:, 10:] = np.eye(3)
+    loop[10:, :3] = -dt * np.eye(3)
+    return float(np.abs(np.linalg.eigvals(loop)).max())
+
+
+def design_rule(design: Design) -> SwitchingRule:
+    """The switching rule a chapter-7 state-feedback design was solved for (see :class:`MinSwitchingOptions`)."""
+    if design.kind is DesignKind.STATE_FEEDBACK:
+        return SwitchingRule.CONSTANT
+    if design.kind is DesignKind.SWITCHED_STATE_FEEDBACK:
+        return SwitchingRule.RELAXED if float(design.achieved.get("mu", 1.0)) > 1.0 else SwitchingRule.MIN
+    raise ValueError(f"design {design.name}: kind {design.kind.value!r} is not a chapter-7 state feedback (expected 'switched_state_feedback' or 'state_feedback')")
+
+
+class MinSwitchingInnerLoop:
+    """The chapter-7 inner attitude loop at the control rate (seed Figs. 7.1, 7.6); reads no fault mode.
+
+    Parameters
+    ----------
+    design : Design
+        A chapter-7 state-feedback gain file on ``ch7_augmented_rotational``:
+        ``ch7_switched_{hinf,h2}_{min,relaxed}`` or ``ch7_robust_h2_constant``.
+    params : VehicleParams
+        Vehicle (rotor lag and limits).
+    options : MinSwitchingOptions
+        Rule, compensation, heading, coordinates, period.
+    initial_forces : sequence of 4 float, optional
+        Delivered rotor forces at the start [N]; hover m g / 4 by default.
+
+    Attributes
+    ----------
+    rule : SwitchingRule
+    modes : tuple of str
+        Vertex names, in the order of the gains and Lyapunov matrices.
+    gains : tuple of numpy.ndarray
+        K_i, shape (4, 9) each [N per rad, N per rad/s, N per rad s].
+    lyapunov : tuple of numpy.ndarray
+        P_i, shape (9, 9) each (empty for the constant gain).
+    mu : float
+        Relaxation factor of the relaxed rule (1 otherwise).
+    faulty_motor : int
+        Motor (1..4) whose loss of effectiveness the polytope models (for the flight record only).
+    dt : float
+        Control period [s].
+    integrals : numpy.ndarray, shape (3,)
+        z = integrals of ``reference - angles`` [rad s].
+    active : int or None
+        Index of the gain in use (None before the first sample).
+    switches : int
+        Number of changes of the active gain so far.
+    """
+
+    #: The chapter-7 loop picks its gain from the state; a fault mode is never read (see :func:`quad_control.flight.fly`).
+    reads_fault_mode = False
+
+    def __init__(
+        self,
+        design: Design,
+        params: VehicleParams,
+        options: MinSwitchingOptions = MinSwitchingOptions(),
+        initial_forces: Sequence[float] | None = None,
+    ) -> None:
+        if design.model != AUGMENTED_MODEL:
+            raise ValueError(f"design {design.name}: model {design.model!r} is not the chapter-7 augmented model {AUGMENTED_MODEL!r}")
+        own = design_rule(design)
+        rule = own if options.rule is None else SwitchingRule(options.rule)
+        if (own is SwitchingRule.CONSTANT) != (rule is SwitchingRule.CONSTANT):
+            raise ValueError(f"design {design.name} is a {own.value!r} design; it cannot run the {rule.value!r} rule")
+        self.mu = float(design.achieved.get("mu", 1.0)) if rule is SwitchingRule.RELAXED else 1.0
+        if rule is SwitchingRule.RELAXED and not self.mu > 1.0:
+            raise ValueError(f"design {design.name} was solved for min-switching (mu = {self.mu:g}); the relaxed rule needs a design solved with mu > 1")
+        modes = tuple(design.modes)
+        gains = []
+        for mode in modes:
+            k = design.controllers[mode]
+            if k.order != 0 or k.shape != (4, STATE_SIZE):
+                raise ValueError(f"design {design.name}: controllers.{mode} must be a static 4x{STATE_SIZE} gain, got order {k.order}, shape {k.shape}")
+            gains.append(np.array(k.d, dtype=float))
+        if rule is SwitchingRule.CONSTANT:
+            if any(not np.array_equal(k, gains[0]) for k in gains):
+                raise ValueError(f"design {design.name}: a constant design must store the same gain in every mode")
+            modes, gains, lyapunov = (COMMON,), [gains[0]], []
+        else:
+            lyapunov = []
+            for mode in modes:
+                key = f"lyapunov/{mode}"
+                p = design.certificates.get(key)
+                p = None if p is None else np.asarray(p, dtype=float)
+                if p is None or p.shape != (STATE_SIZE, STATE_SIZE):
+                    raise ValueError(f"design {design.name}: certificates.{key} must be a {STATE_SIZE}x{STATE_SIZE} matrix for the switching rule")
+                lyapunov.append(p)
+        self.design_name = design.name
+        self.rule = rule
+        self.modes = modes
+        self.gains = tuple(gains)
+        self.lyapunov = tuple(lyapunov)
+        self.faulty_motor = int(design.model_args.get("faulty_motor", 3))
+        self.params = params
+        self.options = options
+        self.dt = float(options.dt)
+        self.integrals = np.zeros(3)
+        self.active: int | None = 0 if rule is SwitchingRule.CONSTANT else None
+        self.switches = 0
+        lag = options.rotor_lag_compensation_s
+        if lag == AUTO:
+            vertices = build_model(design.model, params, **dict(design.model_args)).models
+            radius = max(frozen_loop_radius(k, v, params, self.dt) for k in self.gains for v in vertices)
+            lag = AUTO_COMPENSATION_S if radius >= 1.0 else None
+        #: Target rotor time constant [s] in use (None: uncompensated).
+        self.rotor_lag_compensation_s = lag
+        forces = [params.hover_force] * 4 if initial_forces is None else [float(f) for f in initial_forces]
+        self._compensator = None if lag is None else RotorLagCompensator(params, lag, self.dt, forces)
+
+    @property
+    def mode(self) -> str | None:
+        """Mode name of the gain in use (None before the first sample)."""
+        return None if self.active is None else self.modes[self.active]
+
+    def augmented_state(self, setpoint: AttitudeSetpoint, measured: Sequence[float]) -> tuple[np.ndarray, tuple[float, float, float]]:
+        """x~ (9,) for this sample from the measurement, and the error ``reference - angles`` (3) [rad]."""
+        phi, theta, psi = float(measured[0]), float(measured[1]), float(measured[2])
+        heading = self.options.heading
+        error = (setpoint.roll - phi, setpoint.pitch - theta, math.remainder(heading - psi, 2.0 * math.pi))
+        x = np.empty(STATE_SIZE)
+        if self.options.error_coordinates:
+            x[0:3] = (-error[0], -error[1], -error[2])
+        else:
+            x[0:3] = (phi, theta, psi)
+        x[3:6] = (float(measured[3]), float(measured[4]), float(measured[5]))
+        x[6:9] = self.integrals
+        return x, error
+
+    def select(self, x: np.ndarray) -> tuple[int, tuple[float, ...]]:
+        """Index of the gain the rule picks for state `x` (9,), and the Lyapunov values; updates nothing."""
+        if self.rule is SwitchingRule.CONSTANT:
+            return 0, ()
+        values = lyapunov_values(x, self.lyapunov)
+        best = int(np.argmin(values))  # ties to the lowest index, as quad_control.synthesis.switching_rules
+        if self.rule is SwitchingRule.RELAXED and self.active is not None and values[self.active] <= self.mu * values[best]:
+            best = self.active
+        return best, tuple(float(v) for v in values)
+
+    def step(self, setpoint: AttitudeSetpoint, measured: Sequence[float], mode: str | None = None) -> MinSwitchingCommand:
+        """One control period.
+
+        Parameters
+        ----------
+        setpoint : AttitudeSetpoint
+            The outer loop's latest ``phi_d``, ``theta_d`` and ``u_f``.
+        measured : sequence of 12 float
+            Measured state, DESIGN.md order (angles [rad] 0-2, body rates [rad/s] 3-5).
+        mode : None
+            Must be None: this loop reads no fault decision (the argument exists so
+            :func:`quad_control.flight.fly` can drive either inner loop).
+
+        Returns
+        -------
+        MinSwitchingCommand
+        """
+        if mode is not None:
+            raise ValueError(f"MinSwitchingInnerLoop.step: got fault mode {mode!r}; the chapter-7 loop reads no fault decision (pass None)")
+        if len(measured) != 12:
+            raise ValueError(f"MinSwitchingInnerLoop.step: expected a 12-entry measured state, got {len(measured)}")
+        x, error = self.augmented_state(setpoint, measured)
+        index, values = self.select(x)
+        if self.active is not None and index != self.active:
+            self.switches += 1
+        self.active = index
+        deviation = self.gains[index] @ x
+        self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
+        quarter = 0.25 * setpoint.thrust
+        wanted = [quarter + float(d) for d in deviation]
+        if self._compensator is not None:
+            forces = self._compensator.command(wanted)
+        else:
+            low, high = self.params.min_rotor_force, self.params.max_rotor_force
+            forces = [min(max(w, low), high) for w in wanted]
+        return MinSwitchingCommand(
+            forces=tuple(forces),
+            reference=(setpoint.roll, setpoint.pitch, self.options.heading),
+            error=error,
+            deviation=tuple(float(d) for d in deviation),
+            mode=self.modes[index],
+            state=tuple(float(v) for v in x),
+            lyapunov=values,
+        )
