@@ -42,11 +42,16 @@ class NodeSpec:
         Python module run with ``-m``.
     parameters : dict
         Its ``ros__parameters``.
+    ready_file : str
+        If set, the primary node starts only once this file exists (the node
+        creates it when it is connected, e.g. the recorder once it has matched
+        every publisher it must not miss).
     """
 
     name: str
     module: str
     parameters: dict = field(default_factory=dict)
+    ready_file: str = ""
 
 
 @dataclass
@@ -85,7 +90,9 @@ class Launch:
         env = isolated_environment(self._lease.domain_id)
         logs = self.run_dir / "logs"
         logs.mkdir(parents=True, exist_ok=True)
-        for node in self.nodes:
+        for node in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
+            if node.name == self.primary:
+                self._await_ready()
             params = self._write_params(node)
             log = open(logs / f"{node.name}.log", "wb")
             cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
@@ -93,6 +100,19 @@ class Launch:
                 cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
             )
             log.close()
+
+    def _await_ready(self) -> None:
+        """Wait for every node's ready file (a node that dies meanwhile fails the launch)."""
+        deadline = time.monotonic() + min(self.timeout_s, 120.0)
+        pending = [n for n in self.nodes if n.ready_file]
+        while pending and self._stop_signal is None:
+            pending = [n for n in pending if not Path(n.ready_file).exists()]
+            for name, proc in self.processes.items():
+                if proc.poll() is not None:
+                    raise LaunchError(self._failure(name, f"exited with status {proc.returncode} before the graph was connected"))
+            if time.monotonic() > deadline:
+                raise LaunchError(f"node(s) {[n.name for n in pending]} not connected within 120 s (see their logs in {self.run_dir / 'logs'})")
+            time.sleep(0.02)
 
     def wait(self) -> None:
         """Block until the primary exits; raise LaunchError if another node dies first or time runs out."""

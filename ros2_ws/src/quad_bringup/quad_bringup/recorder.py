@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -94,14 +95,33 @@ class RecorderNode(Node):
         self.declare_parameter("output", "", ParameterDescriptor(description="bag directory to create", read_only=True))
         self.declare_parameter("storage", "mcap", ParameterDescriptor(description="mcap | sqlite3", read_only=True))
         self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", read_only=True))
+        self.declare_parameter("expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", read_only=True))
+        self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", read_only=True))
         output = self.get_parameter("output").value
         if not output:
             raise RecorderError(f"{NODE_NAME}: parameter 'output' (bag directory) is required")
         self.bag = BagRecorder(output, self.get_parameter("storage").value, self.get_parameter("overwrite").value)
+        self._recorded = {}
         for topic in topics.ALL_TOPICS:
             msg_type = _message_class(topic.type_name)
-            self.create_subscription(msg_type, topic.name, lambda raw, name=topic.name: self.bag.write(name, raw), topics.rclpy_qos(topic), raw=True)
+            self._recorded[topic.name] = self.create_subscription(msg_type, topic.name, lambda raw, name=topic.name: self.bag.write(name, raw), topics.rclpy_qos(topic), raw=True)
+        expected = [t for t in self.get_parameter("expected_topics").value if t]
+        unknown = sorted(set(expected) - set(self._recorded))
+        if unknown:
+            raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not contract topics")
+        self._expected = expected
+        self._ready_file = self.get_parameter("ready_file").value
+        if self._ready_file:
+            # A steady clock: the node runs on sim time, which stands still until the simulator starts.
+            self._ready_timer = self.create_timer(0.02, self._check_ready, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(topics.ALL_TOPICS)} topics to {output}")
+
+    def _check_ready(self) -> None:
+        # A matched publisher means nothing it publishes from now on is missed.
+        if all(self._recorded[t].get_publisher_count() for t in self._expected):
+            self._ready_timer.cancel()
+            Path(self._ready_file).touch()
+            self.get_logger().info(f"all {len(self._expected)} expected topics matched; ready")
 
     def destroy_node(self) -> None:
         self.bag.close()

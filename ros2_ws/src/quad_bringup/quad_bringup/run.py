@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from quad_bringup.launcher import Launch, LaunchError, NodeSpec
+from quad_msgs_py import topics
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
 
 NOT_BUILT = (
@@ -45,9 +46,14 @@ def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag`."""
     params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=True).items()}
     modules = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node"}
-    nodes = [NodeSpec("recorder", "quad_bringup.recorder", {"output": str(bag), "use_sim_time": True})]
-    nodes += [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
-    return nodes + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
+    others = [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
+    # The recorder must have matched every publisher of the other nodes before the simulator
+    # (which itself waits for the recorder on its own topics) produces the first sample.
+    published = {"feedforward": [topics.ROTOR_COMMANDS], "quad_control": [topics.ROTOR_COMMANDS], "quad_fdd": [topics.FDD_DECISION, topics.FDD_RESIDUALS]}
+    expected = sorted({t.name for n in others for t in published[n.name]})
+    recorder = {"output": str(bag), "use_sim_time": True, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
+    nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"])]
+    return nodes + others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
 
 
 def main(argv: list[str] | None = None) -> int:

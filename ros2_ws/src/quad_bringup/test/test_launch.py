@@ -73,8 +73,8 @@ def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
 
     def kill_feedforward():
         deadline = time.monotonic() + 30
-        while "feedforward" not in launch.processes and time.monotonic() < deadline:
-            time.sleep(0.05)
+        while "quad_sim" not in launch.processes and time.monotonic() < deadline:
+            time.sleep(0.05)  # the simulator starts last, once the recorder is connected
         time.sleep(3.0)  # let the graph connect and fly a little
         launch.processes["feedforward"].kill()
 
