@@ -72,10 +72,11 @@ def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
     launch = Launch(graph(scenario, tmp_path / "bag"), primary="quad_sim", run_dir=tmp_path, timeout_s=60)
 
     def kill_feedforward():
-        deadline = time.monotonic() + 30
-        while "quad_sim" not in launch.processes and time.monotonic() < deadline:
+        sim_log = tmp_path / "logs" / "quad_sim.log"
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not (sim_log.exists() and "simulation started" in sim_log.read_text()):
             time.sleep(0.05)  # the simulator starts last, once the recorder is connected
-        time.sleep(3.0)  # let the graph connect and fly a little
+        time.sleep(1.0)  # fly a little
         launch.processes["feedforward"].kill()
 
     killer = threading.Thread(target=kill_feedforward)
