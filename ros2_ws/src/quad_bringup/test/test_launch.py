@@ -99,9 +99,13 @@ def test_sigint_to_quad_run_stops_every_node(tmp_path):
         [sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
     )
-    time.sleep(6.0)
-    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    deadline = time.monotonic() + 60
+    children = []
+    while len(children) < 3 and time.monotonic() < deadline:  # the simulator starts last
+        time.sleep(0.2)
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
     assert len(children) == 3, children
+    time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     output, _ = proc.communicate(timeout=30)
     assert proc.returncode == 130, output
