@@ -26,6 +26,20 @@ from quad_msgs_py.isolation import isolated_environment, lease_domain_id
 _STOP_GRACE_S = 5.0  # per escalation step (SIGINT, then SIGTERM, then SIGKILL)
 
 
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: get SIGTERM if the launcher dies, even by SIGKILL.
+
+    Without it a launcher killed hard leaves its nodes running on a domain id that
+    is then free to lease again, where they would talk to the next graph.
+    """
+    import ctypes
+
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
 class LaunchError(RuntimeError):
     """A node failed; the message names it and points at its log."""
 
@@ -97,7 +111,8 @@ class Launch:
             log = open(logs / f"{node.name}.log", "wb")
             cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
             self.processes[node.name] = subprocess.Popen(
-                cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+                cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                preexec_fn=_die_with_parent,
             )
             log.close()
 

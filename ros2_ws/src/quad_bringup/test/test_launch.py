@@ -143,3 +143,20 @@ def test_switched_recovery_through_the_launcher(tmp_path):
     # The motor-3 command carries the probe force only while the controller is in faulty mode.
     faulty = (log.command_t > 2.1) & (log.command_t < 6.0)
     assert np.all(log.commands[faulty, 2] >= 0.3 - 1e-12)
+
+
+def test_nodes_die_with_a_launcher_killed_hard(tmp_path):
+    path = write(tmp_path, {**SHORT, "duration_s": 500.0})
+    proc = subprocess.Popen([sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 60
+    children = []
+    while len(children) < 3 and time.monotonic() < deadline:
+        time.sleep(0.2)
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    assert len(children) == 3, children
+    proc.kill()  # no chance to clean up
+    proc.wait(timeout=10)
+    deadline = time.monotonic() + 20
+    while any(alive(int(pid)) for pid in children) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(alive(int(pid)) for pid in children)
