@@ -11,6 +11,7 @@ would change (for CI).
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import sys
 import tempfile
@@ -137,7 +138,9 @@ def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehiclePa
         for name in names:
             report(name, _build_and_write(name, specs[name], params, out_dir))
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # "spawn", not fork: a process that has already run BLAS / solver threads can
+        # deadlock in a forked child (seen here after a serial synthesis in the same process).
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(_build_and_write, name, specs[name], params, out_dir): name for name in names}
             for future in as_completed(futures):
                 report(futures[future], future.result())
