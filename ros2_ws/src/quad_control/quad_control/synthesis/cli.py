@@ -134,6 +134,7 @@ def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehiclePa
         progress(f"{done} FAILED after {seconds:.1f} s: {error}" if error else f"{done} done in {seconds:.1f} s{' (file changed)' if changed else ''}")
 
     progress(f"synthesising {len(names)} design(s), {jobs} at a time: {', '.join(names)}")
+    jobs = min(jobs, len(names))
     if jobs <= 1:
         for name in names:
             report(name, _build_and_write(name, specs[name], params, out_dir))
