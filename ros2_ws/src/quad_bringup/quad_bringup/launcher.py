@@ -60,12 +60,16 @@ class NodeSpec:
         If set, the primary node starts only once this file exists (the node
         creates it when it is connected, e.g. the recorder once it has matched
         every publisher it must not miss).
+    finishes_itself : bool
+        After the primary exits, let this node exit by itself (up to a grace time)
+        before it is signalled, e.g. the recorder draining its last messages.
     """
 
     name: str
     module: str
     parameters: dict = field(default_factory=dict)
     ready_file: str = ""
+    finishes_itself: bool = False
 
 
 @dataclass
@@ -144,7 +148,17 @@ class Launch:
             raise LaunchError(self._failure(self.primary, f"exited with status {primary.returncode}"))
 
     def stop(self) -> dict[str, int]:
-        """Stop every process still running (SIGINT, SIGTERM, SIGKILL), release the domain."""
+        """Stop every process still running (SIGINT, SIGTERM, SIGKILL), release the domain.
+
+        Nodes that finish by themselves get a grace time first, unless the launch
+        was interrupted or failed.
+        """
+        primary = self.processes.get(self.primary)
+        if self._stop_signal is None and primary is not None and primary.poll() == 0:
+            draining = [self.processes[n.name] for n in self.nodes if n.finishes_itself and n.name in self.processes]
+            deadline = time.monotonic() + _STOP_GRACE_S
+            while time.monotonic() < deadline and any(p.poll() is None for p in draining):
+                time.sleep(0.02)
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             running = [p for p in self.processes.values() if p.poll() is None]
             if not running:

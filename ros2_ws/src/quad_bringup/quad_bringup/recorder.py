@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import struct
 import sys
+import time
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -25,6 +27,7 @@ from quad_msgs_py.bag import jazzy_typestore, offered_qos
 from quad_msgs_py.runtime import run_node
 
 NODE_NAME = "recorder"
+_QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
 _STAMP = struct.Struct("<iI")  # builtin_interfaces/Time right after the 4-byte CDR_LE encapsulation header
 
 
@@ -104,17 +107,40 @@ class RecorderNode(Node):
         self._recorded = {}
         for topic in topics.ALL_TOPICS:
             msg_type = _message_class(topic.type_name)
-            self._recorded[topic.name] = self.create_subscription(msg_type, topic.name, lambda raw, name=topic.name: self.bag.write(name, raw), topics.rclpy_qos(topic), raw=True)
+            self._recorded[topic.name] = self.create_subscription(msg_type, topic.name, lambda raw, name=topic.name: self._write(name, raw), topics.rclpy_qos(topic), raw=True)
         expected = [t for t in self.get_parameter("expected_topics").value if t]
         unknown = sorted(set(expected) - set(self._recorded))
         if unknown:
             raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not contract topics")
         self._expected = expected
+        # End of run: the simulator's final /diagnostics status. The bag is closed only
+        # after the streams have gone quiet too (other topics may still be in flight),
+        # so a launcher can let the recorder finish by itself instead of cutting it off.
+        self.finished = False
+        self._end_seen = False
+        self._last_write = time.monotonic()
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, self._on_status, topics.rclpy_qos(topics.DIAGNOSTICS))
+        self._drain_timer = self.create_timer(0.05, self._check_end, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:
             # A steady clock: the node runs on sim time, which stands still until the simulator starts.
             self._ready_timer = self.create_timer(0.02, self._check_ready, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(topics.ALL_TOPICS)} topics to {output}")
+
+    def _write(self, topic: str, raw: bytes) -> None:
+        self.bag.write(topic, raw)
+        self._last_write = time.monotonic()
+
+    def _on_status(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if status.name == "quad_sim" and values.get("outcome", "running") != "running":
+                self._end_seen = True
+
+    def _check_end(self) -> None:
+        if self._end_seen and time.monotonic() - self._last_write > _QUIET_S:
+            self.get_logger().info("simulation ended and the streams are quiet; closing the bag")
+            self.finished = True
 
     def _check_ready(self) -> None:
         # A matched publisher means nothing it publishes from now on is missed.

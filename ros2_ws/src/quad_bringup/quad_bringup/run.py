@@ -52,7 +52,7 @@ def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
     published = {"feedforward": [topics.ROTOR_COMMANDS], "quad_control": [topics.ROTOR_COMMANDS], "quad_fdd": [topics.FDD_DECISION, topics.FDD_RESIDUALS]}
     expected = sorted({t.name for n in others for t in published[n.name]})
     recorder = {"output": str(bag), "use_sim_time": True, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
-    nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"])]
+    nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
     return nodes + others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
 
 
