@@ -1,8 +1,8 @@
 """ROS 2 node ``feedforward``: answers every sensor sample with the hover thrust m g / 4 per rotor.
 
-A stand-in command source until the closed-loop controllers land (quad_control):
-it closes the lockstep loop but applies no feedback, so any fault or disturbance
-goes uncorrected. It says so when it starts.
+An open-loop command source for comparison flights (scenario controller
+``feedforward``): it closes the lockstep loop but applies no feedback, so any
+fault or disturbance goes uncorrected. It says so when it starts.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class FeedforwardNode(Node):
         self._pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, topics.rclpy_qos(topics.ROTOR_COMMANDS))
         self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, topics.rclpy_qos(topics.SENSORS))
         self.get_logger().warn(
-            f"closed-loop control is not built yet: every rotor gets the hover feed-forward {force:.4f} N, no feedback"
+            f"open loop: every rotor gets the hover feed-forward {force:.4f} N, no feedback"
         )
 
     def _on_sensors(self, msg: Odometry) -> None:

@@ -6,5 +6,5 @@
 - :mod:`quad_fdd.detector`: threshold + persistence decisions with hysteresis,
   Remark 3's yaw-rate recovery rule, and a decision delay T_D.
 
-Both are pure (no rclpy); the ROS node lands with the closed-loop issue.
+Both are pure (no rclpy); :mod:`quad_fdd.node` is the thin ROS 2 node over them.
 """
