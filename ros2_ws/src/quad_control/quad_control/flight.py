@@ -36,6 +36,7 @@ import numpy as np
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, InnerLoopOptions, Problem
 from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import VelocityLoop
+from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.gainfile import load_gain_file
 from quad_sim.dynamics import Plant
 from quad_sim.errors import SingularAttitudeError
@@ -44,7 +45,6 @@ from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec, SensorModel
 
 #: Committed gain files of this package.
-GAINS_DIR = Path(__file__).resolve().parents[1] / "gains"
 
 ModeSignal = Callable[[float, np.ndarray], str]
 Reference = Callable[[float], Sequence[float]]

@@ -27,6 +27,7 @@ from sensor_msgs.msg import JointState
 
 from quad_control.inner_loop import InnerLoop, InnerLoopOptions
 from quad_control.outer_loop import VelocityLoop
+from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.gainfile import load_gain_file
 from quad_msgs_py import topics
 from quad_msgs_py.conversions import MessageError, diagnostics_to_decision, forces_to_joint_state, ns_from_stamp, odometry_to_state, status_message
@@ -36,7 +37,6 @@ from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
 
 NODE_NAME = "quad_control"
 NS_PER_S = 1_000_000_000
-GAINS_DIR = Path(__file__).resolve().parents[1] / "gains"
 MODE_SOURCES = ("fdd", "healthy_only")
 
 

@@ -15,17 +15,16 @@ run on the plant shifted left by it (their rank conditions fail on the
 integrating plant, see :mod:`quad_control.synthesis.full_order`), the structured
 synthesis imposes it on the closed-loop poles. Every reported norm is
 ``||[W1 S; W2 K S; W3 T]||_inf`` of the loop with the true plant, cross-checked
-by :func:`quad_control.synthesis.hinf_norm.hinf_norm`. :func:`compare_ch5` times
-the designs for the open-source analog of Table 5.3 (times are not part of a
-:class:`~quad_control.synthesis.design.Design`, so gain files stay reproducible).
+by :func:`quad_control.synthesis.hinf_norm.hinf_norm`. ``quad synth`` and
+``bench/bench_synth.py`` time the designs for the open-source analog of Table 5.3
+(times are not part of a :class:`~quad_control.synthesis.design.Design`, so gain
+files stay reproducible).
 """
 
 from __future__ import annotations
 
 import copy
-import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
 from quad_control.synthesis.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.full_order import glover_doyle, lmi_full_order
@@ -137,20 +136,3 @@ DESIGNS: dict[str, Callable[[VehicleParams, Mapping], Design]] = {
 }
 
 
-@dataclass(frozen=True)
-class TimedDesign:
-    """A design and the wall time of its design function on this machine [s] (times stay out of gain files)."""
-
-    design: Design
-    time_s: float
-
-
-def compare_ch5(params: VehicleParams | None = None, specs: Mapping[str, Mapping] = DEFAULT_SPECS) -> tuple[TimedDesign, ...]:
-    """Run and time the three designs: the open-source analog of Table 5.3 (each design's ``seed_reference`` is the seed's row)."""
-    params = params or VehicleParams()
-    out = []
-    for name, build in DESIGNS.items():
-        start = time.perf_counter()
-        design = build(params, specs[name])
-        out.append(TimedDesign(design, time.perf_counter() - start))
-    return tuple(out)

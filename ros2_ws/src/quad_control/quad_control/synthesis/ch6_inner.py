@@ -30,12 +30,10 @@ Table 5.2; ``W2 = 0.1`` per N.
 from __future__ import annotations
 
 import copy
-import time
 from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from quad_control.synthesis.ch5_designs import TimedDesign
 from quad_control.synthesis.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.full_order import reduced_glover_doyle
 from quad_control.synthesis.models import ModeSet, closed_loop_matrix, iloc_rotational, ilom_rotational
@@ -189,12 +187,3 @@ DESIGNS: dict[str, Callable[[VehicleParams, Mapping], Design]] = {
 }
 
 
-def run_ch6(params: VehicleParams | None = None, specs: Mapping[str, Mapping] = DEFAULT_SPECS) -> tuple[TimedDesign, ...]:
-    """Run both chapter-6 designs and time them."""
-    params = params or VehicleParams()
-    out = []
-    for name, fn in DESIGNS.items():
-        start = time.perf_counter()
-        design = fn(params, specs[name])
-        out.append(TimedDesign(design, time.perf_counter() - start))
-    return tuple(out)
