@@ -138,8 +138,10 @@ class Launch:
         deadline = time.monotonic() + self.timeout_s
         primary = self.processes[self.primary]
         while primary.poll() is None and self._stop_signal is None:
+            finishing = {n.name for n in self.nodes if n.finishes_itself}
             for name, proc in self.processes.items():
-                if name != self.primary and proc.poll() is not None:
+                ended = proc.poll()
+                if name != self.primary and ended is not None and not (name in finishing and ended == 0):
                     raise LaunchError(self._failure(name, f"exited early with status {proc.returncode}"))
             if time.monotonic() > deadline:
                 raise LaunchError(f"node '{self.primary}' did not finish within {self.timeout_s:.0f} s wall (see {self._log(self.primary)})")

@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import fields
 
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -112,7 +114,7 @@ class SimNode(Node):
         declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
         declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
         declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
-        declare("linger_s", 0.3, ParameterDescriptor(description="wall time to keep publishers alive after the end so the last messages are delivered", floating_point_range=_float_range(0.0, 10.0), **fixed))
+        declare("linger_s", 5.0, ParameterDescriptor(description="after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", floating_point_range=_float_range(0.0, 60.0), **fixed))
         for field in fields(VehicleParams):
             low, high = VEHICLE_PARAM_RANGES[field.name]
             declare(f"vehicle.{field.name}", field.default, ParameterDescriptor(description="see quad_sim.VehicleParams", floating_point_range=_float_range(low, high), **fixed))
@@ -215,14 +217,24 @@ class SimNode(Node):
             self._finish()
 
     def _finish(self) -> None:
+        # Reliable delivery needs the writer alive until the readers have acknowledged
+        # everything (a slow recorder may still be catching up), so poll for the acks,
+        # up to linger_s of wall time, before letting the process end. Polling rather
+        # than blocking keeps the executor free to deliver to in-process subscribers.
         self._timer.cancel()
-        linger = self.get_parameter("linger_s").value
+        deadline = time.monotonic() + self.get_parameter("linger_s").value
+        publishers = (self._pub_clock, self._pub_sensors, self._pub_truth, self._pub_forces, self._pub_faults, self._pub_diag)
 
-        def done() -> None:
+        def check() -> None:
+            pending = [p.topic_name for p in publishers if not p.wait_for_all_acked(Duration(nanoseconds=0))]
+            if pending and time.monotonic() < deadline:
+                return
+            if pending and self.get_parameter("linger_s").value > 0:
+                self.get_logger().warn(f"not every subscriber acknowledged the last messages on {pending} within linger_s")
             self.finished = True
-            linger_timer.cancel()
+            ack_timer.cancel()
 
-        linger_timer = self.create_timer(max(linger, 1e-3), done)
+        ack_timer = self.create_timer(_START_POLL_S, check)
 
     # -- messages ---------------------------------------------------------------------
 
