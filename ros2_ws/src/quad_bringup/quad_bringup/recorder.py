@@ -162,7 +162,11 @@ def _message_class(type_name: str):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``recorder_node``)."""
-    return run_node(RecorderNode, args)
+    # The wait-set executor, not the events executor: under load the events executor
+    # was seen to leave samples in a reader's cache undispatched (a bag of a 1 s
+    # flight stopped at 0.4 s while the writer had every sample acknowledged). The
+    # recorder is outside the lockstep loop, so its per-message cost slows nothing.
+    return run_node(RecorderNode, args, executor_kind="single")
 
 
 if __name__ == "__main__":

@@ -30,13 +30,14 @@ def make_executor(kind: str | None = None, context=None):
     raise ValueError(f"{EXECUTOR_ENV}={kind!r}: expected one of {EXECUTORS}")
 
 
-def run_node(factory: Callable[[], object], args: list[str] | None = None) -> int:
+def run_node(factory: Callable[[], object], args: list[str] | None = None, executor_kind: str | None = None) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives, clean up.
 
     `factory` builds the node after ``rclpy.init``; a node may define
     ``finished`` (bool property) to stop spinning and ``exit_code`` (int).
     Configuration errors raised by the factory (``ValueError``) end the process
-    with status 2 and the message on stderr.
+    with status 2 and the message on stderr. `executor_kind` overrides
+    ``$QUADFT_EXECUTOR`` for this node.
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -50,7 +51,7 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None) -> in
         except ValueError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        executor = make_executor()
+        executor = make_executor(executor_kind)
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
             try:
