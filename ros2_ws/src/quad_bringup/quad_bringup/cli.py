@@ -7,6 +7,9 @@ and dispatches to its handler:
 ``quad run [ARGS...]``
     Fly a scenario; everything after ``run`` is handed to
     :func:`quad_bringup.run.main`.
+``quad replay|plot|report [ARGS...]``
+    Flight data (:mod:`quad_bringup.replay`, :mod:`quad_bringup.plot`,
+    :mod:`quad_bringup.report`); arguments are handed over the same way.
 ``quad test [PYTEST ARGS...]``
     Run the test suite with pytest, using the repository's ``pytest.ini``.
     Everything after ``test`` is passed on to pytest (e.g. ``-k``, ``-x``).
@@ -51,18 +54,22 @@ def repo_root() -> Path:
     raise SystemExit('quad: cannot find the quadft repository root; set QUADFT_ROOT')
 
 
-def _cmd_run(argv: Sequence[str]) -> int:
-    """Run ``quad_bringup.run.main`` with the arguments after ``run``."""
-    try:
-        # Imported lazily: it pulls in rclpy and the whole node suite.
-        run = importlib.import_module('quad_bringup.run')
-    except ModuleNotFoundError as exc:
-        if exc.name != 'quad_bringup.run':
-            raise
-        print('quad run: quad_bringup.run is not available yet', file=sys.stderr)
-        return 1
-    rc = run.main(list(argv))
-    return 0 if rc is None else int(rc)
+def _module_main(module: str, prog: str) -> Callable[[Sequence[str]], int]:
+    """A subcommand that hands its arguments to ``module.main`` (imported lazily: it pulls in rclpy)."""
+
+    def command(argv: Sequence[str]) -> int:
+        try:
+            target = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:
+                raise
+            print(f'quad {prog}: {module} is not available', file=sys.stderr)
+            return 1
+        rc = target.main(list(argv))
+        return 0 if rc is None else int(rc)
+
+    command.__doc__ = f'Run ``{module}.main`` with the arguments after ``{prog}``.'
+    return command
 
 
 #: pytest options whose next argument is a value, never a test path.
@@ -121,7 +128,10 @@ def _cmd_test(argv: Sequence[str]) -> int:
 
 #: Subcommands; their arguments bypass argparse: name -> (handler, help).
 COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
-    'run': (_cmd_run, 'fly a scenario and write its bag, plots and report'),
+    'run': (_module_main('quad_bringup.run', 'run'), 'fly a scenario and write its bag, plots and report'),
+    'replay': (_module_main('quad_bringup.replay', 'replay'), 'republish a bag with /clock; --through fdd re-runs the detector'),
+    'plot': (_module_main('quad_bringup.plot', 'plot'), 'seed-style figures of one or more bags, overlaid'),
+    'report': (_module_main('quad_bringup.report', 'report'), 'KPI table of one or more bags (markdown and JSON)'),
     'test': (_cmd_test, 'run the test suite with pytest (extra args go to pytest)'),
     'synth': (_cmd_synth, 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
@@ -140,9 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
         description='quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).',
     )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    run = sub.add_parser('run', help=COMMANDS['run'][1], add_help=False,
-                         description='Fly a scenario; arguments go to quad_bringup.run.')
-    run.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad_bringup.run')
+    for name in ('run', 'replay', 'plot', 'report'):
+        passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
+                                     description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
+        passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')
     synth = sub.add_parser('synth', help=COMMANDS['synth'][1], add_help=False,
                            description='Regenerate gain files; arguments go to quad_control.synthesis.cli.')
     synth.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad synth')

@@ -10,7 +10,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
-from quad_msgs_py.conversions import quaternion_to_euler
+from quad_msgs_py.conversions import MessageError, diagnostics_to_decision, joint_state_to_control_state, quaternion_to_euler
 from quad_sim.kinematics import rotation_body_to_world
 
 
@@ -39,6 +39,20 @@ class FlightLog:
         Values of the simulator's last diagnostics status (outcome, counters).
     counts : dict of str to int
         Messages per topic.
+    control_t : numpy.ndarray, shape (k,)
+    control : numpy.ndarray, shape (k, 10)
+        Controller state per answered sample, columns
+        :data:`quad_msgs_py.topics.CONTROL_STATE_FIELDS` (empty without a controller).
+    decision_t : numpy.ndarray, shape (j,)
+    decisions : numpy.ndarray of bool, shape (j, 4)
+        Detector decision per sample: True where motor 1..4 is declared faulty (empty without a detector).
+    residuals : numpy.ndarray, shape (j', 4)
+        Detector's estimated input fault d_i per rotor [N], at ``residual_t`` (j',).
+    residual_t : numpy.ndarray, shape (j',)
+    node_status : dict of str to dict
+        Last diagnostics values of every node, by status name.
+    source : str
+        The bag it was read from.
     """
 
     t: np.ndarray
@@ -50,6 +64,19 @@ class FlightLog:
     fault_events: tuple
     sim_status: dict
     counts: dict
+    control_t: np.ndarray
+    control: np.ndarray
+    decision_t: np.ndarray
+    decisions: np.ndarray
+    residual_t: np.ndarray
+    residuals: np.ndarray
+    node_status: dict
+    source: str
+
+    @property
+    def dt(self) -> float:
+        """Sample period [s] (median spacing of the samples; 0 for fewer than two)."""
+        return float(np.median(np.diff(self.t))) if self.t.size > 1 else 0.0
 
 
 def _state(msg) -> list[float]:
@@ -84,7 +111,16 @@ def read_flight(bag: str | Path) -> FlightLog:
     forces = dict(series[topics.ROTOR_FORCES.name])
     stamps = [s for s, _ in truth if s in sensors and s in forces]
     truth_by = dict(truth)
-    statuses = [m.status[0] for _, m in series[topics.DIAGNOSTICS.name] if m.status and m.status[0].name == "quad_sim"]
+    node_status: dict[str, dict] = {}
+    for _, m in series[topics.DIAGNOSTICS.name]:
+        for st in m.status:
+            node_status[st.name] = {kv.key: kv.value for kv in st.values}
+    try:
+        control = [(s, joint_state_to_control_state(m)) for s, m in series[topics.CONTROL_STATE.name]]
+        decisions = [(s, diagnostics_to_decision(m)[0]) for s, m in series[topics.FDD_DECISION.name]]
+    except MessageError as exc:
+        raise FlightLogError(f"{bag}: {exc}") from None
+    width = len(topics.CONTROL_STATE_FIELDS)
     return FlightLog(
         t=np.array(stamps) / 1e9,
         truth=np.array([_state(truth_by[s]) for s in stamps]),
@@ -95,6 +131,14 @@ def read_flight(bag: str | Path) -> FlightLog:
         fault_events=tuple(
             (s / 1e9, tuple(st.message for st in m.status)) for s, m in series[topics.FAULT_STATE.name]
         ),
-        sim_status={kv.key: kv.value for kv in statuses[-1].values} if statuses else {},
+        sim_status=node_status.get("quad_sim", {}),
         counts={k: len(v) for k, v in series.items()},
+        control_t=np.array([s for s, _ in control]) / 1e9,
+        control=np.array([v for _, v in control], dtype=float).reshape(-1, width),
+        decision_t=np.array([s for s, _ in decisions]) / 1e9,
+        decisions=np.array([[m in faulty for m in (1, 2, 3, 4)] for _, faulty in decisions], dtype=bool).reshape(-1, 4),
+        residual_t=np.array([s for s, _ in series[topics.FDD_RESIDUALS.name]]) / 1e9,
+        residuals=np.array([list(m.effort) for _, m in series[topics.FDD_RESIDUALS.name]]).reshape(-1, 4),
+        node_status=node_status,
+        source=str(bag),
     )

@@ -20,7 +20,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from quad_msgs_py.topics import BODY_FRAME, ROTOR_NAMES, WORLD_FRAME
+from quad_msgs_py.topics import BODY_FRAME, CONTROL_STATE_FIELDS, ROTOR_NAMES, WORLD_FRAME
 
 _NS = 1_000_000_000
 
@@ -188,6 +188,32 @@ def joint_state_to_forces(msg: JointState) -> tuple[float, ...]:
         raise MessageError(f"JointState.name = {names}: expected each of {list(ROTOR_NAMES)} once")
     by_name = dict(zip(names, effort))
     return tuple(by_name[n] for n in ROTOR_NAMES)
+
+
+def control_state_to_joint_state(values: Sequence[float], ns: int) -> JointState:
+    """``/quad/control/state`` message: position = `values` in :data:`~quad_msgs_py.topics.CONTROL_STATE_FIELDS` order."""
+    if len(values) != len(CONTROL_STATE_FIELDS):
+        raise MessageError(f"control state has {len(values)} values, expected {len(CONTROL_STATE_FIELDS)} ({', '.join(CONTROL_STATE_FIELDS)})")
+    msg = JointState()
+    msg.header.stamp = stamp_from_ns(ns)
+    msg.header.frame_id = WORLD_FRAME
+    msg.name = list(CONTROL_STATE_FIELDS)
+    msg.position = [float(v) for v in values]
+    return msg
+
+
+def joint_state_to_control_state(msg: JointState) -> tuple[float, ...]:
+    """Values of a ``/quad/control/state`` message in :data:`~quad_msgs_py.topics.CONTROL_STATE_FIELDS` order.
+
+    Raises
+    ------
+    MessageError
+        Names other than the contract's, or a position of the wrong length.
+    """
+    names, position = list(msg.name), list(msg.position)
+    if names != list(CONTROL_STATE_FIELDS) or len(position) != len(names):
+        raise MessageError(f"control state JointState.name = {names} with {len(position)} positions: expected {list(CONTROL_STATE_FIELDS)}")
+    return tuple(position)
 
 
 _LEVEL_BY_KIND = {

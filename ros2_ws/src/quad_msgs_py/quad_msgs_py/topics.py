@@ -123,7 +123,22 @@ FDD_RESIDUALS = Topic(
     "effort = estimated input fault d_i per rotor [N] (delivered minus commanded), position = estimated delivered force [N]",
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS)
+#: Entries of :data:`CONTROL_STATE` (``name`` of the JointState, in this order).
+CONTROL_STATE_FIELDS = (
+    "vx_ref", "vy_ref", "vz_ref", "roll_ref", "pitch_ref", "yaw_ref", "thrust_ref", "controller", "fallback", "saturated",
+)
+CONTROL_STATE = Topic(
+    "/quad/control/state", "sensor_msgs/msg/JointState", _STREAM, "quad_control",
+    "one per sensor sample, with its rotor command", WORLD_FRAME,
+    "name = " + ", ".join(CONTROL_STATE_FIELDS) + "; position = world velocity reference [m/s], inner-loop "
+    "reference roll/pitch [rad] and yaw [rad] (ILOC, chapter 7) or yaw rate [rad/s] (ILOM), total thrust u_f [N], "
+    "active controller index (1 healthy / healthy vertex / constant, 2 faulty / degraded vertex), "
+    "1 if the detector-free fallback flies, number of rotor demands at a force limit; header.stamp = the sample's stamp",
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (
+    CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE,
+)
 
 
 def topic_table_markdown() -> str:
