@@ -10,7 +10,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "ros2_ws" / "src"
 # Modules allowed to import rclpy: the thin ROS edge (nodes, the recorder node) only.
-ROS_EDGE = {"node.py", "recorder.py", "feedforward_node.py"}
+ROS_EDGE = {"node.py", "recorder.py", "feedforward_node.py", "in_process.py"}
 
 
 def core_modules() -> list[str]:

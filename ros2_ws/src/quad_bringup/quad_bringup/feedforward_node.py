@@ -48,6 +48,10 @@ class FeedforwardNode(Node):
         self._pub.publish(forces_to_joint_state(self._forces, ns_from_stamp(msg.header.stamp)))
 
 
+#: The node class, for :mod:`quad_bringup.in_process`.
+NODE_CLASS = FeedforwardNode
+
+
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``feedforward_node``)."""
     return run_node(FeedforwardNode, args)

@@ -72,6 +72,14 @@ class NodeSpec:
     finishes_itself: bool = False
 
 
+def write_node_params(run_dir: Path, node: NodeSpec) -> Path:
+    """Write `node`'s parameter file ``run_dir/params/<name>.yaml`` (ROS 2 params-file layout); returns its path."""
+    path = Path(run_dir) / "params" / f"{node.name}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump({node.name: {"ros__parameters": node.parameters}}, sort_keys=True))
+    return path
+
+
 @dataclass
 class LaunchResult:
     """How a launch ended."""
@@ -96,12 +104,6 @@ class Launch:
         self._lease = None
         self._stop_signal: int | None = None
 
-    def _write_params(self, node: NodeSpec) -> Path:
-        path = self.run_dir / "params" / f"{node.name}.yaml"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(yaml.safe_dump({node.name: {"ros__parameters": node.parameters}}, sort_keys=True))
-        return path
-
     def start(self) -> None:
         """Lease a domain and start every node."""
         self._lease = lease_domain_id()
@@ -111,7 +113,7 @@ class Launch:
         for node in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
             if node.name == self.primary:
                 self._await_ready()
-            params = self._write_params(node)
+            params = write_node_params(self.run_dir, node)
             log = open(logs / f"{node.name}.log", "wb")
             cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
             self.processes[node.name] = subprocess.Popen(

@@ -1,20 +1,25 @@
 """``quad run [SCENARIO]``: fly a scenario through the ROS graph and write bag, plots and report.
 
 Every node runs in its own process on a private ROS domain (see
-:mod:`quad_bringup.launcher`); the simulator runs lockstep to the end of the
-scenario; the recorder writes ``bag/``; then ``plots/flight.png``,
-``report.md`` and ``report.json`` are made from the bag alone.
+:mod:`quad_bringup.launcher`), or with ``--in-process`` all in this process on
+one executor (:mod:`quad_bringup.in_process`; same flight, sample for sample);
+the simulator runs lockstep to the end of the scenario; the recorder writes
+``bag/``; then ``plots/``, ``report.md`` and ``report.json`` are made from the
+bag alone. The scenario file is copied to ``scenario.yaml`` in the run directory.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import os
+import shutil
 import sys
 from pathlib import Path
 
 from quad_bringup.launcher import Launch, LaunchError, NodeSpec
 from quad_msgs_py import topics
+from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
 
 NOT_BUILT = (
@@ -49,9 +54,15 @@ def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
     others = [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
     # The recorder must have matched every publisher of the other nodes before the simulator
     # (which itself waits for the recorder on its own topics) produces the first sample.
-    published = {"feedforward": [topics.ROTOR_COMMANDS], "quad_control": [topics.ROTOR_COMMANDS], "quad_fdd": [topics.FDD_DECISION, topics.FDD_RESIDUALS]}
+    published = {
+        "feedforward": [topics.ROTOR_COMMANDS],
+        "quad_control": [topics.ROTOR_COMMANDS, topics.CONTROL_STATE],
+        "quad_fdd": [topics.FDD_DECISION, topics.FDD_RESIDUALS],
+    }
     expected = sorted({t.name for n in others for t in published[n.name]})
-    recorder = {"output": str(bag), "use_sim_time": True, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
+    # No use_sim_time: the recorder stamps from the messages, and a second /clock reader
+    # in its process (rclpy's time source) was seen to coincide with a lost /clock tail.
+    recorder = {"output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
     return nodes + others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
 
@@ -61,9 +72,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
     parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit [s] (default 600)")
+    parser.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
+    parser.add_argument("--executor", choices=EXECUTORS, default=None, help=f"executor of the lockstep nodes (default ${EXECUTOR_ENV} or events)")
     args = parser.parse_args(argv)
+    if args.executor:
+        os.environ[EXECUTOR_ENV] = args.executor  # inherited by the node processes
+    path = resolve_scenario(args.scenario)
     try:
-        scenario = load_scenario(resolve_scenario(args.scenario))
+        scenario = load_scenario(path)
     except ScenarioError as exc:
         print(f"quad run: {exc}", file=sys.stderr)
         return 2
@@ -73,10 +89,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"quad run: {run_dir} exists and is not empty; choose another --out", file=sys.stderr)
         return 2
     bag = run_dir / "bag"
-    print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated) -> {run_dir}")
+    where = "in this process" if args.in_process else "one process per node"
+    print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated, {where}) -> {run_dir}")
     if scenario.controller == "feedforward":
         print(f"quad run: NOTE {NOT_BUILT}")
-    launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(path, run_dir / "scenario.yaml")
+    if args.in_process:
+        from quad_bringup.in_process import InProcessLaunch
+
+        launch = InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+    else:
+        launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
     except LaunchError as exc:
@@ -91,29 +115,31 @@ def main(argv: list[str] | None = None) -> int:
 def _finish(scenario: Scenario, run_dir: Path, bag: Path, wall_s: float) -> int:
     from quad_bringup.flight_log import FlightLogError, read_flight
     from quad_bringup.flight_report import flight_summary, plot_flight, write_report
+    from quad_bringup.kpi import KpiError, flight_kpis
+    from quad_bringup.report import certificate_for
 
     try:
         log = read_flight(bag)
-    except FlightLogError as exc:
+        kpis = flight_kpis(log, certificate_for(log, run_dir))
+    except (FlightLogError, KpiError) as exc:
         print(f"quad run: FAILED: {exc}", file=sys.stderr)
         return 1
     summary = flight_summary(log)
     summary["wall_s"] = wall_s
-    summary["real_time_factor"] = summary["simulated_s"] / wall_s if wall_s > 0 else 0.0
+    summary["real_time_factor"] = kpis.duration_s / wall_s if wall_s > 0 else 0.0
     plot = run_dir / "plots" / "flight.png"
     plot_flight(log, plot, f"{scenario.name}: {scenario.description}".strip(": "))
     report_md, report_json = run_dir / "report.md", run_dir / "report.json"
     notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
-    write_report(summary, scenario.name, notes, report_md, report_json)
+    write_report(summary, kpis, scenario.name, notes, report_md, report_json)
     print(
-        f"quad run: {summary['outcome']} after {summary['simulated_s']:.2f} s simulated in {wall_s:.1f} s wall "
+        f"quad run: {kpis.outcome} after {kpis.duration_s:.2f} s simulated in {wall_s:.1f} s wall "
         f"({summary['real_time_factor']:.1f}x real time)"
     )
     print(f"  bag:    {bag}")
     print(f"  plots:  {plot}")
     print(f"  report: {report_md} (+ {report_json.name})")
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -14,9 +14,11 @@ Schema (every key optional except ``name``)::
     noise: {roll: 6.0e-5, ...}   # variances (quad_sim.sensors.NoiseSpec fields)
     initial_state: [12 numbers]  # [phi theta psi p q r x y z vx vy vz]
     faults: [...]                # quad_sim.faults.FaultSchedule.from_config entries
-    controller: switched         # switched | healthy_only | feedforward (open-loop hover)
-    inner_design: ch6_ilom_inner # inner-loop gain file (switched / healthy_only)
-    reinitialise: true           # bumpless re-initialisation (6.61) at each switch
+    controller: switched         # switched | healthy_only | min_switching | feedforward (open-loop hover)
+    inner_design: ch6_ilom_inner # inner-loop gain file: ch6_* (switched, healthy_only) or ch7_* (min_switching)
+    reinitialise: true           # bumpless re-initialisation (6.61) at each switch (chapter 6)
+    switching_rule: ""           # chapter 7 and the fallback: "" (the design's own), min, relaxed, constant
+    fallback_design: ch7_switched_hinf_relaxed  # flown if the detector goes silent (switched); "" = none
     reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s]
     detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
 
@@ -41,12 +43,16 @@ from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 from quad_sim.simulation import SimConfig, SimMode
 
-CONTROLLERS = ("switched", "healthy_only", "feedforward")
+CONTROLLERS = ("switched", "healthy_only", "min_switching", "feedforward")
+#: Gain-file model of the chapter-7 designs (the min-switching controllers and the fallback).
+CH7_MODEL = "ch7_augmented_rotational"
+DEFAULT_INNER = {"switched": "ch6_ilom_inner", "healthy_only": "ch6_ilom_inner", "min_switching": "ch7_switched_hinf_min", "feedforward": ""}
+RULES = ("", "min", "relaxed", "constant")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
     "sensor_delay_s", "vehicle", "noise", "initial_state", "faults", "controller",
-    "inner_design", "reinitialise", "reference", "detector",
+    "inner_design", "reinitialise", "switching_rule", "fallback_design", "reference", "detector",
 }
 
 
@@ -79,6 +85,8 @@ class Scenario:
     raw_faults: tuple
     inner_design: str = "ch6_ilom_inner"
     reinitialise: bool = True
+    switching_rule: str = ""
+    fallback_design: str = "ch7_switched_hinf_relaxed"
     reference: tuple = ((0.0, 0.0, 0.0, 0.0),)
     detector: Mapping[str, Any] | None = None
 
@@ -113,6 +121,8 @@ class Scenario:
                 "inner_design": self.inner_design,
                 "mode_source": "fdd" if self.controller == "switched" else "healthy_only",
                 "reinitialise": self.reinitialise,
+                "switching_rule": self.switching_rule,
+                "fallback_design": self.fallback_design,
                 "reference": yaml.safe_dump([list(r) for r in self.reference], default_flow_style=True).strip(),
                 **vehicle,
             }
@@ -198,11 +208,18 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
     except ParameterError as exc:
         message = str(exc)
         raise ScenarioError(message if message.startswith(source) else f"{source}: {message}") from None
-    inner_design = typed("inner_design", str, "ch6_ilom_inner")
-    from quad_control.synthesis.cli import GAINS_DIR  # pure module: the gain-file directory
-
-    if controller != "feedforward" and not (GAINS_DIR / f"{inner_design}.yaml").exists():
-        raise ScenarioError(f"{source}: key 'inner_design' = {inner_design!r}: no gain file {GAINS_DIR / (inner_design + '.yaml')}")
+    inner_design = typed("inner_design", str, DEFAULT_INNER[controller])
+    fallback = typed("fallback_design", str, "ch7_switched_hinf_relaxed")
+    rule = typed("switching_rule", str, "")
+    if rule not in RULES:
+        raise ScenarioError(f"{source}: key 'switching_rule' = {rule!r}: expected one of {list(RULES)}")
+    if controller != "feedforward":
+        chapter7 = _is_chapter7(inner_design, source, "inner_design")
+        if chapter7 != (controller == "min_switching"):
+            want = "a chapter-7 design (ch7_*)" if controller == "min_switching" else "a chapter-6 design (ch6_*_inner)"
+            raise ScenarioError(f"{source}: key 'inner_design' = {inner_design!r}: controller {controller!r} needs {want}")
+        if fallback and not _is_chapter7(fallback, source, "fallback_design"):
+            raise ScenarioError(f"{source}: key 'fallback_design' = {fallback!r}: the fallback must be a chapter-7 design (ch7_*)")
     reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
     if not isinstance(reference, list) or not reference or any(
         not isinstance(r, list) or len(r) != 4 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in r) for r in reference
@@ -220,6 +237,22 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
         raw_faults=tuple(raw_faults),
         inner_design=inner_design,
         reinitialise=bool(typed("reinitialise", bool, True)),
+        switching_rule=rule,
+        fallback_design=fallback,
         reference=tuple(tuple(float(v) for v in r) for r in reference),
         detector=dict(detector),
     )
+
+
+def _is_chapter7(design: str, source: str, key: str) -> bool:
+    """Whether gain file `design` is a chapter-7 design (read from its ``model``); a missing file fails here."""
+    from quad_control.synthesis.cli import GAINS_DIR  # pure module: the gain-file directory
+
+    path = GAINS_DIR / f"{design}.yaml"
+    if not path.exists():
+        raise ScenarioError(f"{source}: key {key!r} = {design!r}: no gain file {path}")
+    try:
+        model = (yaml.safe_load(path.read_text()) or {}).get("model") or {}
+    except (OSError, yaml.YAMLError, AttributeError) as exc:
+        raise ScenarioError(f"{source}: key {key!r} = {design!r}: cannot read gain file {path}: {exc}") from None
+    return isinstance(model, dict) and model.get("name") == CH7_MODEL

@@ -14,7 +14,7 @@ def test_shipped_scenarios_load_and_map_to_node_parameters():
         scenario = load_scenario(path)
         params = scenario.node_parameters(recording=True)["quad_sim"]["ros__parameters"]
         assert params["duration_s"] == scenario.sim.duration_s
-        readers = {"switched": 2, "healthy_only": 1, "feedforward": 1}[scenario.controller]
+        readers = {"switched": 2, "healthy_only": 1, "min_switching": 1, "feedforward": 1}[scenario.controller]
         assert params["wait_for_sensor_subscribers"] == readers + 1 and params["wait_for_all_topics"] is True
         # The fault text handed to the node parses back to the same schedule.
         from quad_sim.faults import FaultSchedule
@@ -33,6 +33,10 @@ def test_shipped_scenarios_load_and_map_to_node_parameters():
         ("name: x\ncontroller: pid\n", "key 'controller' = 'pid'"),
         ("name: x\ninner_design: ch9_magic\n", "key 'inner_design' = 'ch9_magic': no gain file"),
         ("name: x\nreference: [[0, 1]]\n", "key 'reference'"),
+        ("name: x\ncontroller: min_switching\ninner_design: ch6_iloc_inner\n", "controller 'min_switching' needs a chapter-7 design"),
+        ("name: x\ninner_design: ch7_switched_h2_min\n", "controller 'switched' needs a chapter-6 design"),
+        ("name: x\nfallback_design: ch6_iloc_inner\n", "key 'fallback_design' = 'ch6_iloc_inner': the fallback must be a chapter-7"),
+        ("name: x\nswitching_rule: fastest\n", "key 'switching_rule' = 'fastest'"),
         ("name: x\nvehicle: {mass: 0}\n", r"key 'vehicle': VehicleParams.mass = 0"),
         ("name: x\nnoise: {yaw: -1}\n", r"key 'noise': NoiseSpec.yaw = -1"),
         ("name: x\nfaults: [{type: loss_of_motor, motor: 9, intervals: [[1, 2]]}]\n", r"key 'faults'\[0\]: LossOfMotor: motor 9"),

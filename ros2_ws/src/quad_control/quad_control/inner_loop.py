@@ -138,6 +138,8 @@ class InnerCommand:
         Controller output delta_f [N] (before trim, compensation and clipping).
     mode : str
         Active controller's mode, ``"healthy"`` or ``"faulty"``.
+    saturated : int
+        How many of the 4 demands were clipped at a rotor force limit.
     """
 
     forces: tuple[float, float, float, float]
@@ -145,6 +147,13 @@ class InnerCommand:
     error: tuple[float, float, float]
     deviation: tuple[float, float, float, float]
     mode: str
+    saturated: int = 0
+
+
+def clip_to_limits(wanted: Sequence[float], low: float, high: float) -> tuple[list[float], int]:
+    """Rotor demands `wanted` [N] clipped to ``[low, high]``, and how many were clipped."""
+    out = [min(max(float(w), low), high) for w in wanted]
+    return out, sum(1 for w, u in zip(wanted, out) if w != u)
 
 
 class RotorLagCompensator:
@@ -187,16 +196,19 @@ class RotorLagCompensator:
         if len(self.estimate) != 4:
             raise ValueError(f"RotorLagCompensator: expected 4 initial forces, got {len(self.estimate)}")
 
-    def command(self, wanted: Sequence[float]) -> list[float]:
-        """Rotor demands [N] (clipped) for the wanted delivered forces; advances the estimate one period."""
-        low, high, gain, decay = self._low, self._high, self._gain, self._decay
-        out = []
-        for i, w in enumerate(wanted):
-            f = self.estimate[i]
-            u = min(max(f + gain * (w - f), low), high)
-            self.estimate[i] = u + (f - u) * decay
-            out.append(u)
-        return out
+    def command(self, wanted: Sequence[float]) -> tuple[list[float], int]:
+        """Rotor demands [N] (clipped) for the wanted delivered forces, and how many were clipped; advances the estimate."""
+        gain, decay = self._gain, self._decay
+        out, clipped = clip_to_limits([f + gain * (w - f) for f, w in zip(self.estimate, wanted)], self._low, self._high)
+        self.estimate = [u + (f - u) * decay for f, u in zip(self.estimate, out)]
+        return out, clipped
+
+
+def rotor_demands(compensator: RotorLagCompensator | None, wanted: Sequence[float], params: VehicleParams) -> tuple[list[float], int]:
+    """Rotor demands [N] for wanted delivered forces, through `compensator` if any, and how many were clipped."""
+    if compensator is not None:
+        return compensator.command(wanted)
+    return clip_to_limits(wanted, params.min_rotor_force, params.max_rotor_force)
 
 
 class InnerLoop:
@@ -261,6 +273,11 @@ class InnerLoop:
         """Mode of the active controller."""
         return self.controller.mode
 
+    @property
+    def delivered_estimate(self) -> list[float] | None:
+        """The compensator's estimate of the delivered rotor forces [N] (None without compensation)."""
+        return None if self._compensator is None else list(self._compensator.estimate)
+
     def trim(self, mode: str, thrust: float) -> tuple[float, float, float, float]:
         """Rotor forces [N] about which mode `mode` adds delta_f, for total thrust `thrust` = u_f [N].
 
@@ -307,15 +324,12 @@ class InnerLoop:
         deviation = self.controller.step(error)
         trim = self.trim(mode, setpoint.thrust)
         wanted = [b + float(d) for b, d in zip(trim, deviation)]
-        if self._compensator is not None:
-            forces = self._compensator.command(wanted)
-        else:
-            low, high = self.params.min_rotor_force, self.params.max_rotor_force
-            forces = [min(max(w, low), high) for w in wanted]
+        forces, clipped = rotor_demands(self._compensator, wanted, self.params)
         return InnerCommand(
             forces=tuple(forces),
             reference=(setpoint.roll, setpoint.pitch, third_ref),
             error=error,
             deviation=tuple(float(d) for d in deviation),
             mode=mode,
+            saturated=clipped,
         )

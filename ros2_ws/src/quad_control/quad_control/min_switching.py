@@ -64,7 +64,7 @@ from enum import Enum
 import numpy as np
 import scipy.linalg
 
-from quad_control.inner_loop import COMMON, RotorLagCompensator
+from quad_control.inner_loop import COMMON, RotorLagCompensator, rotor_demands
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.synthesis.design import Design, DesignKind
 from quad_control.synthesis.models import build_model
@@ -155,6 +155,8 @@ class MinSwitchingCommand:
         The augmented state x~ the gain and the rule saw (integrals before this sample's update).
     lyapunov : tuple of float
         ``x~' P_i x~`` per vertex, in the design's mode order (empty for the constant gain).
+    saturated : int
+        How many of the 4 demands were clipped at a rotor force limit.
     """
 
     forces: tuple[float, float, float, float]
@@ -164,6 +166,7 @@ class MinSwitchingCommand:
     mode: str
     state: tuple[float, ...]
     lyapunov: tuple[float, ...]
+    saturated: int = 0
 
 
 def frozen_loop_radius(gain: np.ndarray, vertex: LinearModel, params: VehicleParams, dt: float, compensation_s: float | None = None) -> float:
@@ -383,11 +386,7 @@ class MinSwitchingInnerLoop:
         self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
         quarter = 0.25 * setpoint.thrust
         wanted = [quarter + float(d) for d in deviation]
-        if self._compensator is not None:
-            forces = self._compensator.command(wanted)
-        else:
-            low, high = self.params.min_rotor_force, self.params.max_rotor_force
-            forces = [min(max(w, low), high) for w in wanted]
+        forces, clipped = rotor_demands(self._compensator, wanted, self.params)
         return MinSwitchingCommand(
             forces=tuple(forces),
             reference=(setpoint.roll, setpoint.pitch, self.options.heading),
@@ -396,4 +395,5 @@ class MinSwitchingInnerLoop:
             mode=self.modes[index],
             state=tuple(float(v) for v in x),
             lyapunov=values,
+            saturated=clipped,
         )

@@ -120,20 +120,20 @@ def test_lag_compensator_makes_the_rotor_follow_the_target_time_constant():
     decay = math.exp(-DT / P.rotor_time_constant)
     delivered = P.hover_force
     for k in range(1, 101):
-        u = comp.command([2.0] * 4)[0]
+        u = comp.command([2.0] * 4)[0][0]
         delivered = u + (delivered - u) * decay  # the plant's rotor, exactly, under zero-order hold
         assert delivered == pytest.approx(2.0 - (2.0 - P.hover_force) * math.exp(-k * DT / tau_c), abs=1e-12)
         assert comp.estimate[0] == pytest.approx(delivered, abs=1e-12)
     identity = RotorLagCompensator(P, P.rotor_time_constant, DT, [1.0] * 4)
-    assert identity.command([1.5, 0.2, 7.0, -1.0]) == pytest.approx([1.5, 0.2, 5.0, 0.0])
+    assert identity.command([1.5, 0.2, 7.0, -1.0]) == (pytest.approx([1.5, 0.2, 5.0, 0.0]), 2)  # two demands clipped
 
 
 def test_lag_compensator_stays_in_the_rotor_limits_without_winding_up():
     comp = RotorLagCompensator(P, 0.05, DT, [P.hover_force] * 4)
     for _ in range(500):
-        assert comp.command([10.0, 10.0, -3.0, P.hover_force]) == pytest.approx([5.0, 5.0, 0.0, P.hover_force])
+        assert comp.command([10.0, 10.0, -3.0, P.hover_force])[0] == pytest.approx([5.0, 5.0, 0.0, P.hover_force])
     assert comp.estimate[:3] == pytest.approx([5.0, 5.0, 0.0], abs=1e-3)  # tracks what was really sent
-    assert comp.command([P.hover_force] * 4)[0] == 0.0  # comes straight back down: nothing wound up
+    assert comp.command([P.hover_force] * 4)[0][0] == 0.0  # comes straight back down: nothing wound up
     with pytest.raises(ValueError, match="target time constant"):
         RotorLagCompensator(P, 0.5, DT, [0.0] * 4)
 

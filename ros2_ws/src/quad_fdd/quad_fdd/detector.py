@@ -132,6 +132,7 @@ class FaultDetector:
     def __init__(self, config: DetectorConfig | None = None) -> None:
         self.config = config or DetectorConfig()
         self._faulty = [False] * MOTOR_COUNT
+        self._latched: list[float | None] = [None] * MOTOR_COUNT  # input [N] the motor was delivering when declared faulty
         self._since = [None] * MOTOR_COUNT  # ns when the current transition condition began
         self._armed = [False] * MOTOR_COUNT  # yaw-rate recovery: |r| has exceeded J_th1 in this fault
         self._yaw_history: deque[tuple[int, float]] = deque()
@@ -139,13 +140,23 @@ class FaultDetector:
         self._published = Decision(0, (), (0.0,) * MOTOR_COUNT)
         self._last_ns: int | None = None
 
-    def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float) -> Decision:
+    def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
         """Feed one sample: residuals d_1..d_4 [N] and the measured yaw rate r [rad/s].
+
+        `commands` are the rotor demands f1..f4 [N] the residuals are relative to
+        (the last ones the observer predicted with). With them, a motor declared
+        faulty is cleared by the residual rule only while its demand is
+        *informative*: at least ``threshold_n`` away from the input it was delivering
+        when declared faulty (demand + residual then). A motor stuck at F and demanded
+        about F shows a zero residual whether it works or not (seed ILOC: the faulty
+        controller leaves a stuck motor near its trim), so a small residual alone is
+        no evidence of recovery and the fault is held. Without `commands` every small
+        residual counts.
 
         Returns the decision to publish at `stamp_ns` (delayed by ``decision_delay_s``).
         """
-        if len(residuals) != MOTOR_COUNT:
-            raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals, got {len(residuals)}")
+        if len(residuals) != MOTOR_COUNT or (commands is not None and len(commands) != MOTOR_COUNT):
+            raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}")
         if self._last_ns is not None and stamp_ns <= self._last_ns:
             raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
         self._last_ns = stamp_ns
@@ -159,7 +170,8 @@ class FaultDetector:
         candidate = max(healthy, key=lambda i: magnitudes[i]) if healthy and sum(self._faulty) < self.config.max_faulty_motors else None
         for i in range(MOTOR_COUNT):
             if self._faulty[i] or i == candidate:
-                self._step_motor(i, stamp_ns, magnitudes[i], abs(yaw_rate), spin_drop)
+                demand = None if commands is None else float(commands[i])
+                self._step_motor(i, stamp_ns, float(residuals[i]), demand, abs(yaw_rate), spin_drop)
             else:
                 self._since[i] = None
         raw = Decision(stamp_ns, tuple(i + 1 for i, f in enumerate(self._faulty) if f), tuple(float(v) for v in residuals))
@@ -178,15 +190,18 @@ class FaultDetector:
         oldest_ns, oldest = self._yaw_history[0]
         return oldest - abs(yaw_rate) if oldest_ns <= stamp_ns - window_ns else 0.0
 
-    def _step_motor(self, i: int, now_ns: int, residual: float, spin: float, spin_drop: float) -> None:
+    def _step_motor(self, i: int, now_ns: int, residual: float, demand: float | None, spin: float, spin_drop: float) -> None:
         cfg = self.config
+        magnitude = abs(residual)
         if not self._faulty[i]:
-            condition, hold_s = residual >= cfg.threshold_n, cfg.persistence_s
+            condition, hold_s = magnitude >= cfg.threshold_n, cfg.persistence_s
         elif cfg.recovery is Recovery.YAW_RATE:
             self._armed[i] = self._armed[i] or spin > cfg.yaw_fault_rate
             condition, hold_s = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0.0
         else:
-            condition, hold_s = residual < cfg.clear_threshold_n, cfg.clear_persistence_s
+            latched = self._latched[i]
+            informative = demand is None or latched is None or abs(demand - latched) >= cfg.threshold_n
+            condition, hold_s = magnitude < cfg.clear_threshold_n and informative, cfg.clear_persistence_s
         if not condition:
             self._since[i] = None
             return
@@ -196,3 +211,4 @@ class FaultDetector:
             self._faulty[i] = not self._faulty[i]
             self._since[i] = None
             self._armed[i] = False
+            self._latched[i] = demand + residual if self._faulty[i] and demand is not None else None

@@ -13,18 +13,23 @@ H = P.hover_force
 DT = 0.004
 
 
-def fly(faults, seconds, seed=0, commands=None, config=None, tuning=None):
-    """Open-loop flight at the hover command; returns times, residuals, force estimates, true forces, decisions."""
+def fly(faults, seconds, seed=0, commands=None, config=None, tuning=None, pass_commands=False):
+    """Open-loop flight at the hover command; returns times, residuals, force estimates, true forces, decisions.
+
+    With `pass_commands` the detector also gets the command the observer last predicted with (as the node does).
+    """
     plant = Plant(P, FaultSchedule.from_config(faults))
     sensors = SensorModel(NoiseSpec(), np.random.default_rng(seed))
     observer = ActuatorObserver(P, NoiseSpec(), DT, tuning)
     detector = FaultDetector(config)
     out = {"t": [], "res": [], "est": [], "true": [], "faulty": []}
+    applied = None
     for k in range(round(seconds / DT)):
         u = commands(k * DT) if commands else [H] * 4
         y = sensors.measure(plant.state)
         estimate = observer.update(y, u)
-        decision = detector.update(k * 4_000_000, estimate.residuals, y[5])
+        decision = detector.update(k * 4_000_000, estimate.residuals, y[5], applied if pass_commands else None)
+        applied = u
         out["t"].append(k * DT)
         out["res"].append(estimate.residuals)
         out["est"].append(estimate.rotor_forces)
@@ -78,6 +83,25 @@ def test_residual_recovery_when_the_motor_comes_back():
     onset = first_time(run, lambda f: f == (1,))
     cleared = next(t for t, f in zip(run["t"], run["faulty"]) if t > onset and not f)
     assert 0.2 < onset < 0.3 and 0.5 < cleared < 0.7
+
+
+def test_a_stuck_motor_demanded_near_its_stuck_force_is_held_faulty():
+    # M2 stuck at hover from 0.2 s. Demanded 0.5 N above hover until 1.0 s (detected), then
+    # at hover (zero residual: no evidence either way), then 0.5 N below hover from 2.0 s
+    # while the fault clears at 2.5 s.
+    def commands(t):
+        f2 = H + 0.5 if t < 1.0 else (H if t < 2.0 else H - 0.5)
+        return [H, f2, H, H]
+
+    fault = [{"type": "loss_of_control", "motor": 2, "force": H, "intervals": [[0.2, 2.5]]}]
+    held = fly(fault, 3.2, commands=commands, pass_commands=True)
+    onset = first_time(held, lambda f: f == (2,))
+    assert 0.2 < onset < 0.3
+    assert all(f == (2,) for t, f in zip(held["t"], held["faulty"]) if onset < t < 2.5)  # held through 1.0-2.0 s
+    cleared = next(t for t, f in zip(held["t"], held["faulty"]) if t > 2.5 and not f)
+    assert cleared < 3.0  # the informative demand shows the recovery
+    naive = fly(fault, 3.2, commands=commands)  # without the demands: the zero residual clears the fault
+    assert any(not f for t, f in zip(naive["t"], naive["faulty"]) if 1.0 < t < 2.0)
 
 
 def test_yaw_rate_rule_recovers_a_lost_motor_commanded_to_zero():

@@ -297,6 +297,10 @@ class SimNode(Node):
         self._pub_diag.publish(status_message(NODE_NAME, level, text, values, sim.stamp_ns))
 
 
+#: The node class, for :mod:`quad_bringup.in_process`.
+NODE_CLASS = SimNode
+
+
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``sim_node``)."""
     return run_node(SimNode, args)

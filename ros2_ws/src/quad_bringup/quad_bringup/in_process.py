@@ -1,0 +1,127 @@
+"""Run a launch graph in this process: every node on one executor, same parameters, same results.
+
+:class:`InProcessLaunch` takes the :class:`~quad_bringup.launcher.NodeSpec` list the
+multi-process :class:`~quad_bringup.launcher.Launch` takes and keeps its contract:
+a leased ``ROS_DOMAIN_ID`` with localhost-only discovery (its own rclpy context, so
+tests and batch runs in parallel never meet), the nodes with a ``ready_file`` created
+and connected before the primary, the primary (the simulator) spun to its end,
+nodes that finish by themselves (the recorder) given a grace time, then everything
+destroyed. In lockstep the flight is the same sample for sample: each sample is
+answered by the same computations whatever carries the messages.
+
+Each node module names its class as ``NODE_CLASS``; the class takes
+``context=`` and ``parameter_overrides=`` like any rclpy node.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import signal
+import time
+from pathlib import Path
+
+from quad_bringup.launcher import LaunchError, LaunchResult, NodeSpec, write_node_params
+from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
+from quad_msgs_py.runtime import make_executor
+
+_GRACE_S = 5.0  # how long nodes that finish by themselves get after the primary
+_READY_TIMEOUT_S = 120.0
+
+
+def parameter_overrides(parameters: dict) -> list:
+    """rclpy ``Parameter`` objects for a ``ros__parameters`` mapping."""
+    from rclpy.parameter import Parameter
+
+    return [Parameter(name, value=value) for name, value in parameters.items()]
+
+
+class InProcessLaunch:
+    """A launch graph spun in this process; :meth:`run` mirrors :meth:`quad_bringup.launcher.Launch.run`.
+
+    Parameters
+    ----------
+    nodes : list of NodeSpec
+    primary : str
+        The node whose end ends the run.
+    run_dir : Path
+        Where the multi-process launch would write ``params/`` and ``logs/`` (the parameters are written too).
+    timeout_s : float
+        Wall-clock limit [s].
+    executor_kind : str, optional
+        ``events`` or ``single`` (default ``$QUADFT_EXECUTOR`` or ``events``).
+    """
+
+    def __init__(self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float, executor_kind: str | None = None) -> None:
+        if primary not in {n.name for n in nodes}:
+            raise ValueError(f"primary node {primary!r} is not among {[n.name for n in nodes]}")
+        self.nodes, self.primary, self.run_dir = nodes, primary, Path(run_dir)
+        self.timeout_s, self.executor_kind = timeout_s, executor_kind
+        self.instances: dict[str, object] = {}
+        self._stop_signal: int | None = None
+
+    def run(self) -> LaunchResult:
+        """Create, spin and destroy the graph; SIGINT/SIGTERM stop it cleanly."""
+        import rclpy
+        from rclpy.context import Context
+
+        t0 = time.monotonic()
+        previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+        for s in previous:
+            signal.signal(s, self._on_signal)
+        os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises
+        try:
+            with lease_domain_id() as lease:
+                context = Context()
+                rclpy.init(context=context, domain_id=lease.domain_id)
+                executor = make_executor(self.executor_kind, context=context)
+                try:
+                    self._spin(context, executor)
+                finally:
+                    executor.shutdown()
+                    for node in self.instances.values():
+                        node.destroy_node()
+                    rclpy.try_shutdown(context=context)
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+        codes = {name: int(getattr(node, "exit_code", 0)) for name, node in self.instances.items()}
+        return LaunchResult(codes, time.monotonic() - t0, lease.domain_id, interrupted=self._stop_signal is not None)
+
+    def _on_signal(self, signum, _frame) -> None:
+        self._stop_signal = signum
+
+    def _spin(self, context, executor) -> None:
+        deadline = time.monotonic() + self.timeout_s
+        for spec in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
+            if spec.name == self.primary:
+                self._spin_until(executor, lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file), min(deadline, time.monotonic() + _READY_TIMEOUT_S), "connected")
+            self.instances[spec.name] = self._create(spec, context)
+            executor.add_node(self.instances[spec.name])
+        primary = self.instances[self.primary]
+        self._spin_until(executor, lambda: getattr(primary, "finished", False), deadline, "finished")
+        if self._stop_signal is None and int(getattr(primary, "exit_code", 0)) != 0:
+            raise LaunchError(f"node '{self.primary}' ended with status {primary.exit_code} (in-process run)")
+        finishing = [self.instances[n.name] for n in self.nodes if n.finishes_itself]
+        if self._stop_signal is None and finishing:
+            grace = min(deadline, time.monotonic() + _GRACE_S)
+            self._spin_until(executor, lambda: all(getattr(n, "finished", False) for n in finishing), grace, "drained", fail=False)
+
+    def _create(self, spec: NodeSpec, context):
+        module = importlib.import_module(spec.module)
+        factory = getattr(module, "NODE_CLASS", None)
+        if factory is None:
+            raise LaunchError(f"node '{spec.name}': module {spec.module} defines no NODE_CLASS to run in-process")
+        write_node_params(self.run_dir, spec)
+        try:
+            return factory(context=context, parameter_overrides=parameter_overrides(spec.parameters))
+        except ValueError as exc:
+            raise LaunchError(f"node '{spec.name}' refused its parameters: {exc}") from None
+
+    def _spin_until(self, executor, predicate, deadline: float, what: str, fail: bool = True) -> None:
+        while not predicate() and self._stop_signal is None:
+            if time.monotonic() > deadline:
+                if fail:
+                    raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)")
+                return
+            executor.spin_once(timeout_sec=0.05)

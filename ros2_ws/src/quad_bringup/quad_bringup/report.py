@@ -1,0 +1,235 @@
+"""``quad report BAG [BAG ...]``: the KPI table of recorded flights, in markdown and JSON.
+
+Each BAG is a bag directory or a run directory holding ``bag/``. Its KPIs
+(:mod:`quad_bringup.kpi`) are computed from the bag alone, the switching audited
+against the certificate of the inner design the flight used (see
+:func:`certificate_for`). The cross-run table (one row per bag) is printed, and
+``report.md`` (the table, then every run's KPI sections) and ``report.json``
+(``{"runs": [{"label", "bag", "headline", "kpis"}]}``) are written to ``--out``.
+
+Example::
+
+    quad report runs/ilom_switched-*/ runs/ilom_healthy-*/ --labels switched healthy --out /tmp/cmp
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import Counter
+from functools import lru_cache
+from pathlib import Path
+
+import yaml
+
+from quad_bringup.flight_log import FlightLog, FlightLogError, read_flight
+from quad_bringup.kpi import DEFAULT_BAND_M_S, DEFAULT_HOLD_S, HEADLINE_HEADERS, FlightKpis, KpiError, flight_kpis, jsonable
+from quad_control.switching_supervisor import SwitchingCertificate
+
+#: Violation messages listed per run in the markdown (all are in the JSON).
+_LISTED_VIOLATIONS = 10
+
+
+def bag_path(path: Path) -> Path:
+    """`path` itself, or its ``bag/`` when `path` is a run directory."""
+    return path / "bag" if (path / "bag").is_dir() and not (path / "metadata.yaml").exists() else path
+
+
+def design_stem(log: FlightLog, run_dir: Path) -> str | None:
+    """The inner design a flight used: the controller's status ``inner_design``, else the run's ``params/quad_control.yaml``.
+
+    Raises
+    ------
+    KpiError
+        The parameter file exists but has no ``quad_control.ros__parameters.inner_design`` string.
+    """
+    stem = log.node_status.get("quad_control", {}).get("inner_design")
+    if stem:
+        return stem
+    path = run_dir / "params" / "quad_control.yaml"
+    if not path.is_file():
+        return None
+    try:
+        stem = yaml.safe_load(path.read_text())["quad_control"]["ros__parameters"]["inner_design"]
+    except (yaml.YAMLError, KeyError, TypeError) as exc:
+        raise KpiError(f"{path}: no quad_control.ros__parameters.inner_design ({exc!r})") from None
+    if not isinstance(stem, str):
+        raise KpiError(f"{path}: key quad_control.ros__parameters.inner_design = {stem!r}: expected a gain-file stem")
+    return stem
+
+
+@lru_cache(maxsize=None)
+def certificate_of(stem: str) -> SwitchingCertificate:
+    """The switching certificate of gain file `stem` (state-dependent for the chapter-7 ``ch7_*`` designs).
+
+    Raises
+    ------
+    KpiError
+        No such gain file, or it does not load.
+    """
+    from quad_control.synthesis.cli import GAINS_DIR
+    from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+
+    path = GAINS_DIR / f"{stem}.yaml"
+    if not path.is_file():
+        raise KpiError(f"inner design {stem!r}: no gain file {path}, cannot audit the switching")
+    try:
+        design = load_gain_file(path)
+    except GainFileError as exc:
+        raise KpiError(str(exc)) from None
+    return SwitchingCertificate.from_design(design, state_dependent=stem.startswith("ch7_"))
+
+
+def certificate_for(log: FlightLog, run_dir: Path) -> SwitchingCertificate | None:
+    """The certificate to audit `log` against: None for a flight without controller state or a known design.
+
+    Raises
+    ------
+    KpiError
+        Naming the bag, when the design is known but its gain file is missing or broken.
+    """
+    if log.control.shape[0] == 0:
+        return None
+    stem = design_stem(log, run_dir)
+    try:
+        return None if stem is None else certificate_of(stem)
+    except KpiError as exc:
+        raise KpiError(f"{log.source}: {exc}") from None
+
+
+def bag_kpis(path: Path, band_m_s: float = DEFAULT_BAND_M_S, hold_s: float = DEFAULT_HOLD_S) -> FlightKpis:
+    """KPIs of the bag (or run directory) `path`.
+
+    Raises
+    ------
+    FlightLogError, KpiError
+        Naming the bag.
+    """
+    bag = bag_path(path)
+    log = read_flight(bag)
+    return flight_kpis(log, certificate_for(log, bag.parent), band_m_s, hold_s)
+
+
+def cell(value) -> str:
+    """A markdown table cell: n/a for None, 4 significant digits for floats, lists comma-separated."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(cell(v) for v in value)
+    return str(value)
+
+
+def _table(header: list[str], rows: list[list]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return lines + ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
+
+
+def comparison_markdown(labels: list[str], runs: list[FlightKpis]) -> list[str]:
+    """The cross-run table: one row per run, the :data:`~quad_bringup.kpi.HEADLINE_HEADERS` columns."""
+    rows = [[label, *k.headline().values()] for label, k in zip(labels, runs)]
+    return _table(["run", *HEADLINE_HEADERS.values()], rows)
+
+
+def _status_or(value: float | None, status: str) -> str:
+    return cell(value) if value is not None else status
+
+
+def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
+    """Markdown sections of one run's KPIs (flight, tracking, fault events, detector, switching)."""
+    lines = [f"{heading} Flight", ""]
+    lines += _table(["quantity", "value"], [
+        ["outcome", kpis.outcome],
+        ["duration [s]", kpis.duration_s],
+        ["vehicle lost at [s]", kpis.lost_at_s],
+        ["max abs roll [rad]", kpis.max_abs_roll_rad],
+        ["max abs pitch [rad]", kpis.max_abs_pitch_rad],
+        ["time saturated [s]", kpis.saturated_s],
+        ["fraction saturated", kpis.saturated_fraction],
+        ["fallback flown [s]", kpis.fallback_s],
+    ])
+    lines += ["", f"{heading} Tracking error (truth - reference)", ""]
+    if kpis.velocity_error is None:
+        lines.append("n/a: the bag has no controller state (/quad/control/state).")
+    else:
+        axes = {**kpis.velocity_error, **kpis.attitude_error}
+        lines += _table(["axis", "RMS", "peak", "unit"], [[a, e.rms, e.peak, e.unit] if e else [a, None, None, None] for a, e in axes.items()])
+    lines += ["", f"{heading} Fault events", ""]
+    if kpis.events:
+        lines += _table(
+            ["t [s]", "motor", "change", "detection latency [s]", "controller switch latency [s]", "recovery time [s]"],
+            [[e.t_s, e.motor, f"{e.previous} -> {e.kind}", _status_or(e.latency_s, e.detection), e.switch_latency_s, _status_or(e.recovery_s, e.recovery)] for e in kpis.events],
+        )
+        lines += ["", f"Recovery: velocity error inf-norm within {kpis.band_m_s:g} m/s for {kpis.hold_s:g} s, before the next fault change."]
+    else:
+        lines.append("No fault changes.")
+    lines += ["", f"{heading} Detector", ""]
+    if kpis.detector is None:
+        lines.append("n/a: the bag has no detector decisions.")
+    else:
+        for name, alarms in (("False alarms", kpis.detector.false_alarms), ("Wrong isolations", kpis.detector.wrong_isolations)):
+            listed = ", ".join(f"M{a.motor} at {a.t_s:.3f} s" for a in alarms)
+            lines.append(f"- {name}: {len(alarms)}" + (f" ({listed})" if alarms else ""))
+    lines += ["", f"{heading} Switching", ""]
+    sw = kpis.switching
+    if sw is None:
+        lines.append("n/a: the bag has no controller state.")
+        return lines
+    lines += _table(["quantity", "value"], [
+        ["controller switches", sw.count],
+        ["switches per second", sw.per_s],
+        ["shortest interval [s]", sw.min_interval_s],
+        ["certificate", sw.certificate or "none (not audited)"],
+        ["violations", None if sw.violations is None else len(sw.violations)],
+    ])
+    if sw.violations:
+        by_kind = Counter(v.kind.value for v in sw.violations)
+        lines += ["", "Violations by kind: " + ", ".join(f"{k} {n}" for k, n in sorted(by_kind.items())), ""]
+        lines += [f"- {v.message}" for v in sw.violations[:_LISTED_VIOLATIONS]]
+        if len(sw.violations) > _LISTED_VIOLATIONS:
+            lines.append(f"- ... {len(sw.violations) - _LISTED_VIOLATIONS} more in report.json")
+    return lines
+
+
+def _label(path: Path) -> str:
+    path = path.resolve()
+    return path.parent.name if path.name == "bag" else path.name
+
+
+def main(argv: list[str]) -> int:
+    """Entry point of ``quad report``; returns the exit status (2: unreadable bag or bad arguments)."""
+    parser = argparse.ArgumentParser(prog="quad report", description="The KPI table of recorded flights, printed and written as report.md and report.json.")
+    parser.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="bag directory or run directory (with bag/)")
+    parser.add_argument("--labels", nargs="+", help="one name per BAG for the table (default: the run directory's name)")
+    parser.add_argument("--out", type=Path, default=None, help="directory for report.md and report.json (default: current directory)")
+    parser.add_argument("--band", type=float, default=DEFAULT_BAND_M_S, help=f"recovery band of the velocity error [m/s] (default {DEFAULT_BAND_M_S:g})")
+    parser.add_argument("--hold", type=float, default=DEFAULT_HOLD_S, help=f"time the error must stay in the band [s] (default {DEFAULT_HOLD_S:g})")
+    args = parser.parse_args(argv)
+    labels = args.labels or [_label(b) for b in args.bags]
+    if len(labels) != len(args.bags):
+        print(f"quad report: {len(labels)} labels for {len(args.bags)} bags", file=sys.stderr)
+        return 2
+    if not (args.band > 0 and args.hold >= 0):
+        print(f"quad report: --band {args.band:g} must be > 0 and --hold {args.hold:g} >= 0", file=sys.stderr)
+        return 2
+    runs = []
+    for path in args.bags:
+        try:
+            runs.append(bag_kpis(path, args.band, args.hold))
+        except (FlightLogError, KpiError) as exc:
+            print(f"quad report: {exc}", file=sys.stderr)
+            return 2
+    table = comparison_markdown(labels, runs)
+    print("\n".join(table))
+    out = args.out or Path.cwd()
+    out.mkdir(parents=True, exist_ok=True)
+    md = ["# Flight KPIs", "", *table]
+    for label, kpis in zip(labels, runs):
+        md += ["", f"## {label}", "", f"Bag: `{kpis.source}`", "", *kpi_markdown(kpis, heading="###")]
+    (out / "report.md").write_text("\n".join(md) + "\n")
+    document = {"runs": [{"label": label, "bag": k.source, "headline": jsonable(k.headline()), "kpis": k.to_dict()} for label, k in zip(labels, runs)]}
+    (out / "report.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
+    print(f"quad report: {out / 'report.md'} (+ report.json)")
+    return 0
