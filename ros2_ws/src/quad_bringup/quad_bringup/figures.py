@@ -218,9 +218,22 @@ def _legends(axes) -> None:
             ax.legend(loc="upper right", fontsize=7)
 
 
-def _check_yaw_reference(yaw_reference: str) -> None:
-    if yaw_reference not in YAW_REFERENCES:
-        raise ValueError(f"yaw_reference {yaw_reference!r}: expected one of {list(YAW_REFERENCES)}")
+def _check_yaw_reference(yaw_reference: str | None) -> None:
+    if yaw_reference is not None and yaw_reference not in YAW_REFERENCES:
+        raise ValueError(f"yaw_reference {yaw_reference!r}: expected None or one of {list(YAW_REFERENCES)}")
+
+
+def yaw_reference_of(log: FlightLog, override: str | None = None) -> str:
+    """What `log`'s ``yaw_ref`` is: `override`, else the controller's own status value, else ``"rate"``."""
+    if override is not None:
+        return override
+    return log.node_status.get("quad_control", {}).get("yaw_reference", "rate")
+
+
+def _yaw_control(logs: Sequence[FlightLog], wanted: str, override: str | None, unit: Unit) -> list[XY]:
+    """The ``yaw_ref`` column of the flights whose yaw reference is `wanted` (empty for the others)."""
+    empty = (np.empty(0), np.empty(0))
+    return [xy if yaw_reference_of(log, override) == wanted else empty for log, xy in zip(logs, _control(logs, "yaw_ref", unit))]
 
 
 def velocity_tracking(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, fig=None):
@@ -250,7 +263,7 @@ def velocity_tracking(logs: Sequence[FlightLog], labels: Sequence[str] | None = 
     return fig
 
 
-def euler_angles(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, yaw_reference: str = "rate", fig=None):
+def euler_angles(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, yaw_reference: str | None = None, fig=None):
     """True Euler angles phi, theta, psi [deg] against the inner-loop references (dashed).
 
     psi is unwrapped (continuous through +-180 deg).
@@ -259,9 +272,10 @@ def euler_angles(logs: Sequence[FlightLog], labels: Sequence[str] | None = None,
     ----------
     logs, labels, fig
         As for :func:`velocity_tracking`.
-    yaw_reference : {"rate", "angle"}
+    yaw_reference : {"rate", "angle"}, optional
         What the flights' ``yaw_ref`` is: a rate (ILOM; no psi reference is
-        drawn) or an angle (ILOC, chapter 7; drawn as ``psi_ref``).
+        drawn) or an angle (ILOC, chapter 7; drawn as ``psi_ref``). Default: each
+        flight's own (:func:`yaw_reference_of`).
 
     Returns
     -------
@@ -275,20 +289,19 @@ def euler_angles(logs: Sequence[FlightLog], labels: Sequence[str] | None = None,
         _plot_series(axes[i], names, sym, _truth(logs, i, np.degrees))
         _plot_series(axes[i], names, f"{sym}_ref", _control(logs, ref, np.degrees), **_REFERENCE)
     _plot_series(axes[2], names, "psi", _truth(logs, 2, _unwrapped_degrees))
-    if yaw_reference == "angle":
-        _plot_series(axes[2], names, "psi_ref", _control(logs, "yaw_ref", _unwrapped_degrees), **_REFERENCE)
+    _plot_series(axes[2], names, "psi_ref", _yaw_control(logs, "angle", yaw_reference, _unwrapped_degrees), **_REFERENCE)
     _legends(axes)
     return fig
 
 
-def yaw_rate(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, yaw_reference: str = "rate", fig=None):
+def yaw_rate(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, yaw_reference: str | None = None, fig=None):
     """Body yaw rate r [deg/s] against the ILOM reference r_ref (dashed; seed Fig. 6.23(c)).
 
     Parameters
     ----------
     logs, labels, fig
         As for :func:`velocity_tracking`.
-    yaw_reference : {"rate", "angle"}
+    yaw_reference : {"rate", "angle"}, optional
         As for :func:`euler_angles`: ``r_ref`` is drawn only for ``"rate"``.
 
     Returns
@@ -300,8 +313,7 @@ def yaw_rate(logs: Sequence[FlightLog], labels: Sequence[str] | None = None, *, 
     names = run_labels(logs, labels)
     fig, axes = _panels(fig, "Yaw rate", ["r [deg/s]"])
     _plot_series(axes[0], names, "r", _truth(logs, 5, np.degrees))
-    if yaw_reference == "rate":
-        _plot_series(axes[0], names, "r_ref", _control(logs, "yaw_ref", np.degrees), **_REFERENCE)
+    _plot_series(axes[0], names, "r_ref", _yaw_control(logs, "rate", yaw_reference, np.degrees), **_REFERENCE)
     _legends(axes)
     return fig
 

@@ -1,93 +1,58 @@
-"""Bag recording with rosbags: every contract topic, stamped with simulated time.
+"""The recorder node: every contract topic to a rosbag2 bag, stamped with simulated time.
 
-:class:`BagRecorder` is the ROS-free core (rosbags ``Writer``; MCAP by default,
-sqlite3 on request). :class:`RecorderNode` subscribes to every topic of
-:data:`quad_msgs_py.topics.ALL_TOPICS` with ``raw=True`` and hands the CDR bytes
-over unchanged: no deserialisation on the hot path. Each message is written at
-its own stamp (``header.stamp``, or the clock value for ``/clock``): every
+:class:`RecorderNode` subscribes to every topic of
+:data:`quad_msgs_py.topics.ALL_TOPICS` (and any ``extra_topics``) with
+``raw=True`` and hands the CDR bytes unchanged to the ROS-free
+:class:`~quad_bringup.recording.BagRecorder` (MCAP by default, sqlite3 on
+request): no deserialisation on the hot path. Each contract message is written
+at its own stamp (``header.stamp``, or the clock value for ``/clock``): every
 contract message begins with one, so the bag's time axis is simulated time and
 two runs of one scenario give identical bags.
+
+Run alone, ``python -m quad_bringup.recorder --ros-args -p output:=BAG``
+records until SIGINT or SIGTERM, then closes the bag properly. Under the
+launcher it also ends by itself once it has seen the simulator's final status
+and the streams have gone quiet. The bag is committed every ``flush_period_s``
+wall seconds, so a hard kill loses at most the messages of the last period
+(see :mod:`quad_bringup.recording`; :func:`~quad_bringup.recording.recover_bag`
+makes a killed MCAP bag readable).
 """
 
 from __future__ import annotations
 
-import struct
 import sys
 import time
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rosbags.rosbag2 import StoragePlugin, Writer
 
+from quad_bringup.recording import BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import topics
-from quad_msgs_py.bag import jazzy_typestore, offered_qos
 from quad_msgs_py.runtime import run_node
+
+__all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recover_bag", "stamp_ns_of"]
 
 NODE_NAME = "recorder"
 _QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
-_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time right after the 4-byte CDR_LE encapsulation header
+_GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
+_EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
 
 
-class RecorderError(ValueError):
-    """The bag cannot be written (exists, bad storage, unwritable path)."""
+def extra_topic(spec: str) -> topics.Topic:
+    """A non-contract topic to record from ``"NAME:TYPE"``, e.g. ``"/tf:tf2_msgs/msg/TFMessage"``.
 
-
-def stamp_ns_of(raw: bytes) -> int:
-    """Simulated time [ns] of a serialized contract message (its leading Time)."""
-    if len(raw) < 12 or raw[1] != 1:  # byte 1: 0x01 = CDR little-endian
-        raise RecorderError(f"message of {len(raw)} bytes is not little-endian CDR with a leading stamp")
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    return sec * 1_000_000_000 + nanosec
-
-
-class BagRecorder:
-    """Writes raw CDR messages of the contract topics to a rosbag2 bag.
-
-    Parameters
-    ----------
-    path : path-like
-        Bag directory to create.
-    storage : str
-        ``"mcap"`` (default) or ``"sqlite3"``.
-    overwrite : bool
-        Replace an existing bag instead of refusing.
+    It is subscribed reliable, volatile, keep-last 1000 (so it matches reliable
+    publishers only) and its messages are written at their arrival time on the
+    node's clock (simulated time under ``use_sim_time``), since an arbitrary
+    message need not begin with a stamp.
     """
-
-    def __init__(self, path: str | Path, storage: str = "mcap", overwrite: bool = False) -> None:
-        self.path = Path(path)
-        plugins = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
-        if storage not in plugins:
-            raise RecorderError(f"recorder storage {storage!r}: expected one of {sorted(plugins)}")
-        if self.path.exists():
-            if not overwrite:
-                raise RecorderError(f"{self.path}: a bag already exists there (set overwrite to replace it)")
-            import shutil
-
-            shutil.rmtree(self.path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = Writer(self.path, version=9, storage_plugin=plugins[storage])
-        self._writer.open()
-        store = jazzy_typestore()
-        self._connections = {
-            t.name: self._writer.add_connection(t.name, t.type_name, typestore=store, offered_qos_profiles=[offered_qos(t)])
-            for t in topics.ALL_TOPICS
-        }
-        self.counts = {t.name: 0 for t in topics.ALL_TOPICS}
-        self._open = True
-
-    def write(self, topic: str, raw: bytes) -> None:
-        """Append one serialized message of `topic` at its own stamp."""
-        self._writer.write(self._connections[topic], stamp_ns_of(raw), raw)
-        self.counts[topic] += 1
-
-    def close(self) -> None:
-        """Finish the bag (metadata.yaml, index); idempotent."""
-        if self._open:
-            self._open = False
-            self._writer.close()
+    name, sep, type_name = spec.partition(":")
+    if not sep or not name.startswith("/") or type_name.count("/") != 2:
+        raise RecorderError(f"{NODE_NAME}: extra topic {spec!r}: expected '/name:package/msg/Type'")
+    return topics.Topic(name, type_name, _EXTRA_QOS, "-", "-", "-", "recorded by request")
 
 
 class RecorderNode(Node):
@@ -95,51 +60,97 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self.declare_parameter("output", "", ParameterDescriptor(description="bag directory to create", read_only=True))
-        self.declare_parameter("storage", "mcap", ParameterDescriptor(description="mcap | sqlite3", read_only=True))
-        self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", read_only=True))
-        self.declare_parameter("expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", read_only=True))
-        self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", read_only=True))
+        fixed = {"read_only": True}
+        self.declare_parameter("output", "", ParameterDescriptor(description="bag directory to create", **fixed))
+        self.declare_parameter("storage", "mcap", ParameterDescriptor(description="mcap | sqlite3", **fixed))
+        self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", **fixed))
+        self.declare_parameter("expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", **fixed))
+        self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", **fixed))
+        self.declare_parameter(
+            "flush_period_s", 0.5,
+            ParameterDescriptor(
+                description="wall seconds between commits of the bag: what a hard kill can lose at most",
+                floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)], **fixed,
+            ),
+        )
+        self.declare_parameter("extra_topics", [""], ParameterDescriptor(description="non-contract topics to record too, '/name:package/msg/Type' each, stamped on arrival", **fixed))
         output = self.get_parameter("output").value
         if not output:
             raise RecorderError(f"{NODE_NAME}: parameter 'output' (bag directory) is required")
-        self.bag = BagRecorder(output, self.get_parameter("storage").value, self.get_parameter("overwrite").value)
-        self._recorded = {}
-        for topic in topics.ALL_TOPICS:
-            msg_type = _message_class(topic.type_name)
-            self._recorded[topic.name] = self.create_subscription(msg_type, topic.name, lambda raw, name=topic.name: self._write(name, raw), topics.rclpy_qos(topic), raw=True)
+        extras = [extra_topic(s) for s in self.get_parameter("extra_topics").value if s]
+        recorded = [*topics.ALL_TOPICS, *extras]
+        names = [t.name for t in recorded]
+        doubled = sorted({n for n in names if names.count(n) > 1})
+        if doubled:
+            raise RecorderError(f"{NODE_NAME}: extra_topics {doubled} are recorded already")
         expected = [t for t in self.get_parameter("expected_topics").value if t]
-        unknown = sorted(set(expected) - set(self._recorded))
+        unknown = sorted(set(expected) - set(names))
         if unknown:
-            raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not contract topics")
+            raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not recorded topics")
+        classes = {t.name: _message_class(t.type_name) for t in recorded}
+        self.bag = BagRecorder(output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=recorded)
+        contract = {t.name for t in topics.ALL_TOPICS}
+        self._recorded = {}
+        for topic in recorded:
+            write = self._write if topic.name in contract else self._write_on_arrival
+            self._recorded[topic.name] = self.create_subscription(
+                classes[topic.name], topic.name, lambda raw, name=topic.name, w=write: w(name, raw), topics.rclpy_qos(topic), raw=True
+            )
         self._expected = expected
+        steady = Clock(clock_type=ClockType.STEADY_TIME)  # the node may run on sim time, which stands still until the simulator starts
+        self.create_timer(self.get_parameter("flush_period_s").value, self.bag.flush, clock=steady)
         # End of run: the simulator's final /diagnostics status. The bag is closed only
         # after the streams have gone quiet too (other topics may still be in flight),
         # so a launcher can let the recorder finish by itself instead of cutting it off.
+        # Without that status (recording alone) it runs until it is signalled.
         self.finished = False
-        self._end_seen = False
+        self._end_ns: int | None = None
+        self._last_stamp: dict[str, int | None] = {t.name: None for t in topics.SAMPLE_STREAMS}
         self._last_write = time.monotonic()
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, self._on_status, topics.rclpy_qos(topics.DIAGNOSTICS))
-        self._drain_timer = self.create_timer(0.05, self._check_end, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(0.05, self._check_end, clock=steady)
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:
-            # A steady clock: the node runs on sim time, which stands still until the simulator starts.
-            self._ready_timer = self.create_timer(0.02, self._check_ready, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(f"recording {len(topics.ALL_TOPICS)} topics to {output}")
+            self._ready_timer = self.create_timer(0.02, self._check_ready, clock=steady)
+        self.get_logger().info(f"recording {len(recorded)} topics to {output} ({self.bag.storage})")
 
     def _write(self, topic: str, raw: bytes) -> None:
-        self.bag.write(topic, raw)
+        try:
+            self.bag.write(topic, raw)
+            if topic in self._last_stamp:
+                self._last_stamp[topic] = stamp_ns_of(raw)
+        except RecorderError as exc:  # not from a contract publisher: keep it, at its arrival time
+            self.get_logger().warning(f"{topic}: {exc}; written at its arrival time", throttle_duration_sec=5.0)
+            self.bag.write(topic, raw, self.get_clock().now().nanoseconds)
+        self._last_write = time.monotonic()
+
+    def _write_on_arrival(self, topic: str, raw: bytes) -> None:
+        self.bag.write(topic, raw, self.get_clock().now().nanoseconds)
         self._last_write = time.monotonic()
 
     def _on_status(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
             if status.name == "quad_sim" and values.get("outcome", "running") != "running":
-                self._end_seen = True
+                self._end_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec  # the last sample's stamp
+
+    def _incomplete(self) -> list[str]:
+        """Per-sample streams that have messages but not yet the last sample's."""
+        return [t for t, stamp in self._last_stamp.items() if stamp is not None and stamp < self._end_ns]
 
     def _check_end(self) -> None:
-        if self._end_seen and time.monotonic() - self._last_write > _QUIET_S:
-            self.get_logger().info("simulation ended and the streams are quiet; closing the bag")
+        # Close once the simulator has ended and the streams are quiet, and every
+        # per-sample stream has reached the last sample (a reader may still be
+        # draining its queue); give up on that after _GIVE_UP_S of quiet, saying which.
+        if self._end_ns is None or self.finished:
+            return
+        quiet = time.monotonic() - self._last_write
+        incomplete = self._incomplete()
+        if quiet > _QUIET_S and not incomplete:
+            self.get_logger().info("simulation ended and every stream has its last sample; closing the bag")
+            self.finished = True
+        elif quiet > _GIVE_UP_S:
+            self.get_logger().warning(f"simulation ended but {incomplete} stop before its last sample; closing the bag")
             self.finished = True
 
     def _check_ready(self) -> None:
@@ -151,17 +162,25 @@ class RecorderNode(Node):
 
     def destroy_node(self) -> None:
         self.bag.close()
+        self.get_logger().info(f"closed {self.bag.path}: {sum(self.bag.counts.values())} messages")
         super().destroy_node()
 
 
 def _message_class(type_name: str):
     package, _, name = type_name.split("/")
-    module = __import__(f"{package}.msg", fromlist=[name])
-    return getattr(module, name)
+    try:
+        module = __import__(f"{package}.msg", fromlist=[name])
+        return getattr(module, name)
+    except (ImportError, AttributeError):
+        raise RecorderError(f"{NODE_NAME}: message type {type_name!r} is not installed for rclpy") from None
+
+
+#: The node class, for :mod:`quad_bringup.in_process`.
+NODE_CLASS = RecorderNode
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console entry point (``recorder_node``)."""
+    """Console entry point (``python -m quad_bringup.recorder``)."""
     # The wait-set executor, not the events executor: under load the events executor
     # was seen to leave samples in a reader's cache undispatched (a bag of a 1 s
     # flight stopped at 0.4 s while the writer had every sample acknowledged). The

@@ -113,11 +113,14 @@ class Scenario:
         quad_sim.update({f"noise.{k}": v for k, v in asdict(sim.noise).items()})
         vehicle = {f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()}
         nodes = {"quad_sim": quad_sim}
+        # The controller and the detector work on the stamps of the samples they answer,
+        # never on their node clock, so they do not follow /clock (use_sim_time would cost
+        # each of them one /clock callback per period; their log lines carry wall time).
         if self.controller == "feedforward":
             nodes["feedforward"] = {"use_sim_time": True, "hover_force": sim.params.hover_force}
         else:
             nodes["quad_control"] = {
-                "use_sim_time": True,
+                "use_sim_time": False,
                 "inner_design": self.inner_design,
                 "mode_source": "fdd" if self.controller == "switched" else "healthy_only",
                 "reinitialise": self.reinitialise,
@@ -128,7 +131,7 @@ class Scenario:
             }
         if self.controller == "switched":
             nodes["quad_fdd"] = {
-                "use_sim_time": True,
+                "use_sim_time": False,
                 "control_rate_hz": sim.control_rate_hz,
                 **vehicle,
                 **{f"noise.{k}": v for k, v in asdict(sim.noise).items()},

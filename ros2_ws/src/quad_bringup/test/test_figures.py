@@ -120,6 +120,16 @@ def test_yaw_rate_against_the_ilom_rate_reference(runs):
     assert set(lines(figures.yaw_rate(runs, yaw_reference="angle"))) == {"switched: r", "healthy_only: r"}
 
 
+def test_each_flight_says_what_its_yaw_reference_is(runs):
+    import dataclasses
+
+    iloc = dataclasses.replace(runs[0], node_status={"quad_control": {"yaw_reference": "angle"}})
+    mixed = [iloc, runs[1]]  # an ILOC flight (psi_ref) beside an ILOM one (r_ref)
+    euler, rate = lines(figures.euler_angles(mixed)), lines(figures.yaw_rate(mixed))
+    assert "switched: psi_ref" in euler and "healthy_only: psi_ref" not in euler
+    assert "switched: r_ref" not in rate and "healthy_only: r_ref" in rate
+
+
 def test_rotor_forces_delivered_and_demanded(runs):
     fig = figures.rotor_forces(runs, ["A", "B"])
     assert [ax.get_ylabel() for ax in fig.axes] == ["f1 [N]", "f2 [N]", "f3 [N]", "f4 [N]"]

@@ -137,6 +137,16 @@ def test_switched_recovery_through_the_launcher(tmp_path):
     assert main([str(write(tmp_path, scenario)), "--out", str(out)]) == 0
     log = read_flight(out / "bag")
     assert log.sim_status["outcome"] == "completed" and log.t[-1] == pytest.approx(8.0)
+    from quad_msgs_py import topics
+
+    streams = [t.name for t in topics.ALL_TOPICS if t.qos.depth == topics.SENSORS.qos.depth and t.name != topics.DIAGNOSTICS.name]
+    assert {name: log.counts[name] for name in streams} == {name: 2001 for name in streams}  # the recorder lost nothing
+    # The same flight with every node in this process: the same bag contents, sample for sample.
+    assert main([str(write(tmp_path, scenario)), "--out", str(tmp_path / "inproc"), "--in-process"]) == 0
+    inproc = read_flight(tmp_path / "inproc" / "bag")
+    for field in ("t", "truth", "measured", "rotor_forces", "command_t", "commands", "control", "decision_t", "decisions", "residuals"):
+        np.testing.assert_array_equal(getattr(inproc, field), getattr(log, field), err_msg=field)
+    assert inproc.counts == log.counts
     assert np.degrees(np.abs(log.truth[:, :2])).max() < 30.0
     assert abs(log.truth[-1, 5]) < 0.3  # the spin stopped once motor 3 was back
     assert log.counts["/quad/fdd/decision"] == 2001

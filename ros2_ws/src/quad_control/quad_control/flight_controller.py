@@ -131,7 +131,7 @@ class FlightController:
     @property
     def design_name(self) -> str:
         """Gain file of the flying inner loop."""
-        return self.supervisor.certificate.design
+        return self.supervisor.certificate.design if self.fallback_at is None else self._fallback[0].name
 
     def fall_back(self, t_s: float, reason: str) -> bool:
         """Hand the vehicle to the chapter-7 fallback from now on; False if there is none or it already flies."""

@@ -224,7 +224,8 @@ class ControllerNode(Node):
         out = self.core.step(stamp / NS_PER_S, measured, faulty)
         self._count += 1
         self._pub.publish(forces_to_joint_state(out.forces, stamp))
-        self._pub_state.publish(control_state_to_joint_state(out.state, stamp))
+        if self._pub_state.get_subscription_count():  # for evaluation only; skip the work when nobody listens
+            self._pub_state.publish(control_state_to_joint_state(out.state, stamp))
         if out.switched:
             self.switch_log.append((stamp, out.mode))
             self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: switched to the {out.mode} controller")

@@ -4,14 +4,16 @@ import math
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
 
 from quad_control.node import ControllerNode
 from quad_fdd.node import FddNode
 from quad_msgs_py import topics
-from quad_msgs_py.conversions import odometry_to_state
+from quad_msgs_py.conversions import ns_from_stamp, odometry_to_state
 from quad_msgs_py.testing import isolated_graph
 from quad_sim.node import SimNode
 
@@ -59,3 +61,44 @@ def test_healthy_only_controller_loses_the_vehicle():
     sim, controller, truth = fly("healthy_only")
     assert controller.switch_log == []
     assert sim.sim.outcome.value == "vehicle_lost" or np.degrees(np.abs(truth[:, :2])).max() > 45.0
+
+
+class Recorder(Node):
+    """Keeps the controller's per-sample state and every diagnostics status."""
+
+    def __init__(self, context):
+        super().__init__("state_probe", context=context)
+        self.states, self.warnings = [], []
+        self.create_subscription(JointState, topics.CONTROL_STATE.name, lambda m: self.states.append((ns_from_stamp(m.header.stamp), tuple(m.position))), topics.rclpy_qos(topics.CONTROL_STATE))
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, self._on_diag, topics.rclpy_qos(topics.DIAGNOSTICS))
+
+    def _on_diag(self, msg):
+        self.warnings += [s.message for s in msg.status if s.name == "quad_control" and s.level == DiagnosticStatus.WARN]
+
+
+def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
+    # Motor 3 loses half its effectiveness at 1.5 s; the detector stops at 1.0 s (removed from the executor).
+    faults = "[{type: loss_of_effectiveness, motor: 3, profile: {steps: {initial: 1.0, steps: [[1.5, 0.5]]}}}]"
+    with isolated_graph() as graph:
+        controller = ControllerNode(context=graph.context, parameter_overrides=[
+            Parameter("inner_design", value="ch6_iloc_inner"), Parameter("decision_timeout_s", value=0.3),
+        ])
+        fdd, probe = FddNode(context=graph.context), Recorder(graph.context)
+        graph.add(controller, fdd, probe)
+        graph.spin_until(lambda: controller._pub_state.get_subscription_count() >= 1, timeout_s=30)  # the probe hears every sample
+        sim = SimNode(context=graph.context, parameter_overrides=[
+            Parameter("duration_s", value=6.0), Parameter("faults", value=faults), Parameter("seed", value=2),
+            Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2),
+        ])
+        graph.add(sim)
+        graph.spin_until(lambda: sim.sim.stamp_ns >= 1_000_000_000, timeout_s=60)
+        graph.executor.remove_node(fdd)
+        graph.spin_until(lambda: sim.finished, timeout_s=120)
+    assert sim.sim.outcome.value == "completed"
+    fallback_at = controller.core.fallback_at
+    assert fallback_at is not None and 1.0 <= fallback_at <= 1.02  # the first sample left without a decision
+    states = np.array([v for _, v in sorted(probe.states)])
+    assert states.shape == (1501, 10)
+    assert np.all(states[:250, 8] == 0.0) and np.all(states[260:, 8] == 1.0)
+    assert any("the detector is silent; falling back to ch7_switched_hinf_relaxed" in w for w in probe.warnings)
+    assert set(np.unique(states[260:, 7])) <= {1.0, 2.0}

@@ -1,17 +1,15 @@
 """ROS 2 node ``quad_fdd``: the actuator fault detector behind the topic contract.
 
-Thin edge over :class:`quad_fdd.observer.ActuatorObserver` and
-:class:`quad_fdd.detector.FaultDetector`. Inputs are paired by stamp, never by
-arrival order: the sample stamped t_k is processed once both its sensor
-reading and the rotor command that answers it are in (correct with the
-reading, decide, then predict with the command), so the same inputs always
-give the same decisions. Publishes the decision and the residuals for every
-sample, and its health on ``/diagnostics``.
+Thin edge over :class:`quad_fdd.pipeline.DetectorPipeline` (observer and
+detector). Inputs are paired by stamp, never by arrival order: the sample
+stamped t_k is processed once both its sensor reading and the rotor command
+that answers it are in (correct with the reading, decide, then predict with the
+command), so the same inputs always give the same decisions. Publishes the
+decision and the residuals for every sample, and its health on ``/diagnostics``.
 """
 
 from __future__ import annotations
 
-import math
 import sys
 from dataclasses import fields
 
@@ -21,8 +19,9 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from quad_fdd.detector import DetectorConfig, FaultDetector, Recovery
-from quad_fdd.observer import ActuatorObserver, ObserverTuning
+from quad_fdd.detector import DetectorConfig, Recovery
+from quad_fdd.observer import ObserverTuning
+from quad_fdd.pipeline import DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
 from quad_msgs_py.conversions import (
     MessageError,
@@ -34,13 +33,11 @@ from quad_msgs_py.conversions import (
     status_message,
 )
 from quad_msgs_py.runtime import run_node
-from quad_sim.errors import ParameterError
 from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
 from quad_sim.sensors import NoiseSpec
 
 NODE_NAME = "quad_fdd"
 NS_PER_S = 1_000_000_000
-_MAX_PENDING = 1000  # samples buffered while waiting for their partner message
 
 
 def _range(low: float, high: float) -> list[FloatingPointRange]:
@@ -64,11 +61,8 @@ class FddNode(Node):
         for field in fields(DetectorConfig):
             default = field.default.value if isinstance(field.default, Recovery) else field.default
             self.declare_parameter(f"detector.{field.name}", default, ParameterDescriptor(description="see quad_fdd.detector.DetectorConfig", **fixed))
-        self.observer, self.detector = self._cores_from_parameters()
-        self._sensors: dict[int, object] = {}
-        self._commands: dict[int, tuple[float, ...]] = {}
-        self._last_ns = -1
-        self.processed = 0
+        values = {name: self.get_parameter(name).value for name in parameter_defaults()}
+        self.pipeline = DetectorPipeline(*cores_from_parameters(values, f"{NODE_NAME} parameters"))
         self.rejected = 0
         self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
         qos = topics.rclpy_qos
@@ -78,75 +72,43 @@ class FddNode(Node):
         self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS))
         self.create_subscription(JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS))
 
-    def _cores_from_parameters(self) -> tuple[ActuatorObserver, FaultDetector]:
-        value = lambda name: self.get_parameter(name).value  # noqa: E731
-        where = f"{NODE_NAME} parameters"
-        vehicle = VehicleParams.from_mapping({f.name: value(f"vehicle.{f.name}") for f in fields(VehicleParams)}, source=f"{where} vehicle.*")
-        noise = NoiseSpec.from_mapping({f.name: value(f"noise.{f.name}") for f in fields(NoiseSpec)}, source=f"{where} noise.*")
-        try:
-            tuning = ObserverTuning(**{f.name: value(f"observer.{f.name}") for f in fields(ObserverTuning)})
-            detector = {f.name: value(f"detector.{f.name}") for f in fields(DetectorConfig)}
-            detector["recovery"] = Recovery(detector["recovery"])
-            config = DetectorConfig(**detector)
-        except (TypeError, ValueError) as exc:
-            raise ParameterError(f"{where}: {exc}") from None
-        return ActuatorObserver(vehicle, noise, 1.0 / value("control_rate_hz"), tuning), FaultDetector(config)
+    @property
+    def processed(self) -> int:
+        """Samples processed so far."""
+        return self.pipeline.processed
 
     def _on_sensors(self, msg: Odometry) -> None:
         stamp = ns_from_stamp(msg.header.stamp)
         try:
-            state = odometry_to_state(msg)
+            self._publish(self.pipeline.add_sensor(stamp, odometry_to_state(msg)))
         except MessageError as exc:
             self._reject(f"sensor sample at {stamp} ns: {exc}")
-            return
-        if stamp <= self._last_ns:
-            self._reject(f"sensor sample at {stamp} ns is not newer than the last processed {self._last_ns} ns")
-            return
-        self._sensors[stamp] = state
-        self._drain()
+        except RejectedInput as exc:
+            self._reject(str(exc))
 
     def _on_command(self, msg: JointState) -> None:
         stamp = ns_from_stamp(msg.header.stamp)
         try:
-            forces = joint_state_to_forces(msg)
+            self._publish(self.pipeline.add_command(stamp, joint_state_to_forces(msg)))
         except MessageError as exc:
             self._reject(f"rotor command at {stamp} ns: {exc}")
-            return
-        if stamp <= self._last_ns or not all(math.isfinite(f) for f in forces):
-            self._reject(f"rotor command at {stamp} ns is stale or not finite")
-            return
-        self._commands[stamp] = forces
-        self._drain()
+        except RejectedInput as exc:
+            self._reject(str(exc))
 
-    def _drain(self) -> None:
-        """Process every sample whose sensor reading and command are both in, oldest first."""
-        while True:
-            ready = [s for s in self._sensors if s in self._commands]
-            if not ready:
-                break
-            stamp = min(ready)
-            for older in [s for s in self._sensors if s < stamp]:
-                del self._sensors[older]  # superseded: its command never came
-            self._process(stamp, self._sensors.pop(stamp), self._commands.pop(stamp))
-        for pending in (self._sensors, self._commands):
-            while len(pending) > _MAX_PENDING:
-                del pending[min(pending)]
-
-    def _process(self, stamp: int, state, command) -> None:
-        estimate = self.observer.correct(state)
-        decision = self.detector.update(stamp, estimate.residuals, float(state[5]))
-        self.observer.predict(command)
-        self._last_ns = stamp
-        self.processed += 1
-        if not self.decisions or self.decisions[-1][1] != decision.faulty_motors:
-            self.decisions.append((stamp, decision.faulty_motors))
-            self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
-        self._pub_decision.publish(decision_to_diagnostics(decision.faulty_motors, estimate.residuals, stamp))
-        residuals = forces_to_joint_state(estimate.residuals, stamp)
-        residuals.position = [float(f) for f in estimate.rotor_forces]
-        self._pub_residuals.publish(residuals)
-        if stamp % NS_PER_S == 0:
-            self._publish_status(stamp)
+    def _publish(self, samples: list[ProcessedSample]) -> None:
+        """Log changes and publish decision, residuals (and, each simulated second, status) of each sample."""
+        for sample in samples:
+            stamp, estimate, decision = sample.stamp_ns, sample.estimate, sample.decision
+            if not self.decisions or self.decisions[-1][1] != decision.faulty_motors:
+                self.decisions.append((stamp, decision.faulty_motors))
+                self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
+            self._pub_decision.publish(decision_to_diagnostics(decision.faulty_motors, estimate.residuals, stamp))
+            if self._pub_residuals.get_subscription_count():  # for evaluation only; skip the work when nobody listens
+                residuals = forces_to_joint_state(estimate.residuals, stamp)
+                residuals.position = [float(f) for f in estimate.rotor_forces]
+                self._pub_residuals.publish(residuals)
+            if stamp % NS_PER_S == 0:
+                self._publish_status(stamp)
 
     def _reject(self, what: str) -> None:
         self.rejected += 1
@@ -156,6 +118,10 @@ class FddNode(Node):
         level = DiagnosticStatus.WARN if self.rejected else DiagnosticStatus.OK
         values = {"samples_processed": self.processed, "inputs_rejected": self.rejected, "faulty_motors": ",".join(map(str, self.decisions[-1][1])) if self.decisions else ""}
         self._pub_diag.publish(status_message(NODE_NAME, level, "running", values, stamp))
+
+
+#: The node class, for :mod:`quad_bringup.in_process`.
+NODE_CLASS = FddNode
 
 
 def main(args: list[str] | None = None) -> int:

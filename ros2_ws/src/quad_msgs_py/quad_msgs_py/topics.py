@@ -140,6 +140,9 @@ ALL_TOPICS: tuple[Topic, ...] = (
     CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE,
 )
 
+#: Topics with one message per control period stamped with its sample, up to the last one.
+SAMPLE_STREAMS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE)
+
 
 def topic_table_markdown() -> str:
     """The topic table as Markdown (the README embeds exactly this)."""

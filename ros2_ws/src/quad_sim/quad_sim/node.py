@@ -177,6 +177,7 @@ class SimNode(Node):
     def _start(self) -> None:
         self._started = True
         self._stall_wall_ns = self.get_clock().now().nanoseconds
+        self._started_wall = time.monotonic()
         self.get_logger().info("graph connected; simulation started")
         self._publish_sample(self.sim.sample())
 
@@ -212,7 +213,8 @@ class SimNode(Node):
             return
         self._publish_sample(self.sim.sample())
         if outcome is Outcome.COMPLETED:
-            self.get_logger().info(f"simulation completed at t = {self.sim.stamp_ns / NS_PER_S:.3f} s")
+            wall = self.flight_wall_s
+            self.get_logger().info(f"simulation completed at t = {self.sim.stamp_ns / NS_PER_S:.3f} s in {wall:.2f} s wall ({self.sim.stamp_ns / NS_PER_S / wall:.2f}x real time)")
             self._publish_status()
             self._finish()
 
@@ -265,17 +267,29 @@ class SimNode(Node):
         self._publish_status()
 
     def _publish_sample(self, sample: Sample) -> None:
+        # Clock, ground truth and delivered forces are for evaluation and sim-time
+        # followers only: building and publishing them costs about a quarter of a
+        # period, so they go out only when someone listens (a recorder makes the
+        # simulator wait for its subscriptions, so a recorded run has every sample).
         ns = sample.stamp_ns
-        self._pub_clock.publish(clock_message(ns))
+        if self._pub_clock.get_subscription_count():
+            self._pub_clock.publish(clock_message(ns))
         self._pub_sensors.publish(state_to_odometry(sample.measured, ns, self._covariances))
-        self._pub_truth.publish(state_to_odometry(sample.true_state, ns, self._zero_covariances))
-        self._pub_forces.publish(forces_to_joint_state(sample.rotor_forces, ns))
+        if self._pub_truth.get_subscription_count():
+            self._pub_truth.publish(state_to_odometry(sample.true_state, ns, self._zero_covariances))
+        if self._pub_forces.get_subscription_count():
+            self._pub_forces.publish(forces_to_joint_state(sample.rotor_forces, ns))
         conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
         if conditions != self._last_faults:
             self._pub_faults.publish(motor_conditions_to_diagnostics(conditions, ns))
             self._last_faults = conditions
         if ns % NS_PER_S == 0:
             self._publish_status()
+
+    @property
+    def flight_wall_s(self) -> float:
+        """Wall time [s] since the first sample (0 before the start)."""
+        return time.monotonic() - self._started_wall if self._started else 0.0
 
     def _publish_status(self) -> None:
         sim = self.sim
@@ -292,6 +306,7 @@ class SimNode(Node):
             "sim_time_s": f"{sim.stamp_ns / NS_PER_S:.6f}",
             "commands_accepted": sim.accepted,
             "commands_rejected": rejected,
+            "wall_s": f"{self.flight_wall_s:.3f}",
         }
         values.update({f"rejected_{r.value}": sim.rejected[r] for r in RejectReason})
         self._pub_diag.publish(status_message(NODE_NAME, level, text, values, sim.stamp_ns))

@@ -1,0 +1,244 @@
+"""Benchmark: real-time factor of the whole closed-loop graph, in-process and multi-process, per executor.
+
+Run:  .venv/bin/python bench/bench_graph.py [--duration 20] [--repeats 2] [--kinds events single] [--json FILE]
+
+The graph is the one ``quad run`` flies for a switched scenario minus the
+recorder (a recorder row is added for the in-process events case): ``quad_sim``
+(250 Hz control, 1 kHz physics, seeded noise), ``quad_fdd`` and ``quad_control``
+(``ch6_ilom_inner``), lockstep, motor 3 lost over the middle third of the flight.
+
+- **in-process**: :class:`quad_bringup.in_process.InProcessLaunch` (every node on one executor);
+- **multi-process**: :class:`quad_bringup.launcher.Launch` (one process per node), the
+  executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment.
+
+The real-time factor is the simulator's own: simulated seconds over wall seconds
+from its first sample to its last (``SimNode.flight_wall_s``, also printed in its
+log), so process start-up and discovery are not counted. Baseline, measured in
+the same run: the same closed loop without ROS (``quad_control.flight.fly``
+with the detector pipeline driven directly), i.e. the Python work alone.
+
+Per-step latencies (no ROS, best of 5 x 2000 calls): ``FlightController.step``
+(outer + inner + supervisor), the detector pipeline per sample (observer correct,
+decide, predict), the simulator's advance + sample, and the message conversions
+each node does per sample.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import re
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from quad_bringup.in_process import InProcessLaunch
+from quad_bringup.launcher import Launch, NodeSpec
+from quad_bringup.run import graph
+from quad_bringup.scenario import scenario_from_mapping
+from quad_msgs_py.runtime import EXECUTOR_ENV
+
+
+def scenario(duration: float):
+    third = duration / 3.0
+    return scenario_from_mapping({
+        "name": "bench_graph", "duration_s": duration, "seed": 1, "controller": "switched", "inner_design": "ch6_ilom_inner",
+        "reference": [[0, 0, 0, 0], [1.0, 0, 0, 0.3], [third, 0, 0, 0]],
+        "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[third, 2 * third]]}],
+    }, "bench_graph")
+
+
+def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
+    """The launch graph, without the recorder unless asked for."""
+    specs = graph(scenario(duration), out / "bag")
+    if recorder:
+        return specs
+    result = []
+    for spec in specs:
+        if spec.name == "recorder":
+            continue
+        params = dict(spec.parameters)
+        if spec.name == "quad_sim":
+            params.update(wait_for_all_topics=False, wait_for_sensor_subscribers=2)
+        result.append(NodeSpec(spec.name, spec.module, params))
+    return result
+
+
+def in_process(duration: float, kind: str, recorder: bool = False) -> float:
+    """Real-time factor of one in-process flight."""
+    out = Path(tempfile.mkdtemp(prefix="bench_graph_"))
+    try:
+        launch = InProcessLaunch(nodes(duration, out, recorder), "quad_sim", out, timeout_s=600, executor_kind=kind)
+        launch.run()
+        sim = launch.instances["quad_sim"]
+        return sim.sim.stamp_ns / 1e9 / sim.flight_wall_s
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+_COMPLETED = re.compile(r"completed at t = ([0-9.]+) s in ([0-9.]+) s wall")
+
+
+def multi_process(duration: float, kind: str) -> float:
+    """Real-time factor of one multi-process flight (read from the simulator's log)."""
+    out = Path(tempfile.mkdtemp(prefix="bench_graph_"))
+    previous = os.environ.get(EXECUTOR_ENV)
+    os.environ[EXECUTOR_ENV] = kind
+    try:
+        Launch(nodes(duration, out, False), "quad_sim", out, timeout_s=600).run()
+        match = _COMPLETED.search((out / "logs" / "quad_sim.log").read_text())
+        if match is None:
+            raise RuntimeError(f"multi-process flight did not complete; see {out / 'logs'}")
+        return float(match.group(1)) / float(match.group(2))
+    finally:
+        if previous is None:
+            os.environ.pop(EXECUTOR_ENV, None)
+        else:
+            os.environ[EXECUTOR_ENV] = previous
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def without_ros(duration: float) -> float:
+    """Real-time factor of the same loop with no ROS: plant, sensors, detector pipeline, controller."""
+    import numpy as np
+
+    from quad_fdd.detector import FaultDetector
+    from quad_fdd.observer import ActuatorObserver
+    from quad_fdd.pipeline import DetectorPipeline
+    from quad_sim.dynamics import Plant
+    from quad_sim.sensors import SensorModel
+
+    sc = scenario(duration)
+    ctl = controller()
+    pipeline = DetectorPipeline(ActuatorObserver(sc.sim.params, sc.sim.noise, ctl.dt), FaultDetector())
+    plant = Plant(sc.sim.params, sc.sim.faults)
+    sensors = SensorModel(sc.sim.noise, np.random.default_rng(1))
+    n = round(duration / ctl.dt)
+    faulty: tuple[int, ...] = ()
+    t0 = time.perf_counter()
+    for k in range(n):
+        stamp = k * 4_000_000
+        plant.time = k * ctl.dt
+        y = sensors.measure(plant.state)
+        out = ctl.step(k * ctl.dt, y, faulty)
+        pipeline.add_sensor(stamp, y)
+        done = pipeline.add_command(stamp, out.forces)
+        faulty = done[-1].decision.faulty_motors if done else faulty
+        for _ in range(4):
+            plant.step(out.forces, ctl.dt / 4)
+    return duration / (time.perf_counter() - t0)
+
+
+def controller():
+    from quad_control.flight_controller import FlightController
+    from quad_control.inner_loop import InnerLoop
+    from quad_control.outer_loop import VelocityLoop
+    from quad_control.synthesis.cli import GAINS_DIR
+    from quad_control.synthesis.gainfile import load_gain_file
+    from quad_sim.params import VehicleParams
+
+    params = VehicleParams()
+    inner = load_gain_file(GAINS_DIR / "ch6_ilom_inner.yaml", params)
+    outer = load_gain_file(GAINS_DIR / "ch6_outer_pi.yaml", params)
+    fallback = load_gain_file(GAINS_DIR / "ch7_switched_hinf_relaxed.yaml", params)
+    return FlightController(VelocityLoop(outer.discrete_controllers["healthy"], params), InnerLoop(inner, params), lambda t: (0.0, 0.0, 0.3),
+                            params, FlightController.certificate_of(inner), fallback, lost_motor_probe_n=0.3)
+
+
+def best_us(fn, n: int = 2000, repeats: int = 5) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for k in range(n):
+            fn(k)
+        times.append((time.perf_counter() - t0) / n * 1e6)
+    return min(times)
+
+
+def latencies() -> dict[str, float]:
+    """µs per call of each node's per-sample Python work, no ROS."""
+    import numpy as np
+
+    from quad_fdd.detector import FaultDetector
+    from quad_fdd.observer import ActuatorObserver
+    from quad_fdd.pipeline import DetectorPipeline
+    from quad_msgs_py.conversions import control_state_to_joint_state, forces_to_joint_state, odometry_to_state, state_to_odometry
+    from quad_sim.params import VehicleParams
+    from quad_sim.sensors import NoiseSpec
+    from quad_sim.simulation import Simulation, SimConfig
+
+    ctl = controller()
+    y = np.zeros(12)
+    ticks = itertools.count()  # time keeps increasing across repeats
+
+    def control(_k):
+        k = next(ticks)
+        ctl.step(k * 0.004, y, (3,) if (k // 500) % 2 else ())
+
+    step = best_us(control)
+    pipeline = DetectorPipeline(ActuatorObserver(VehicleParams(), NoiseSpec(), 0.004), FaultDetector())
+    hover = (VehicleParams().hover_force,) * 4
+
+    def fdd(_k):
+        stamp = (next(ticks) + 1) * 4_000_000
+        pipeline.add_sensor(stamp, y)
+        pipeline.add_command(stamp, hover)
+
+    fdd_us = best_us(fdd)
+    sim = Simulation(SimConfig(duration_s=1e6))
+
+    def advance(k):
+        sim.submit(sim.stamp_ns, hover)
+        sim.advance()
+        sim.sample()
+
+    odom = state_to_odometry(y, 0)
+    return {
+        "controller FlightController.step": step,
+        "detector pipeline per sample": fdd_us,
+        "simulator advance + sample (4 RK4 steps)": best_us(advance),
+        "Odometry -> state (controller, detector)": best_us(lambda k: odometry_to_state(odom)),
+        "command + control-state messages (controller)": best_us(lambda k: (forces_to_joint_state(hover, k), control_state_to_joint_state((0.0,) * 10, k))),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per flight")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--kinds", nargs="+", default=["events", "single"], choices=["events", "single"])
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    rows: dict[str, list[float]] = {"no ROS (baseline: the Python work alone)": [without_ros(args.duration) for _ in range(args.repeats)]}
+    for kind in args.kinds:
+        rows[f"in-process, {kind}"] = [in_process(args.duration, kind) for _ in range(args.repeats)]
+    rows["in-process, events, with the recorder"] = [in_process(args.duration, "events", recorder=True) for _ in range(args.repeats)]
+    for kind in args.kinds:
+        rows[f"multi-process, {kind}"] = [multi_process(args.duration, kind) for _ in range(args.repeats)]
+    base = max(rows["no ROS (baseline: the Python work alone)"])
+    print(f"\nclosed-loop graph, {args.duration:g} s simulated per flight, best of {args.repeats} (median)")
+    print(f"  {'':<44} {'RTF':>7} {'(median)':>9} {'/ baseline':>11}")
+    for name, values in rows.items():
+        print(f"  {name:<44} {max(values):>7.2f} {statistics.median(values):>9.2f} {max(values) / base:>11.3f}")
+    for kind in args.kinds:
+        if "events" in args.kinds and kind != "events":
+            print(f"  events / {kind}: in-process {max(rows['in-process, events']) / max(rows[f'in-process, {kind}']):.2f}x, "
+                  f"multi-process {max(rows['multi-process, events']) / max(rows[f'multi-process, {kind}']):.2f}x")
+    lat = latencies()
+    print("\nper-sample Python work, no ROS (µs, best of 5 x 2000)")
+    for name, us in lat.items():
+        print(f"  {name:<48} {us:>8.1f}")
+    budget = 4000.0 / 20.0
+    print(f"  budget per 4 ms sample at 20x real time: {budget:.0f} µs for all of it, messages included")
+    if args.json:
+        args.json.write_text(json.dumps({"duration_s": args.duration, "rtf": rows, "latency_us": lat}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

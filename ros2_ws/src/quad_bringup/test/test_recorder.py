@@ -1,0 +1,477 @@
+"""The recorder: bags read back message for message, rosbag2 Jazzy metadata, survival of a hard kill."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+from rosbags.interfaces import Nodetype
+from rosbags.rosbag2 import Reader
+
+from quad_bringup.recording import STATE_KEY, BagRecorder, RecorderError, recover_bag
+from quad_msgs_py import topics
+from quad_msgs_py.bag import jazzy_typestore
+
+STORE = jazzy_typestore()
+STORAGES = ("mcap", "sqlite3")
+NS = 1_000_000_000
+_DTYPES = {"float64": np.float64, "float32": np.float32, "bool": np.bool_, "byte": np.uint8, "char": np.uint8, "octet": np.uint8}
+
+
+# -- messages -------------------------------------------------------------------------
+
+
+def _scalar(kind: str, i: int):
+    if kind == "string":
+        return f"s{i}"
+    if kind == "bool":
+        return i % 2 == 0
+    if kind.startswith("float"):
+        return i * 0.25
+    return i % 100
+
+
+def _dtype(kind: str):
+    return _DTYPES[kind] if kind in _DTYPES else np.dtype(kind)
+
+
+def _field(kind, detail, i: int, stamp_ns: int | None):
+    if kind == Nodetype.BASE:
+        return _scalar(detail[0], i)
+    if kind == Nodetype.NAME:
+        return sample_message(detail, i, stamp_ns)
+    (inner_kind, inner), size = detail
+    n = size if kind == Nodetype.ARRAY else min(3, size or 3)
+    if inner_kind == Nodetype.BASE and inner[0] != "string":
+        return np.array([_scalar(inner[0], i + k) for k in range(n)], dtype=_dtype(inner[0]))
+    return [_field(inner_kind, inner, i + k, stamp_ns) for k in range(n)]
+
+
+def sample_message(type_name: str, i: int, stamp_ns: int | None = None):
+    """A message of any Jazzy type with every field set from `i`; every Time in it is `stamp_ns` (or `i` s)."""
+    if type_name == "builtin_interfaces/msg/Time":
+        ns = i * NS if stamp_ns is None else stamp_ns
+        return STORE.types[type_name](sec=ns // NS, nanosec=ns % NS)
+    _, fields = STORE.fielddefs[type_name]
+    return STORE.types[type_name](**{name: _field(kind, detail, i, stamp_ns) for name, (kind, detail) in fields})
+
+
+def serialized(topic: topics.Topic, i: int, stamp_ns: int) -> bytes:
+    """Exact CDR bytes of a sample message of `topic` stamped `stamp_ns` [ns]."""
+    return bytes(STORE.serialize_cdr(sample_message(topic.type_name, i, stamp_ns), topic.type_name))
+
+
+def flight_sequence(periods: int, period_ns: int = 4_000_000) -> list[tuple[str, int, bytes]]:
+    """(topic, stamp [ns], CDR) for every contract topic, interleaved like a flight, every stamp distinct."""
+    out = []
+    for k in range(periods):
+        for j, topic in enumerate(topics.ALL_TOPICS):
+            stamp = k * period_ns + j * 1000
+            out.append((topic.name, stamp, serialized(topic, k, stamp)))
+    return out
+
+
+def read_back(bag: Path) -> list[tuple[str, int, bytes]]:
+    with AnyReader([bag], default_typestore=STORE) as reader:
+        return [(c.topic, stamp, bytes(raw)) for c, stamp, raw in reader.messages()]
+
+
+def metadata(bag: Path) -> dict:
+    return yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+
+
+def snapshot(bag: Path, dst: Path) -> Path:
+    """What a hard kill would leave now: the bag's files as the kernel has them."""
+    shutil.copytree(bag, dst)
+    return dst
+
+
+# -- the core -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_every_contract_topic_reads_back_message_for_message(tmp_path, storage):
+    sent = flight_sequence(25)
+    bag = BagRecorder(tmp_path / "bag", storage)
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    bag.close()
+    bag.close()  # idempotent
+    assert read_back(tmp_path / "bag") == sent
+    with AnyReader([tmp_path / "bag"], default_typestore=STORE) as reader:
+        assert {c.topic: (c.msgtype, c.msgcount) for c in reader.connections} == {t.name: (t.type_name, 25) for t in topics.ALL_TOPICS}
+        for connection, stamp, raw in reader.messages():
+            msg = reader.deserialize(raw, connection.msgtype)
+            first = msg.clock if connection.topic == topics.CLOCK.name else msg.header.stamp
+            assert first.sec * NS + first.nanosec == stamp  # written at its own (simulated) stamp
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_metadata_is_what_ros2_bag_info_reads(tmp_path, storage):
+    # rosbag2 Jazzy (metadata version 9, rosbag2_storage/yaml.hpp) reads these keys with
+    # yaml-cpp `as<>`: a missing one fails `ros2 bag info`; offered_qos_profiles is a YAML
+    # list of profiles with enum names (v8 and earlier: one YAML string with numbers).
+    sent = flight_sequence(10)
+    bag = BagRecorder(tmp_path / "bag", storage)
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    bag.close()
+    info = metadata(tmp_path / "bag")
+    data_file = f"bag{'.mcap' if storage == 'mcap' else '.db3'}"
+    assert info["version"] == 9 and info["storage_identifier"] == storage and info["ros_distro"] == "rosbags"
+    assert info["relative_file_paths"] == [data_file] and (tmp_path / "bag" / data_file).is_file()
+    assert info["message_count"] == len(sent)
+    assert info["starting_time"] == {"nanoseconds_since_epoch": sent[0][1]}
+    assert info["duration"] == {"nanoseconds": sent[-1][1] - sent[0][1]}
+    assert info["files"] == [{"path": data_file, "starting_time": info["starting_time"], "duration": info["duration"], "message_count": len(sent)}]
+    assert info["compression_format"] == "" and info["compression_mode"] == ""
+    assert info["custom_data"] == {STATE_KEY: "complete"}
+    by_name = {t.name: t for t in topics.ALL_TOPICS}
+    assert [t["topic_metadata"]["name"] for t in info["topics_with_message_count"]] == list(by_name)
+    for entry in info["topics_with_message_count"]:
+        meta, topic = entry["topic_metadata"], by_name[entry["topic_metadata"]["name"]]
+        assert entry["message_count"] == 10
+        assert meta["type"] == topic.type_name and meta["serialization_format"] == "cdr"
+        assert meta["type_description_hash"] == STORE.hash_rihs01(topic.type_name)
+        (qos,) = meta["offered_qos_profiles"]
+        assert qos["history"] == "keep_last" and qos["depth"] == topic.qos.depth
+        assert qos["reliability"] == topic.qos.reliability.value and qos["durability"] == topic.qos.durability.value
+        assert set(qos) == {"history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness", "liveliness_lease_duration", "avoid_ros_namespace_conventions"}
+    # The storage file alone, as Foxglove / PlotJuggler open it (MCAP: ros2 profile, ros2msg
+    # schemas, cdr channels with their QoS; sqlite3: rosbag2 schema 4 with message definitions).
+    with Reader(tmp_path / "bag" / data_file) as reader:
+        assert reader.message_count == len(sent)
+        for c in reader.connections:
+            assert c.msgdef.data and c.ext.serialization_format == "cdr"
+            assert c.ext.offered_qos_profiles[0].depth == by_name[c.topic].qos.depth
+
+
+def test_refuses_to_overwrite_unless_told(tmp_path):
+    first = flight_sequence(1)
+    bag = BagRecorder(tmp_path / "bag")
+    bag.write(*first[0][::2])
+    bag.close()
+    with pytest.raises(RecorderError, match=f"{tmp_path / 'bag'}: a bag already exists"):
+        BagRecorder(tmp_path / "bag")
+    assert len(read_back(tmp_path / "bag")) == 1  # untouched
+    BagRecorder(tmp_path / "bag", "sqlite3", overwrite=True).close()
+    assert metadata(tmp_path / "bag")["storage_identifier"] == "sqlite3" and read_back(tmp_path / "bag") == []
+    # overwrite never deletes a directory that is not a bag
+    (tmp_path / "home").mkdir()
+    (tmp_path / "home" / "thesis.tex").write_text("x")
+    with pytest.raises(RecorderError, match="not a bag directory.*thesis.tex"):
+        BagRecorder(tmp_path / "home", overwrite=True)
+    assert (tmp_path / "home" / "thesis.tex").exists()
+    with pytest.raises(RecorderError, match="storage 'rosbag1'"):
+        BagRecorder(tmp_path / "other", "rosbag1")
+    assert not (tmp_path / "other").exists()
+
+
+@pytest.mark.parametrize("storage", STORAGES)
+def test_a_hard_kill_keeps_everything_up_to_the_last_flush(tmp_path, storage):
+    sent = flight_sequence(30)
+    bag = BagRecorder(tmp_path / "bag", storage)
+    early = snapshot(tmp_path / "bag", tmp_path / "killed_at_open")
+    for topic, _, raw in sent[:200]:
+        bag.write(topic, raw)
+    bag.flush()
+    for topic, _, raw in sent[200:]:
+        bag.write(topic, raw)
+    assert bag.pending == len(sent) - 200  # under flush_bytes: nothing committed since the flush
+    killed = snapshot(tmp_path / "bag", tmp_path / "killed")
+    bag.close()
+    assert metadata(killed)["custom_data"] == {STATE_KEY: "in_progress"}
+    assert metadata(killed)["message_count"] == 200
+    if storage == "sqlite3":  # committed transactions are the bag: readable in place
+        assert read_back(killed) == sent[:200]
+        assert read_back(early) == []
+    recovered = recover_bag(killed)
+    assert recovered == tmp_path / "killed_recovered"
+    assert read_back(recovered) == sent[:200]
+    assert metadata(recovered)["custom_data"] == {STATE_KEY: "recovered"}
+    assert metadata(recovered)["message_count"] == 200 and metadata(recovered)["storage_identifier"] == storage
+    assert read_back(recover_bag(early)) == []
+    assert read_back(recover_bag(tmp_path / "bag", tmp_path / "copy")) == sent  # a complete bag copies whole
+    with pytest.raises(RecorderError, match="exists"):
+        recover_bag(killed)
+
+
+def test_commits_by_size_between_flushes(tmp_path):
+    sent = flight_sequence(40)
+    bag = BagRecorder(tmp_path / "bag", flush_bytes=20_000)
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    killed = snapshot(tmp_path / "bag", tmp_path / "killed")
+    kept = read_back(recover_bag(killed))
+    assert kept == sent[: len(kept)]
+    assert len(kept) == len(sent) - bag.pending > 0  # committed without any flush() call
+    assert sum(len(raw) for _, _, raw in sent[len(kept) :]) < 20_000  # lost: less than flush_bytes
+    bag.close()
+
+
+def test_recovery_of_an_mcap_cut_anywhere_is_a_prefix_of_whole_chunks(tmp_path):
+    sent = flight_sequence(40)
+    bag = BagRecorder(tmp_path / "bag", flush_bytes=8_000)
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    bag.close()
+    whole = (tmp_path / "bag" / "bag.mcap").read_bytes()
+    counts = []
+    for n, cut in enumerate(np.linspace(len(whole) * 0.02, len(whole) - 1, 15).astype(int)):
+        cut_bag = snapshot(tmp_path / "bag", tmp_path / f"cut{n}")
+        (cut_bag / "bag.mcap").write_bytes(whole[:cut])
+        kept = read_back(recover_bag(cut_bag))
+        assert kept == sent[: len(kept)]
+        counts.append(len(kept))
+    assert counts == sorted(counts) and counts[0] < counts[-1] == len(sent)  # the last cuts fall in the summary
+    assert read_back(recover_bag(tmp_path / "bag")) == sent
+
+
+def test_recover_from_the_command_line(tmp_path, capsys):
+    from quad_bringup.recording import main
+
+    sent = flight_sequence(3)
+    bag = BagRecorder(tmp_path / "bag")
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    bag.flush()
+    killed = snapshot(tmp_path / "bag", tmp_path / "killed")
+    bag.close()
+    assert main([str(killed), "--output", str(tmp_path / "fixed")]) == 0
+    assert capsys.readouterr().out.strip() == f"{tmp_path / 'fixed'}: {len(sent)} messages on {len(topics.ALL_TOPICS)} topics"
+    assert main([str(killed), "--output", str(tmp_path / "fixed")]) == 2
+    assert "a bag already exists" in capsys.readouterr().err
+
+
+def test_recover_rejects_what_is_not_a_bag(tmp_path):
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(RecorderError, match="no MCAP or sqlite3 bag"):
+        recover_bag(tmp_path / "empty")
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "junk.mcap").write_bytes(b"not an mcap file")
+    with pytest.raises(RecorderError, match="junk.mcap: not an MCAP file"):
+        recover_bag(tmp_path / "junk")
+    assert not (tmp_path / "junk_recovered").exists()  # nothing half-made left behind
+
+
+# -- the node -------------------------------------------------------------------------
+
+
+def _end_status(stamp_ns: int) -> bytes:
+    """The simulator's final /diagnostics message (status quad_sim, outcome completed)."""
+    store_types = STORE.types
+    key_value = store_types["diagnostic_msgs/msg/KeyValue"]
+    status = store_types["diagnostic_msgs/msg/DiagnosticStatus"](
+        level=0, name="quad_sim", message="", hardware_id="", values=[key_value(key="outcome", value="completed")]
+    )
+    header = sample_message("std_msgs/msg/Header", 0, stamp_ns)
+    msg = store_types["diagnostic_msgs/msg/DiagnosticArray"](header=header, status=[status])
+    return bytes(STORE.serialize_cdr(msg, "diagnostic_msgs/msg/DiagnosticArray"))
+
+
+def _publishers(node, names):
+    from quad_bringup.recorder import _message_class
+
+    by_name = {t.name: t for t in topics.ALL_TOPICS}
+    return {n: node.create_publisher(_message_class(by_name[n].type_name), n, topics.rclpy_qos(by_name[n])) for n in names}
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(60)
+def test_node_records_every_topic_it_receives_and_finishes_after_the_simulators_end(tmp_path):
+    import rclpy
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+
+    from quad_bringup.recorder import RecorderNode
+    from quad_msgs_py.testing import isolated_graph
+
+    sent = flight_sequence(20)
+    with isolated_graph("single") as graph:
+        recorder = RecorderNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("output", value=str(tmp_path / "bag")),
+                Parameter("extra_topics", value=["/test/chatter:std_msgs/msg/String"]),
+            ],
+        )
+        probe = rclpy.create_node("probe", context=graph.context)
+        graph.add(recorder, probe)
+        pubs = _publishers(probe, [t.name for t in topics.ALL_TOPICS])
+        chatter = probe.create_publisher(String, "/test/chatter", 10)
+        graph.spin_until(lambda: all(p.get_subscription_count() for p in [*pubs.values(), chatter]), timeout_s=20)
+        for topic, _, raw in sent:
+            pubs[topic].publish(raw)  # the exact bytes, published as they are
+        for k in range(3):
+            chatter.publish(String(data=f"hello {k}"))
+        odd = b"\x00\x00\x00\x00" + bytes(8)  # big-endian CDR: no stamp the recorder can read
+        pubs[topics.CLOCK.name].publish(odd)
+        t_odd = time.time_ns()
+        graph.spin_until(lambda: sum(recorder.bag.counts.values()) == len(sent) + 4, timeout_s=20)
+        deadline = time.monotonic() + 1.0  # recording alone, it does not end by itself
+        graph.spin_until(lambda: time.monotonic() > deadline, timeout_s=5)
+        assert not recorder.finished
+        end = _end_status(sent[-1][1] + 1)
+        pubs[topics.DIAGNOSTICS.name].publish(end)
+        graph.spin_until(lambda: recorder.finished, timeout_s=10)
+    with AnyReader([tmp_path / "bag"], default_typestore=STORE) as reader:
+        got = [(c.topic, stamp, bytes(raw)) for c, stamp, raw in reader.messages()]
+        types = {c.topic: c.msgtype for c in reader.connections}
+    contract = [m for m in got if m[0] != "/test/chatter"]
+    assert contract[:-1] == [*sent, (topics.DIAGNOSTICS.name, sent[-1][1] + 1, end)]
+    assert contract[-1][::2] == (topics.CLOCK.name, odd) and 0 < contract[-1][1] - t_odd < 10 * NS  # kept, at arrival
+    chat = [STORE.deserialize_cdr(raw, "std_msgs/msg/String").data for topic, _, raw in got if topic == "/test/chatter"]
+    assert chat == ["hello 0", "hello 1", "hello 2"] and types["/test/chatter"] == "std_msgs/msg/String"
+    assert metadata(tmp_path / "bag")["custom_data"] == {STATE_KEY: "complete"}
+
+
+# -- the node as its own process --------------------------------------------------------
+
+
+def _start_recorder(tmp_path, domain_id, *params):
+    from quad_msgs_py.isolation import isolated_environment
+
+    cmd = [sys.executable, "-m", "quad_bringup.recorder", "--ros-args", "-p", "use_sim_time:=false"]
+    for p in params:
+        cmd += ["-p", p]
+    log = open(tmp_path / "recorder.log", "wb")
+    proc = subprocess.Popen(cmd, env=isolated_environment(domain_id), stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
+    log.close()
+    return proc
+
+
+class Streamer:
+    """Publishes numbered sensor and clock messages at a steady rate, remembering every one sent."""
+
+    TOPICS = (topics.SENSORS, topics.CLOCK)
+
+    def __init__(self, graph, rate_hz: float) -> None:
+        import rclpy
+
+        self.node = rclpy.create_node("streamer", context=graph.context)
+        graph.add(self.node)
+        self.pubs = _publishers(self.node, [t.name for t in self.TOPICS])
+        self.sent = {t.name: [] for t in self.TOPICS}
+        self.count = 0
+        self.node.create_timer(1.0 / rate_hz, self._tick)
+        self.running = False
+
+    def connected(self) -> bool:
+        return all(p.get_subscription_count() for p in self.pubs.values())
+
+    def _tick(self) -> None:
+        if not self.running:
+            return
+        stamp = self.count * 4_000_000
+        for t in self.TOPICS:
+            raw = serialized(t, self.count, stamp)
+            self.pubs[t.name].publish(raw)
+            self.sent[t.name].append(raw)
+        self.count += 1
+
+
+def _by_topic(messages):
+    out = {}
+    for topic, _, raw in messages:
+        out.setdefault(topic, []).append(raw)
+    return out
+
+
+@pytest.mark.ros
+@pytest.mark.multiprocess
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("storage", STORAGES)
+def test_kill_9_mid_flight_leaves_the_messages_up_to_the_last_flush(tmp_path, storage):
+    from quad_msgs_py.testing import isolated_graph
+
+    rate_hz, flush_s = 100.0, 0.2
+    bag = tmp_path / "bag"
+    with isolated_graph("single") as graph:
+        proc = _start_recorder(tmp_path, graph.domain_id, f"output:={bag}", f"storage:={storage}", f"flush_period_s:={flush_s}")
+        try:
+            streamer = Streamer(graph, rate_hz)
+            graph.spin_until(lambda: streamer.connected() or proc.poll() is not None, timeout_s=30)
+            assert proc.poll() is None, (tmp_path / "recorder.log").read_text()
+            streamer.running = True
+            t0 = time.monotonic()
+            graph.spin_until(lambda: time.monotonic() - t0 > 3.0, timeout_s=10)
+            os.kill(proc.pid, signal.SIGKILL)  # mid-stream: the streamer is still publishing
+            published = streamer.count
+            assert proc.wait(timeout=10) == -signal.SIGKILL
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    assert metadata(bag)["custom_data"] == {STATE_KEY: "in_progress"}  # it never closed
+    if storage == "sqlite3":
+        in_place = _by_topic(read_back(bag))  # committed transactions: readable as they are
+    got = _by_topic(read_back(recover_bag(bag)))
+    if storage == "sqlite3":
+        assert in_place == got
+    # Lost: what arrived after the last commit (one flush period) plus what was in flight
+    # (published, not yet written: delivery and executor latency, <= 0.3 s allowed here).
+    allowed = rate_hz * (flush_s + 0.3)
+    for name, sent in streamer.sent.items():
+        kept = got.get(name, [])
+        assert kept == sent[: len(kept)], f"{name}: not a byte-identical prefix of what was published"
+        assert len(kept) >= published - allowed, f"{name}: {len(kept)} of {published} kept, at most {allowed:.0f} may be lost"
+
+
+@pytest.mark.ros
+@pytest.mark.multiprocess
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_closes_the_bag_properly(tmp_path, signum):
+    from rclpy.duration import Duration
+
+    from quad_msgs_py.testing import isolated_graph
+
+    bag = tmp_path / "bag"
+    with isolated_graph("single") as graph:
+        proc = _start_recorder(tmp_path, graph.domain_id, f"output:={bag}", "flush_period_s:=5.0")
+        try:
+            streamer = Streamer(graph, 200.0)
+            graph.spin_until(lambda: streamer.connected() or proc.poll() is not None, timeout_s=30)
+            assert proc.poll() is None, (tmp_path / "recorder.log").read_text()
+            streamer.running = True
+            graph.spin_until(lambda: streamer.count >= 200, timeout_s=20)
+            streamer.running = False
+            for pub in streamer.pubs.values():
+                assert pub.wait_for_all_acked(Duration(seconds=10))  # in the recorder's reader cache
+            t0 = time.monotonic()
+            graph.spin_until(lambda: time.monotonic() - t0 > 0.5, timeout_s=5)  # and taken from it
+            os.kill(proc.pid, signum)
+            assert proc.wait(timeout=15) == 0, (tmp_path / "recorder.log").read_text()
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    assert metadata(bag)["custom_data"] == {STATE_KEY: "complete"}
+    assert _by_topic(read_back(bag)) == streamer.sent  # in place, every message
+
+
+@pytest.mark.multiprocess
+@pytest.mark.timeout(60)
+def test_recorder_alone_names_what_is_wrong(tmp_path):
+    from quad_msgs_py.isolation import isolated_environment, lease_domain_id
+
+    (tmp_path / "bag").mkdir()
+    (tmp_path / "bag" / "metadata.yaml").write_text("x")
+    with lease_domain_id() as lease:
+        env = isolated_environment(lease.domain_id)
+        for params, message in (
+            ([], "parameter 'output' (bag directory) is required"),
+            ([f"output:={tmp_path / 'bag'}"], "a bag already exists there (set overwrite to replace it)"),
+            ([f"output:={tmp_path / 'new'}", "extra_topics:=['/quad/sensors/odom:nav_msgs/msg/Odometry']"], "recorded already"),
+        ):
+            cmd = [sys.executable, "-m", "quad_bringup.recorder", "--ros-args"] + [a for p in params for a in ("-p", p)]
+            done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=30)
+            assert done.returncode == 2 and message in done.stderr, done.stderr
+    assert not (tmp_path / "new").exists()

@@ -1,0 +1,128 @@
+"""The seed's recovery claims, flown through the ROS graph (in-process, lockstep) from the shipped scenarios.
+
+Every flight is the whole graph of ``quad run --in-process``: simulator, detector
+(where the scenario has one), controller and recorder on one executor; the
+assertions read the recorded bag. The flights run two at a time in worker
+processes (each on its own leased ROS domain), since each graph is single-threaded.
+Thresholds come from the recorded data: one scheme against its comparison.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quad_bringup.flight_log import read_flight
+from quad_bringup.report import bag_kpis
+from quad_bringup.run import resolve_scenario
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(900)]
+
+SCENARIOS = (
+    "default", "ilom_no_reinit", "iloc_switched", "iloc_healthy_only", "ilom_healthy_only",
+    "loe_min_switching", "loe_relaxed", "loe_constant_h2", "healthy_tracking",
+)
+
+
+def fly(name: str, out: str) -> str:
+    """Worker: fly shipped scenario `name` in-process into `out`; returns the bag path."""
+    from quad_bringup.in_process import InProcessLaunch
+    from quad_bringup.run import graph
+    from quad_bringup.scenario import load_scenario
+
+    scenario = load_scenario(resolve_scenario(name))
+    bag = Path(out) / "bag"
+    InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=Path(out), timeout_s=800).run()
+    return str(bag)
+
+
+@pytest.fixture(scope="module")
+def flights(tmp_path_factory):
+    root = tmp_path_factory.mktemp("recovery")
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        jobs = {name: pool.submit(fly, name, str(root / name)) for name in SCENARIOS}
+        bags = {name: job.result(timeout=850) for name, job in jobs.items()}
+    return {name: (read_flight(bag), bag_kpis(Path(bag))) for name, bag in bags.items()}
+
+
+def window(log, t0: float, width: float) -> np.ndarray:
+    return (log.t >= t0) & (log.t < t0 + width)
+
+
+def heave_error(log) -> np.ndarray:
+    return log.truth[:, 11] - log.control[:, 2]
+
+
+def tilt_deg(log) -> np.ndarray:
+    return np.degrees(np.hypot(log.truth[:, 0], log.truth[:, 1]))
+
+
+def test_iloc_switched_scheme_tracks_where_the_healthy_controller_cannot(flights):
+    (switched, k_sw), (alone, k_alone) = flights["iloc_switched"], flights["iloc_healthy_only"]
+    assert k_sw.outcome == "completed"
+    assert [(e.motor, e.event) for e in k_sw.events] == [(3, "onset")]
+    # Ends of the climb (5-15 s) and of the descent (30-40 s) of Fig. 6.14.
+    for t in (14.0, 39.0):
+        tracked = abs(heave_error(switched)[window(switched, t, 1.0)].mean())
+        assert tracked < 0.1
+        if alone.t[-1] > t + 1.0:
+            assert abs(heave_error(alone)[window(alone, t, 1.0)].mean()) > max(0.25, 3.0 * tracked)
+    horizontal = {k: np.abs(log.truth[:, 9:11]).max() for k, log in (("switched", switched), ("alone", alone))}
+    assert k_alone.outcome == "vehicle_lost" or horizontal["alone"] > 1.5 * horizontal["switched"]  # seed: x' to -11 m/s
+    assert tilt_deg(switched).max() < 5.0
+
+
+def test_ilom_switched_scheme_keeps_attitude_bounded_and_tracks_heave(flights):
+    log, kpis = flights["default"]
+    assert kpis.outcome == "completed" and log.t[-1] == pytest.approx(125.0)
+    assert np.degrees(np.abs(log.truth[:, :2])).max() < 30.0
+    assert kpis.velocity_error["vz"].rms < 0.2
+    onsets = [e for e in kpis.events if e.event == "onset"]
+    assert [round(e.t_s) for e in onsets] == [20, 45, 75, 92, 107, 114]
+    assert all(e.detection == "detected" and e.latency_s < 0.1 for e in onsets)  # the design's T_D = 0.1 s
+    assert kpis.switching.count == 12 and not kpis.detector.false_alarms and not kpis.detector.wrong_isolations
+    lost, k_lost = flights["ilom_healthy_only"]
+    assert k_lost.outcome == "vehicle_lost" and 20.0 < k_lost.lost_at_s < 30.0
+
+
+def recovery_tilts(log) -> dict[float, float]:
+    """Peak tilt [deg] over 0.8 s after each faulty -> healthy switch, by switch time."""
+    index = log.control[:, 7]
+    switches = np.flatnonzero(np.diff(index) != 0) + 1
+    tilt = tilt_deg(log)
+    return {round(float(log.t[i]), 1): float(tilt[window(log, log.t[i], 0.8)].max()) for i in switches if index[i] == 1}
+
+
+def test_reinitialisation_makes_every_recovery_transient_smaller(flights):
+    with_61, shared = recovery_tilts(flights["default"][0]), recovery_tilts(flights["ilom_no_reinit"][0])
+    assert sorted(with_61) == sorted(shared) and len(with_61) == 6
+    assert all(with_61[t] < shared[t] for t in with_61)
+    ratio = np.mean(list(with_61.values())) / np.mean(list(shared.values()))
+    assert ratio < 0.8  # measured ~0.64 here (the seed quotes ~70 % better at t = 110 s)
+    at_110 = min(with_61, key=lambda t: abs(t - 110.0))  # the recovery of the 107-110 s interval
+    assert with_61[at_110] < 0.8 * shared[at_110]
+
+
+def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(flights):
+    for name in ("loe_min_switching", "loe_relaxed"):
+        log, kpis = flights[name]
+        assert kpis.outcome == "completed" and log.counts["/quad/fdd/decision"] == 0
+        assert kpis.velocity_error["vz"].rms < 0.2 and np.abs(log.truth[:, 9:11]).max() < 0.3
+        assert tilt_deg(log).max() < 5.0
+    minimum, relaxed = flights["loe_min_switching"][1], flights["loe_relaxed"][1]
+    assert relaxed.switching.count < 0.2 * minimum.switching.count  # the relaxed rule (7.28) switches far less
+    constant = flights["loe_constant_h2"][1]
+    assert constant.outcome == "vehicle_lost"  # one robust H2 gain does not hold the 0.2 s rotor lag at LOE 0.4
+
+
+def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):
+    log, kpis = flights["healthy_tracking"]
+    assert kpis.outcome == "completed" and not kpis.detector.false_alarms and kpis.switching.count == 0
+    assert log.decisions.shape[0] == log.t.size and not log.decisions.any()
+    error = log.truth[:, 9:12] - log.control[:, :3]
+    for end in (14.0, 26.0, 30.0, 36.0, 42.0, 45.0):  # the ends of the reference levels
+        assert np.abs(error[window(log, end - 0.5, 0.5)].mean(axis=0)).max() < 0.15  # within 30 % of a 0.5 m/s step
