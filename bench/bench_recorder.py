@@ -42,63 +42,21 @@ import time
 from importlib.metadata import version
 from pathlib import Path
 
-import numpy as np
-from rosbags.interfaces import Nodetype
 from rosbags.rosbag2 import Writer
 
 from quad_bringup.recording import STORAGES, BagRecorder
 from quad_msgs_py import topics
+from quad_msgs_py.sample_messages import flight_sequence
 from quad_msgs_py.bag import jazzy_typestore, offered_qos
 
 STORE = jazzy_typestore()
-NS = 1_000_000_000
 PERIOD_NS = 4_000_000
 BURST_PERIODS = 50
-_DTYPES = {"float64": np.float64, "float32": np.float32, "bool": np.bool_, "byte": np.uint8, "char": np.uint8, "octet": np.uint8}
-
-
-# -- messages (a copy of the sample-message builder of quad_bringup/test/test_recorder.py) --
-
-
-def _scalar(kind: str, i: int):
-    if kind == "string":
-        return f"s{i}"
-    if kind == "bool":
-        return i % 2 == 0
-    if kind.startswith("float"):
-        return i * 0.25
-    return i % 100
-
-
-def _field(kind, detail, i: int, stamp_ns: int):
-    if kind == Nodetype.BASE:
-        return _scalar(detail[0], i)
-    if kind == Nodetype.NAME:
-        return sample_message(detail, i, stamp_ns)
-    (inner_kind, inner), size = detail
-    n = size if kind == Nodetype.ARRAY else min(3, size or 3)
-    if inner_kind == Nodetype.BASE and inner[0] != "string":
-        dtype = _DTYPES[inner[0]] if inner[0] in _DTYPES else np.dtype(inner[0])
-        return np.array([_scalar(inner[0], i + k) for k in range(n)], dtype=dtype)
-    return [_field(inner_kind, inner, i + k, stamp_ns) for k in range(n)]
-
-
-def sample_message(type_name: str, i: int, stamp_ns: int):
-    """A message of any Jazzy type with every field set from `i`; every Time in it is `stamp_ns`."""
-    if type_name == "builtin_interfaces/msg/Time":
-        return STORE.types[type_name](sec=stamp_ns // NS, nanosec=stamp_ns % NS)
-    _, fields = STORE.fielddefs[type_name]
-    return STORE.types[type_name](**{name: _field(kind, detail, i, stamp_ns) for name, (kind, detail) in fields})
 
 
 def flight_messages(periods: int) -> list[tuple[str, int, bytes]]:
     """(topic, stamp [ns], CDR) for every contract topic and control period."""
-    out = []
-    for k in range(periods):
-        for j, topic in enumerate(topics.ALL_TOPICS):
-            stamp = k * PERIOD_NS + j * 1000
-            out.append((topic.name, stamp, bytes(STORE.serialize_cdr(sample_message(topic.type_name, k, stamp), topic.type_name))))
-    return out
+    return flight_sequence(periods, PERIOD_NS)
 
 
 # -- the three writers ----------------------------------------------------------------

@@ -7,9 +7,10 @@ and dispatches to its handler:
 ``quad run [ARGS...]``
     Fly a scenario; everything after ``run`` is handed to
     :func:`quad_bringup.run.main`.
-``quad replay|plot|report [ARGS...]``
+``quad replay|plot|report|recover [ARGS...]``
     Flight data (:mod:`quad_bringup.replay`, :mod:`quad_bringup.plot`,
-    :mod:`quad_bringup.report`); arguments are handed over the same way.
+    :mod:`quad_bringup.report`, :mod:`quad_bringup.recording`); arguments are
+    handed over the same way.
 ``quad test [PYTEST ARGS...]``
     Run the test suite with pytest, using the repository's ``pytest.ini``.
     Everything after ``test`` is passed on to pytest (e.g. ``-k``, ``-x``).
@@ -132,6 +133,7 @@ COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     'replay': (_module_main('quad_bringup.replay', 'replay'), 'republish a bag with /clock; --through fdd re-runs the detector'),
     'plot': (_module_main('quad_bringup.plot', 'plot'), 'seed-style figures of one or more bags, overlaid'),
     'report': (_module_main('quad_bringup.report', 'report'), 'KPI table of one or more bags (markdown and JSON)'),
+    'recover': (_module_main('quad_bringup.recording', 'recover'), 'rebuild a readable bag from one whose recorder was killed'),
     'test': (_cmd_test, 'run the test suite with pytest (extra args go to pytest)'),
     'synth': (_cmd_synth, 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
@@ -150,7 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
         description='quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).',
     )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    for name in ('run', 'replay', 'plot', 'report'):
+    for name in ('run', 'replay', 'plot', 'report', 'recover'):
         passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
                                      description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
         passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')

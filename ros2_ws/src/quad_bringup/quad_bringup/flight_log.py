@@ -103,7 +103,8 @@ def read_flight(bag: str | Path) -> FlightLog:
             for connection, stamp, raw in reader.messages(connections=wanted):
                 series[connection.topic].append((stamp, reader.deserialize(raw, connection.msgtype)))
     except (AnyReaderError, OSError, ValueError, KeyError) as exc:
-        raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}") from None
+        hint = f" (if its recorder was killed, `quad recover {bag}` rebuilds it)" if (bag / "metadata.yaml").exists() else ""
+        raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}{hint}") from None
     if not series[topics.GROUND_TRUTH.name]:
         raise FlightLogError(f"{bag}: no messages on {topics.GROUND_TRUTH.name}; not a quadft flight")
     truth = series[topics.GROUND_TRUTH.name]

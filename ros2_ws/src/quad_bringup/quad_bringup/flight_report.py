@@ -1,11 +1,9 @@
-"""Plots and a short report of one flight (the flight-data issue extends both)."""
+"""The figure and the report ``quad run`` writes at the end of each flight."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-
-import numpy as np
 
 from quad_bringup.flight_log import FlightLog
 from quad_bringup.kpi import FlightKpis, jsonable

@@ -4,7 +4,7 @@
 version 9, as ROS 2 Jazzy writes it; MCAP by default, sqlite3 on request) with
 one connection per topic, its type, message definition, type hash and offered
 QoS. :func:`recover_bag` rebuilds a complete bag from what a killed recorder
-left on disk. ``python -m quad_bringup.recording BAG`` runs it.
+left on disk. ``quad recover BAG`` (``python -m quad_bringup.recording BAG``) runs it.
 
 Durability
 ----------
@@ -491,8 +491,8 @@ def _parse(op: int, body: bytes, schemas: dict[int, tuple[str, str]]) -> Iterato
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m quad_bringup.recording BAG [--output OUT] [--overwrite]``: recover a killed recorder's bag."""
-    parser = argparse.ArgumentParser(prog="python -m quad_bringup.recording", description=recover_bag.__doc__.splitlines()[0])
+    """``quad recover BAG [--output OUT] [--overwrite]`` (or ``python -m quad_bringup.recording``): recover a killed recorder's bag."""
+    parser = argparse.ArgumentParser(prog="quad recover", description=recover_bag.__doc__.splitlines()[0])
     parser.add_argument("bag", type=Path, help="bag directory left by a killed recorder")
     parser.add_argument("--output", type=Path, help="recovered bag (default: <bag>_recovered)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing output bag")

@@ -12,70 +12,16 @@ import numpy as np
 import pytest
 import yaml
 from rosbags.highlevel import AnyReader
-from rosbags.interfaces import Nodetype
 from rosbags.rosbag2 import Reader
 
 from quad_bringup.recording import STATE_KEY, BagRecorder, RecorderError, recover_bag
 from quad_msgs_py import topics
+from quad_msgs_py.sample_messages import flight_sequence, sample_message, serialized
 from quad_msgs_py.bag import jazzy_typestore
 
 STORE = jazzy_typestore()
 STORAGES = ("mcap", "sqlite3")
 NS = 1_000_000_000
-_DTYPES = {"float64": np.float64, "float32": np.float32, "bool": np.bool_, "byte": np.uint8, "char": np.uint8, "octet": np.uint8}
-
-
-# -- messages -------------------------------------------------------------------------
-
-
-def _scalar(kind: str, i: int):
-    if kind == "string":
-        return f"s{i}"
-    if kind == "bool":
-        return i % 2 == 0
-    if kind.startswith("float"):
-        return i * 0.25
-    return i % 100
-
-
-def _dtype(kind: str):
-    return _DTYPES[kind] if kind in _DTYPES else np.dtype(kind)
-
-
-def _field(kind, detail, i: int, stamp_ns: int | None):
-    if kind == Nodetype.BASE:
-        return _scalar(detail[0], i)
-    if kind == Nodetype.NAME:
-        return sample_message(detail, i, stamp_ns)
-    (inner_kind, inner), size = detail
-    n = size if kind == Nodetype.ARRAY else min(3, size or 3)
-    if inner_kind == Nodetype.BASE and inner[0] != "string":
-        return np.array([_scalar(inner[0], i + k) for k in range(n)], dtype=_dtype(inner[0]))
-    return [_field(inner_kind, inner, i + k, stamp_ns) for k in range(n)]
-
-
-def sample_message(type_name: str, i: int, stamp_ns: int | None = None):
-    """A message of any Jazzy type with every field set from `i`; every Time in it is `stamp_ns` (or `i` s)."""
-    if type_name == "builtin_interfaces/msg/Time":
-        ns = i * NS if stamp_ns is None else stamp_ns
-        return STORE.types[type_name](sec=ns // NS, nanosec=ns % NS)
-    _, fields = STORE.fielddefs[type_name]
-    return STORE.types[type_name](**{name: _field(kind, detail, i, stamp_ns) for name, (kind, detail) in fields})
-
-
-def serialized(topic: topics.Topic, i: int, stamp_ns: int) -> bytes:
-    """Exact CDR bytes of a sample message of `topic` stamped `stamp_ns` [ns]."""
-    return bytes(STORE.serialize_cdr(sample_message(topic.type_name, i, stamp_ns), topic.type_name))
-
-
-def flight_sequence(periods: int, period_ns: int = 4_000_000) -> list[tuple[str, int, bytes]]:
-    """(topic, stamp [ns], CDR) for every contract topic, interleaved like a flight, every stamp distinct."""
-    out = []
-    for k in range(periods):
-        for j, topic in enumerate(topics.ALL_TOPICS):
-            stamp = k * period_ns + j * 1000
-            out.append((topic.name, stamp, serialized(topic, k, stamp)))
-    return out
 
 
 def read_back(bag: Path) -> list[tuple[str, int, bytes]]:

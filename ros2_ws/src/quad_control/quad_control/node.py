@@ -46,8 +46,10 @@ from quad_control.outer_loop import VelocityLoop
 from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.gainfile import load_gain_file
 from quad_msgs_py import topics
+from quad_msgs_py.cdr import decode_odometry, encode_joint_state, encode_rotor_forces
+from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
 from quad_msgs_py.conversions import (
-    MessageError, control_state_to_joint_state, diagnostics_to_decision, forces_to_joint_state, ns_from_stamp, odometry_to_state, status_message,
+    MessageError, diagnostics_to_decision, ns_from_stamp, status_message,
 )
 from quad_msgs_py.runtime import run_node
 from quad_sim.errors import ParameterError
@@ -128,7 +130,8 @@ class ControllerNode(Node):
         self._pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, qos(topics.ROTOR_COMMANDS))
         self._pub_state = self.create_publisher(JointState, topics.CONTROL_STATE.name, qos(topics.CONTROL_STATE))
         self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
-        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS))
+        # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the controller.
+        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS), raw=True)
         if self._uses_decisions:
             self.create_subscription(DiagnosticArray, topics.FDD_DECISION.name, self._on_decision, qos(topics.FDD_DECISION))
             # Steady clock: in lockstep, simulated time stands still while we wait.
@@ -166,15 +169,17 @@ class ControllerNode(Node):
     def _uses_decisions(self) -> bool:
         return self.mode_source == "fdd" and self.core.reads_fault_mode
 
-    def _on_sensors(self, msg: Odometry) -> None:
+    def _on_sensors(self, raw: bytes) -> None:
         try:
-            self._samples[ns_from_stamp(msg.header.stamp)] = odometry_to_state(msg)
+            stamp, state = decode_odometry(raw)
+            self._samples[stamp] = state
         except MessageError as exc:
             self.get_logger().warn(f"ignored sensor sample: {exc}", throttle_duration_sec=1.0)
             return
         self._drain()
 
     def _on_decision(self, msg: DiagnosticArray) -> None:
+        # A message object, not bytes: rclpy's C deserialiser beats a Python CDR reader on this string-heavy message.
         try:
             faulty, _ = diagnostics_to_decision(msg)
         except MessageError as exc:
@@ -223,9 +228,9 @@ class ControllerNode(Node):
     def _control(self, stamp: int, measured, faulty: tuple[int, ...]) -> None:
         out = self.core.step(stamp / NS_PER_S, measured, faulty)
         self._count += 1
-        self._pub.publish(forces_to_joint_state(out.forces, stamp))
+        self._pub.publish(encode_rotor_forces(out.forces, stamp))
         if self._pub_state.get_subscription_count():  # for evaluation only; skip the work when nobody listens
-            self._pub_state.publish(control_state_to_joint_state(out.state, stamp))
+            self._pub_state.publish(encode_joint_state(stamp, CONTROL_STATE_FIELDS, position=out.state, frame=WORLD_FRAME))
         if out.switched:
             self.switch_log.append((stamp, out.mode))
             self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: switched to the {out.mode} controller")

@@ -23,13 +23,11 @@ from quad_fdd.detector import DetectorConfig, Recovery
 from quad_fdd.observer import ObserverTuning
 from quad_fdd.pipeline import DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
+from quad_msgs_py.topics import ROTOR_NAMES
+from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces, encode_diagnostic_array, encode_joint_state, peek_stamp_ns
 from quad_msgs_py.conversions import (
     MessageError,
-    decision_to_diagnostics,
-    forces_to_joint_state,
-    joint_state_to_forces,
-    ns_from_stamp,
-    odometry_to_state,
+    decision_statuses,
     status_message,
 )
 from quad_msgs_py.runtime import run_node
@@ -69,29 +67,30 @@ class FddNode(Node):
         self._pub_decision = self.create_publisher(DiagnosticArray, topics.FDD_DECISION.name, qos(topics.FDD_DECISION))
         self._pub_residuals = self.create_publisher(JointState, topics.FDD_RESIDUALS.name, qos(topics.FDD_RESIDUALS))
         self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
-        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS))
-        self.create_subscription(JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS))
+        # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the observer.
+        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS), raw=True)
+        self.create_subscription(JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS), raw=True)
 
     @property
     def processed(self) -> int:
         """Samples processed so far."""
         return self.pipeline.processed
 
-    def _on_sensors(self, msg: Odometry) -> None:
-        stamp = ns_from_stamp(msg.header.stamp)
+    def _on_sensors(self, raw: bytes) -> None:
         try:
-            self._publish(self.pipeline.add_sensor(stamp, odometry_to_state(msg)))
+            stamp, state = decode_odometry(raw)
+            self._publish(self.pipeline.add_sensor(stamp, state))
         except MessageError as exc:
-            self._reject(f"sensor sample at {stamp} ns: {exc}")
+            self._reject(f"sensor sample at {peek_stamp_ns(raw)} ns: {exc}")
         except RejectedInput as exc:
             self._reject(str(exc))
 
-    def _on_command(self, msg: JointState) -> None:
-        stamp = ns_from_stamp(msg.header.stamp)
+    def _on_command(self, raw: bytes) -> None:
         try:
-            self._publish(self.pipeline.add_command(stamp, joint_state_to_forces(msg)))
+            stamp, forces = decode_rotor_forces(raw)
+            self._publish(self.pipeline.add_command(stamp, forces))
         except MessageError as exc:
-            self._reject(f"rotor command at {stamp} ns: {exc}")
+            self._reject(f"rotor command at {peek_stamp_ns(raw)} ns: {exc}")
         except RejectedInput as exc:
             self._reject(str(exc))
 
@@ -102,11 +101,9 @@ class FddNode(Node):
             if not self.decisions or self.decisions[-1][1] != decision.faulty_motors:
                 self.decisions.append((stamp, decision.faulty_motors))
                 self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
-            self._pub_decision.publish(decision_to_diagnostics(decision.faulty_motors, estimate.residuals, stamp))
+            self._pub_decision.publish(encode_diagnostic_array(stamp, decision_statuses(decision.faulty_motors, estimate.residuals)))
             if self._pub_residuals.get_subscription_count():  # for evaluation only; skip the work when nobody listens
-                residuals = forces_to_joint_state(estimate.residuals, stamp)
-                residuals.position = [float(f) for f in estimate.rotor_forces]
-                self._pub_residuals.publish(residuals)
+                self._pub_residuals.publish(encode_joint_state(stamp, ROTOR_NAMES, position=estimate.rotor_forces, effort=estimate.residuals))
             if stamp % NS_PER_S == 0:
                 self._publish_status(stamp)
 

@@ -91,6 +91,46 @@ def odometry_covariances(variances: Sequence[float]) -> tuple[np.ndarray, np.nda
     return pose, twist
 
 
+def odometry_fields(state: Sequence[float]) -> tuple[tuple[float, ...], ...]:
+    """``(position, orientation, linear, angular)`` of an ``Odometry`` for a 12-state.
+
+    position (x, y, z) [m] world; orientation quaternion (x, y, z, w); linear the
+    velocity in the body frame (R^T v_world) [m/s]; angular (p, q, r) [rad/s].
+    """
+    phi, theta, psi, p, q, r, x, y, z, vx, vy, vz = (float(s) for s in state)
+    rot = _rotation(phi, theta, psi)
+    linear = tuple(rot[0][i] * vx + rot[1][i] * vy + rot[2][i] * vz for i in range(3))
+    return (x, y, z), euler_to_quaternion(phi, theta, psi), linear, (p, q, r)
+
+
+def state_from_odometry_fields(
+    frames: tuple[str, str], position: Sequence[float], orientation: Sequence[float], linear: Sequence[float], angular: Sequence[float],
+) -> np.ndarray:
+    """12-state (DESIGN.md order) from an ``Odometry``'s frames and fields (see :func:`odometry_fields`).
+
+    Raises
+    ------
+    MessageError
+        Wrong frames, non-unit or non-finite quaternion, non-finite values.
+    """
+    if frames != (WORLD_FRAME, BODY_FRAME):
+        raise MessageError(f"Odometry frames '{frames[0]}' -> '{frames[1]}': expected '{WORLD_FRAME}' -> '{BODY_FRAME}'")
+    ox, oy, oz, ow = orientation
+    norm = math.sqrt(ox * ox + oy * oy + oz * oz + ow * ow)
+    if not (abs(norm - 1.0) < 1e-6):
+        raise MessageError(f"Odometry pose.orientation has norm {norm!r}, expected a unit quaternion")
+    phi, theta, psi = quaternion_to_euler(ox, oy, oz, ow)
+    rot = _rotation(phi, theta, psi)
+    vb = tuple(linear)
+    state = np.array(
+        [phi, theta, psi, *angular, *position]
+        + [row[0] * vb[0] + row[1] * vb[1] + row[2] * vb[2] for row in rot]
+    )
+    if not np.all(np.isfinite(state)):
+        raise MessageError(f"Odometry carries non-finite values: {state.tolist()}")
+    return state
+
+
 def state_to_odometry(
     state: Sequence[float],
     ns: int,
@@ -107,22 +147,18 @@ def state_to_odometry(
     covariances : (pose, twist), optional
         From :func:`odometry_covariances`; zeros when omitted.
     """
-    phi, theta, psi, p, q, r, x, y, z, vx, vy, vz = (float(s) for s in state)
+    position, orientation, linear, angular = odometry_fields(state)
     msg = Odometry()
     msg.header.stamp = stamp_from_ns(ns)
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = BODY_FRAME
     pose, twist = msg.pose, msg.twist
-    pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, z
+    pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = position
     o = pose.pose.orientation
-    o.x, o.y, o.z, o.w = euler_to_quaternion(phi, theta, psi)
-    rot = _rotation(phi, theta, psi)
-    lin = twist.twist.linear  # body frame: R^T v_world
-    lin.x = rot[0][0] * vx + rot[1][0] * vy + rot[2][0] * vz
-    lin.y = rot[0][1] * vx + rot[1][1] * vy + rot[2][1] * vz
-    lin.z = rot[0][2] * vx + rot[1][2] * vy + rot[2][2] * vz
-    ang = twist.twist.angular
-    ang.x, ang.y, ang.z = p, q, r
+    o.x, o.y, o.z, o.w = orientation
+    lin, ang = twist.twist.linear, twist.twist.angular
+    lin.x, lin.y, lin.z = linear
+    ang.x, ang.y, ang.z = angular
     if covariances is not None:
         pose.covariance, twist.covariance = covariances
     return msg
@@ -136,35 +172,26 @@ def odometry_to_state(msg: Odometry) -> np.ndarray:
     MessageError
         Wrong frames, non-unit or non-finite quaternion.
     """
-    if msg.header.frame_id != WORLD_FRAME or msg.child_frame_id != BODY_FRAME:
-        raise MessageError(
-            f"Odometry frames '{msg.header.frame_id}' -> '{msg.child_frame_id}': expected '{WORLD_FRAME}' -> '{BODY_FRAME}'"
-        )
-    o = msg.pose.pose.orientation
-    norm = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
-    if not (abs(norm - 1.0) < 1e-6):
-        raise MessageError(f"Odometry pose.orientation has norm {norm!r}, expected a unit quaternion")
-    phi, theta, psi = quaternion_to_euler(o.x, o.y, o.z, o.w)
-    rot = _rotation(phi, theta, psi)
-    lin, ang, pos = msg.twist.twist.linear, msg.twist.twist.angular, msg.pose.pose.position
-    vb = (lin.x, lin.y, lin.z)
-    state = np.array(
-        [phi, theta, psi, ang.x, ang.y, ang.z, pos.x, pos.y, pos.z]
-        + [row[0] * vb[0] + row[1] * vb[1] + row[2] * vb[2] for row in rot]
+    o, pos = msg.pose.pose.orientation, msg.pose.pose.position
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    return state_from_odometry_fields(
+        (msg.header.frame_id, msg.child_frame_id), (pos.x, pos.y, pos.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z),
     )
-    if not np.all(np.isfinite(state)):
-        raise MessageError(f"Odometry carries non-finite values: {state.tolist()}")
-    return state
+
+
+def _joint_state(ns: int, frame: str, names: Sequence[str], position: Sequence[float] = (), effort: Sequence[float] = ()) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp_from_ns(ns)
+    msg.header.frame_id = frame
+    msg.name = list(names)
+    msg.position = [float(v) for v in position]
+    msg.effort = [float(v) for v in effort]
+    return msg
 
 
 def forces_to_joint_state(forces: Sequence[float], ns: int) -> JointState:
     """``sensor_msgs/JointState`` with effort = rotor forces f1..f4 [N], stamped `ns`."""
-    msg = JointState()
-    msg.header.stamp = stamp_from_ns(ns)
-    msg.header.frame_id = BODY_FRAME
-    msg.name = list(ROTOR_NAMES)
-    msg.effort = [float(f) for f in forces]
-    return msg
+    return _joint_state(ns, BODY_FRAME, ROTOR_NAMES, effort=forces)
 
 
 def joint_state_to_forces(msg: JointState) -> tuple[float, ...]:
@@ -179,7 +206,18 @@ def joint_state_to_forces(msg: JointState) -> tuple[float, ...]:
     MessageError
         Missing, duplicated or unknown names, or effort of the wrong length.
     """
-    names, effort = list(msg.name), list(msg.effort)
+    return forces_by_rotor(list(msg.name), list(msg.effort))
+
+
+def forces_by_rotor(names: Sequence[str], effort: Sequence[float]) -> tuple[float, ...]:
+    """Forces f1..f4 [N] ordered by rotor name from a JointState's ``name`` and ``effort``.
+
+    Raises
+    ------
+    MessageError
+        Missing, duplicated or unknown names, or effort of the wrong length.
+    """
+    names, effort = list(names), list(effort)
     if len(effort) != len(ROTOR_NAMES):
         raise MessageError(f"JointState.effort has {len(effort)} entries, expected {len(ROTOR_NAMES)} (f1..f4 in N)")
     if names == list(ROTOR_NAMES):
@@ -194,12 +232,7 @@ def control_state_to_joint_state(values: Sequence[float], ns: int) -> JointState
     """``/quad/control/state`` message: position = `values` in :data:`~quad_msgs_py.topics.CONTROL_STATE_FIELDS` order."""
     if len(values) != len(CONTROL_STATE_FIELDS):
         raise MessageError(f"control state has {len(values)} values, expected {len(CONTROL_STATE_FIELDS)} ({', '.join(CONTROL_STATE_FIELDS)})")
-    msg = JointState()
-    msg.header.stamp = stamp_from_ns(ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.name = list(CONTROL_STATE_FIELDS)
-    msg.position = [float(v) for v in values]
-    return msg
+    return _joint_state(ns, WORLD_FRAME, CONTROL_STATE_FIELDS, position=values)
 
 
 def joint_state_to_control_state(msg: JointState) -> tuple[float, ...]:
@@ -280,40 +313,31 @@ def status_message(node_name: str, level: int, message: str, values: dict[str, o
     return msg
 
 
-def decision_to_diagnostics(faulty_motors: Sequence[int], residuals: Sequence[float], ns: int) -> DiagnosticArray:
-    """The detector's verdict as a ``DiagnosticArray`` (layout in the topic table)."""
-    msg = DiagnosticArray()
-    msg.header.stamp = stamp_from_ns(ns)
+#: One ``DiagnosticStatus`` as plain values: (level 0 OK .. 3 STALE, name, message, hardware_id, ((key, value), ...)).
+Status = tuple[int, str, str, str, tuple[tuple[str, str], ...]]
+_OK, _ERROR = 0, 2
+
+
+def decision_statuses(faulty_motors: Sequence[int], residuals: Sequence[float]) -> tuple[Status, ...]:
+    """The detector's verdict as status values (layout in the topic table)."""
     faulty = ",".join(str(m) for m in faulty_motors)
-    msg.status.append(
-        DiagnosticStatus(
-            level=DiagnosticStatus.ERROR if faulty_motors else DiagnosticStatus.OK,
-            name="quad_fdd",
-            message=f"faulty motor(s) {faulty}" if faulty_motors else "healthy",
-            values=[KeyValue(key="faulty_motors", value=faulty)],
-        )
+    head = (_ERROR if faulty_motors else _OK, "quad_fdd", f"faulty motor(s) {faulty}" if faulty_motors else "healthy", "", (("faulty_motors", faulty),))
+    motors = tuple(
+        (_ERROR if index in faulty_motors else _OK, f"quad_fdd/motor{index}", "", f"M{index}", (("residual_n", repr(float(residual))),))
+        for index, residual in enumerate(residuals, start=1)
     )
-    for index, residual in enumerate(residuals, start=1):
-        msg.status.append(
-            DiagnosticStatus(
-                level=DiagnosticStatus.ERROR if index in faulty_motors else DiagnosticStatus.OK,
-                name=f"quad_fdd/motor{index}",
-                hardware_id=f"M{index}",
-                values=[KeyValue(key="residual_n", value=repr(float(residual)))],
-            )
-        )
-    return msg
+    return (head, *motors)
 
 
-def diagnostics_to_decision(msg: DiagnosticArray) -> tuple[tuple[int, ...], tuple[float, ...]]:
-    """(faulty motors, residuals [N]) from a decision ``DiagnosticArray``.
+def decision_from_statuses(statuses: Sequence[Status]) -> tuple[tuple[int, ...], tuple[float, ...]]:
+    """(faulty motors, residuals [N]) from the statuses of a decision.
 
     Raises
     ------
     MessageError
         Missing the ``quad_fdd`` status or a motor's residual.
     """
-    by_name = {s.name: {kv.key: kv.value for kv in s.values} for s in msg.status}
+    by_name = {name: dict(values) for _, name, _, _, values in statuses}
     try:
         text = by_name["quad_fdd"]["faulty_motors"]
         faulty = tuple(int(m) for m in text.split(",")) if text else ()
@@ -321,3 +345,26 @@ def diagnostics_to_decision(msg: DiagnosticArray) -> tuple[tuple[int, ...], tupl
     except (KeyError, ValueError) as exc:
         raise MessageError(f"fault-decision DiagnosticArray is malformed: {exc!r}") from None
     return faulty, residuals
+
+
+def decision_to_diagnostics(faulty_motors: Sequence[int], residuals: Sequence[float], ns: int) -> DiagnosticArray:
+    """The detector's verdict as a ``DiagnosticArray`` (layout in the topic table)."""
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp_from_ns(ns)
+    for level, name, message, hardware_id, values in decision_statuses(faulty_motors, residuals):
+        msg.status.append(DiagnosticStatus(
+            level=bytes([level]), name=name, message=message, hardware_id=hardware_id,
+            values=[KeyValue(key=k, value=v) for k, v in values],
+        ))
+    return msg
+
+
+def diagnostics_to_decision(msg) -> tuple[tuple[int, ...], tuple[float, ...]]:
+    """(faulty motors, residuals [N]) from a decision ``DiagnosticArray`` (rclpy or rosbags message).
+
+    Raises
+    ------
+    MessageError
+        Missing the ``quad_fdd`` status or a motor's residual.
+    """
+    return decision_from_statuses([(0, s.name, s.message, s.hardware_id, tuple((kv.key, kv.value) for kv in s.values)) for s in msg.status])

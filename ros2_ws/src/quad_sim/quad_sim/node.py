@@ -28,15 +28,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from quad_msgs_py import topics
+from quad_msgs_py.cdr import decode_rotor_forces, encode_clock, encode_odometry, encode_rotor_forces, peek_stamp_ns
 from quad_msgs_py.conversions import (
     MessageError,
-    clock_message,
-    forces_to_joint_state,
-    joint_state_to_forces,
     motor_conditions_to_diagnostics,
-    ns_from_stamp,
     odometry_covariances,
-    state_to_odometry,
     status_message,
 )
 from quad_msgs_py.runtime import run_node
@@ -82,8 +78,10 @@ class SimNode(Node):
         self._pub_forces = self.create_publisher(JointState, topics.ROTOR_FORCES.name, qos(topics.ROTOR_FORCES))
         self._pub_faults = self.create_publisher(DiagnosticArray, topics.FAULT_STATE.name, qos(topics.FAULT_STATE))
         self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        # Hot-path messages travel as serialized bytes (quad_msgs_py.cdr): rclpy's message
+        # objects cost more per period than the physics.
         self._sub_commands = self.create_subscription(
-            JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS)
+            JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS), raw=True
         )
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if self.sim.config.mode is SimMode.LOCKSTEP:
@@ -240,13 +238,12 @@ class SimNode(Node):
 
     # -- messages ---------------------------------------------------------------------
 
-    def _on_command(self, msg) -> None:
-        stamp = ns_from_stamp(msg.header.stamp)
+    def _on_command(self, raw: bytes) -> None:
         try:
-            forces = joint_state_to_forces(msg)
+            stamp, forces = decode_rotor_forces(raw)
         except MessageError as exc:
             self.sim.rejected[RejectReason.MALFORMED] += 1
-            self._report_rejection(RejectReason.MALFORMED, stamp, str(exc))
+            self._report_rejection(RejectReason.MALFORMED, peek_stamp_ns(raw) or 0, str(exc))
             return
         reason = self.sim.submit(stamp, forces)
         if reason is RejectReason.FINISHED:
@@ -273,12 +270,12 @@ class SimNode(Node):
         # simulator wait for its subscriptions, so a recorded run has every sample).
         ns = sample.stamp_ns
         if self._pub_clock.get_subscription_count():
-            self._pub_clock.publish(clock_message(ns))
-        self._pub_sensors.publish(state_to_odometry(sample.measured, ns, self._covariances))
+            self._pub_clock.publish(encode_clock(ns))
+        self._pub_sensors.publish(encode_odometry(sample.measured, ns, self._covariances))
         if self._pub_truth.get_subscription_count():
-            self._pub_truth.publish(state_to_odometry(sample.true_state, ns, self._zero_covariances))
+            self._pub_truth.publish(encode_odometry(sample.true_state, ns, self._zero_covariances))
         if self._pub_forces.get_subscription_count():
-            self._pub_forces.publish(forces_to_joint_state(sample.rotor_forces, ns))
+            self._pub_forces.publish(encode_rotor_forces(sample.rotor_forces, ns))
         conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
         if conditions != self._last_faults:
             self._pub_faults.publish(motor_conditions_to_diagnostics(conditions, ns))
