@@ -42,7 +42,7 @@ def resolve_scenario(arg: str | None) -> Path:
     if arg is None:
         return scenarios_dir() / "default.yaml"
     path = Path(arg)
-    if path.suffix in (".yaml", ".yml") or path.exists():
+    if path.suffix in (".yaml", ".yml") or path.is_file():
         return path
     return scenarios_dir() / f"{arg}.yaml"
 

@@ -22,11 +22,14 @@ from quad_bringup.run import resolve_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(900)]
 
-#: Shipped scenarios flown, with the simulated duration [s] when shorter than the file's: the ILOM
-#: pair stops at 112 s, after the recovery at 110 s the seed quotes (the 114-120 s interval is left out).
+#: Shipped scenarios flown, with the simulated duration [s] when shorter than the file's (to keep the
+#: suite short): the ILOM pair stops at 62 s, after its first two recoveries (39 and 60 s; the
+#: seed's t = 110 s comparison is checked on the whole schedule by the ROS-free flights of
+#: quad_control/test/test_flight_ch6.py, and `quad run default` flies all 125 s); the healthy
+#: flight stops after its x and y levels.
 SCENARIOS = {
-    "default": 112.0, "ilom_no_reinit": 112.0, "iloc_switched": None, "iloc_healthy_only": None, "ilom_healthy_only": None,
-    "loe_min_switching": None, "loe_relaxed": None, "loe_constant_h2": None, "healthy_tracking": None,
+    "default": 62.0, "ilom_no_reinit": 62.0, "iloc_switched": None, "iloc_healthy_only": None, "ilom_healthy_only": None,
+    "loe_min_switching": None, "loe_relaxed": None, "loe_constant_h2": None, "healthy_tracking": 26.0,
 }
 
 
@@ -90,9 +93,9 @@ def test_ilom_switched_scheme_keeps_attitude_bounded_and_tracks_heave(flights):
     assert np.degrees(np.abs(log.truth[:, :2])).max() < 30.0
     assert kpis.velocity_error["vz"].rms < 0.2
     onsets = [e for e in kpis.events if e.event == "onset"]
-    assert [round(e.t_s) for e in onsets] == [20, 45, 75, 92, 107]
+    assert [round(e.t_s) for e in onsets] == [20, 45]
     assert all(e.detection == "detected" and e.latency_s < 0.1 for e in onsets)  # the design's T_D = 0.1 s
-    assert kpis.switching.count == 10 and not kpis.detector.false_alarms and not kpis.detector.wrong_isolations
+    assert kpis.switching.count == 4 and not kpis.detector.false_alarms and not kpis.detector.wrong_isolations
     lost, k_lost = flights["ilom_healthy_only"]
     assert k_lost.outcome == "vehicle_lost" and 20.0 < k_lost.lost_at_s < 30.0
 
@@ -107,12 +110,10 @@ def recovery_tilts(log) -> dict[float, float]:
 
 def test_reinitialisation_makes_every_recovery_transient_smaller(flights):
     with_61, shared = recovery_tilts(flights["default"][0]), recovery_tilts(flights["ilom_no_reinit"][0])
-    assert sorted(with_61) == sorted(shared) and len(with_61) == 5
-    assert all(with_61[t] < shared[t] for t in with_61)
+    assert sorted(with_61) == sorted(shared) and len(with_61) == 2  # the recoveries at 39 and 60 s
+    assert all(with_61[t] < 0.8 * shared[t] for t in with_61)  # measured 3.9 vs 6.7 and 4.7 vs 7.2 deg
     ratio = np.mean(list(with_61.values())) / np.mean(list(shared.values()))
-    assert ratio < 0.8  # measured ~0.64 here (the seed quotes ~70 % better at t = 110 s)
-    at_110 = min(with_61, key=lambda t: abs(t - 110.0))  # the recovery of the 107-110 s interval
-    assert with_61[at_110] < 0.8 * shared[at_110]
+    assert ratio < 0.75  # ~0.6 here; over all six recoveries of the full flight 0.64 (the seed quotes ~70 % better at 110 s)
 
 
 def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(flights):
@@ -132,5 +133,5 @@ def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):
     assert kpis.outcome == "completed" and not kpis.detector.false_alarms and kpis.switching.count == 0
     assert log.decisions.shape[0] == log.t.size and not log.decisions.any()
     error = log.truth[:, 9:12] - log.control[:, :3]
-    for end in (14.0, 26.0, 36.0, 46.0, 50.0):  # the ends of the reference levels
+    for end in (14.0, 26.0):  # the ends of the x and y levels
         assert np.abs(error[window(log, end - 0.5, 0.5)].mean(axis=0)).max() < 0.15  # within 30 % of a 0.5 m/s step

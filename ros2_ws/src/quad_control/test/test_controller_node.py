@@ -81,7 +81,7 @@ def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
     faults = "[{type: loss_of_effectiveness, motor: 3, profile: {steps: {initial: 1.0, steps: [[1.5, 0.5]]}}}]"
     with isolated_graph() as graph:
         controller = ControllerNode(context=graph.context, parameter_overrides=[
-            Parameter("inner_design", value="ch6_iloc_inner"), Parameter("decision_timeout_s", value=0.3),
+            Parameter("inner_design", value="ch6_iloc_inner"), Parameter("decision_timeout_s", value=1.0),
         ])
         fdd, probe = FddNode(context=graph.context), Recorder(graph.context)
         graph.add(controller, fdd, probe)
