@@ -65,6 +65,8 @@ def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
         params = dict(spec.parameters)
         if spec.name == "quad_sim":
             params.update(wait_for_all_topics=False, wait_for_sensor_subscribers=2)
+        else:
+            params.update(always_publish_evaluation=False)
         result.append(NodeSpec(spec.name, spec.module, params))
     return result
 

@@ -121,6 +121,7 @@ class Scenario:
         else:
             nodes["quad_control"] = {
                 "use_sim_time": False,
+                "always_publish_evaluation": recording,
                 "inner_design": self.inner_design,
                 "mode_source": "fdd" if self.controller == "switched" else "healthy_only",
                 "reinitialise": self.reinitialise,
@@ -132,6 +133,7 @@ class Scenario:
         if self.controller == "switched":
             nodes["quad_fdd"] = {
                 "use_sim_time": False,
+                "always_publish_evaluation": recording,
                 "control_rate_hz": sim.control_rate_hz,
                 **vehicle,
                 **{f"noise.{k}": v for k, v in asdict(sim.noise).items()},

@@ -119,6 +119,7 @@ class ControllerNode(Node):
             raise ParameterError(f"{NODE_NAME}: {exc}") from None
         self.inner = inner
         self._timeout_s = value("decision_timeout_s")
+        self._always_evaluate = value("always_publish_evaluation")
         self._period_ns = round(self.core.dt * NS_PER_S)
         self._samples: dict[int, object] = {}
         self._waiting_since: float | None = None
@@ -160,6 +161,7 @@ class ControllerNode(Node):
         number("rotor_lag_compensation_s", 0.05, 0.0, 1.0, "chapter 6: target rotor time constant [s]; 0 = off (chapter 7 decides itself)")
         number("yaw_rate_reference_time_constant_s", 0.25, 0.0, 10.0, "ILOM r_ref filter [s]; 0 = step")
         number("lost_motor_probe_n", 0.3, 0.0, 2.0, "ILOM faulty mode: force [N] still commanded to the lost motor so the detector sees it return; 0 = off")
+        declare("always_publish_evaluation", False, ParameterDescriptor(description="publish the evaluation-only stream every sample even with no subscriber yet (set when recording)", **fixed))
         declare("reference", "[[0, 0, 0, 0]]", ParameterDescriptor(description="velocity reference [[t, vx, vy, vz], ...] (YAML)", **fixed))
         for field in fields(VehicleParams):
             low, high = VEHICLE_PARAM_RANGES[field.name]
@@ -229,7 +231,7 @@ class ControllerNode(Node):
         out = self.core.step(stamp / NS_PER_S, measured, faulty)
         self._count += 1
         self._pub.publish(encode_rotor_forces(out.forces, stamp))
-        if self._pub_state.get_subscription_count():  # for evaluation only; skip the work when nobody listens
+        if self._always_evaluate or self._pub_state.get_subscription_count():  # evaluation only: skipped when nobody listens (unless recording)
             self._pub_state.publish(encode_joint_state(stamp, CONTROL_STATE_FIELDS, position=out.state, frame=WORLD_FRAME))
         if out.switched:
             self.switch_log.append((stamp, out.mode))

@@ -48,6 +48,7 @@ class FddNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
         fixed = dict(read_only=True)
+        self.declare_parameter("always_publish_evaluation", False, ParameterDescriptor(description="publish the evaluation-only stream every sample even with no subscriber yet (set when recording)", **fixed))
         self.declare_parameter("control_rate_hz", 250, ParameterDescriptor(description="sample rate of sensors and commands [Hz]", integer_range=[IntegerRange(from_value=1, to_value=10000, step=1)], **fixed))
         for field in fields(VehicleParams):
             low, high = VEHICLE_PARAM_RANGES[field.name]
@@ -61,6 +62,7 @@ class FddNode(Node):
             self.declare_parameter(f"detector.{field.name}", default, ParameterDescriptor(description="see quad_fdd.detector.DetectorConfig", **fixed))
         values = {name: self.get_parameter(name).value for name in parameter_defaults()}
         self.pipeline = DetectorPipeline(*cores_from_parameters(values, f"{NODE_NAME} parameters"))
+        self._always_evaluate = self.get_parameter("always_publish_evaluation").value
         self.rejected = 0
         self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
         qos = topics.rclpy_qos
@@ -102,7 +104,7 @@ class FddNode(Node):
                 self.decisions.append((stamp, decision.faulty_motors))
                 self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
             self._pub_decision.publish(encode_diagnostic_array(stamp, decision_statuses(decision.faulty_motors, estimate.residuals)))
-            if self._pub_residuals.get_subscription_count():  # for evaluation only; skip the work when nobody listens
+            if self._always_evaluate or self._pub_residuals.get_subscription_count():  # evaluation only: skipped when nobody listens (unless recording)
                 self._pub_residuals.publish(encode_joint_state(stamp, ROTOR_NAMES, position=estimate.rotor_forces, effort=estimate.residuals))
             if stamp % NS_PER_S == 0:
                 self._publish_status(stamp)

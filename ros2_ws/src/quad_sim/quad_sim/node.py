@@ -66,6 +66,7 @@ class SimNode(Node):
         self.finished = False
         self.exit_code = 0
         self._started = False
+        self._record_all = False
         self._last_faults = None
         self._covariances = odometry_covariances(self.sim.config.noise.variances())
         self._zero_covariances = odometry_covariances([0.0] * 12)
@@ -174,6 +175,7 @@ class SimNode(Node):
 
     def _start(self) -> None:
         self._started = True
+        self._record_all = bool(self.get_parameter("wait_for_all_topics").value)
         self._stall_wall_ns = self.get_clock().now().nanoseconds
         self._started_wall = time.monotonic()
         self.get_logger().info("graph connected; simulation started")
@@ -266,15 +268,18 @@ class SimNode(Node):
     def _publish_sample(self, sample: Sample) -> None:
         # Clock, ground truth and delivered forces are for evaluation and sim-time
         # followers only: building and publishing them costs about a quarter of a
-        # period, so they go out only when someone listens (a recorder makes the
-        # simulator wait for its subscriptions, so a recorded run has every sample).
+        # period, so an unrecorded run sends them only while someone listens. A
+        # recorded run (wait_for_all_topics) sends every one unconditionally: with the
+        # per-sample check, a CI run under load once recorded /clock with two gaps of
+        # 50-80 samples while every other stream was complete (cause not pinned down).
         ns = sample.stamp_ns
-        if self._pub_clock.get_subscription_count():
+        everything = self._record_all
+        if everything or self._pub_clock.get_subscription_count():
             self._pub_clock.publish(encode_clock(ns))
         self._pub_sensors.publish(encode_odometry(sample.measured, ns, self._covariances))
-        if self._pub_truth.get_subscription_count():
+        if everything or self._pub_truth.get_subscription_count():
             self._pub_truth.publish(encode_odometry(sample.true_state, ns, self._zero_covariances))
-        if self._pub_forces.get_subscription_count():
+        if everything or self._pub_forces.get_subscription_count():
             self._pub_forces.publish(encode_rotor_forces(sample.rotor_forces, ns))
         conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
         if conditions != self._last_faults:
