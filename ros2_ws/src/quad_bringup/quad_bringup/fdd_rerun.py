@@ -32,8 +32,8 @@ from quad_sim.faults import MOTOR_COUNT
 NODE_NAME = "quad_fdd"  # the detector node's name: the key of its parameter file (quad_fdd.node imports rclpy)
 #: Recorded topics a re-run needs.
 REQUIRED_TOPICS = (topics.SENSORS.name, topics.ROTOR_COMMANDS.name, topics.FDD_DECISION.name)
-#: Parameters of a node's file that do not configure the detector.
-_IGNORED_PARAMETERS = frozenset({"use_sim_time"})
+#: Parameters of a node's file that do not configure the detector (clock source, publishing of the evaluation stream).
+_IGNORED_PARAMETERS = frozenset({"use_sim_time", "always_publish_evaluation"})
 _NODE_KEYS = (NODE_NAME, f"/{NODE_NAME}", "/**")
 
 #: (faulty motors, residuals d_1..d_4 [N]) by sample stamp [ns].
@@ -92,7 +92,7 @@ def _coerce(name: str, value: Any, where: str) -> Any:
 def load_parameter_file(path: str | Path) -> dict[str, Any]:
     """The ``quad_fdd`` parameters of a ROS 2 parameter file (``quad_fdd: ros__parameters: ...``).
 
-    Nested mappings are flattened to dotted names; ``use_sim_time`` is ignored.
+    Nested mappings are flattened to dotted names; ``use_sim_time`` and ``always_publish_evaluation`` are ignored.
 
     Raises
     ------
