@@ -73,11 +73,6 @@ class FlightLog:
     node_status: dict
     source: str
 
-    @property
-    def dt(self) -> float:
-        """Sample period [s] (median spacing of the samples; 0 for fewer than two)."""
-        return float(np.median(np.diff(self.t))) if self.t.size > 1 else 0.0
-
 
 def _state(msg) -> list[float]:
     o, pos = msg.pose.pose.orientation, msg.pose.pose.position

@@ -116,9 +116,9 @@ class RecorderNode(Node):
 
     def _write(self, topic: str, raw: bytes) -> None:
         try:
-            self.bag.write(topic, raw)
+            stamp = self.bag.write(topic, raw)
             if topic in self._last_stamp:
-                self._last_stamp[topic] = stamp_ns_of(raw)
+                self._last_stamp[topic] = stamp
         except RecorderError as exc:  # not from a contract publisher: keep it, at its arrival time
             self.get_logger().warning(f"{topic}: {exc}; written at its arrival time", throttle_duration_sec=5.0)
             self.bag.write(topic, raw, self.get_clock().now().nanoseconds)

@@ -62,13 +62,13 @@ from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 from rosbags.rosbag2.storage_mcap import decompress
 
 from quad_msgs_py.bag import jazzy_typestore, offered_qos
+from quad_msgs_py.cdr import peek_stamp_ns
 from quad_msgs_py.topics import ALL_TOPICS, Topic
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 SUFFIXES = {"mcap": ".mcap", "sqlite3": ".db3"}
 STATE_KEY = "quadft_recording"  # custom_data key: in_progress | complete | recovered
 DEFAULT_FLUSH_BYTES = 512 * 1024
-_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time right after the 4-byte CDR_LE encapsulation header
 _RECORD_OVERHEAD = 31  # bytes of an MCAP message record besides the message: opcode, length, ids, two times
 _BAG_FILES = ("metadata.yaml", "metadata.yaml.tmp", "*.mcap", "*.db3", "*.db3-journal")
 
@@ -79,10 +79,10 @@ class RecorderError(ValueError):
 
 def stamp_ns_of(raw: bytes) -> int:
     """Simulated time [ns] of a serialized contract message (its leading ``builtin_interfaces/Time``)."""
-    if len(raw) < 12 or raw[1] != 1:  # byte 1: 0x01 = CDR little-endian
+    stamp = peek_stamp_ns(raw)
+    if stamp is None:
         raise RecorderError(f"message of {len(raw)} bytes is not little-endian CDR with a leading stamp")
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    return sec * 1_000_000_000 + nanosec
+    return stamp
 
 
 def _remove_bag(path: Path) -> None:
@@ -183,8 +183,8 @@ class BagRecorder:
             self._writer.storage.conn.execute("PRAGMA synchronous = OFF")
         self._write_metadata("in_progress")
 
-    def write(self, topic: str, raw: bytes, stamp_ns: int | None = None) -> None:
-        """Append one serialized message of `topic`.
+    def write(self, topic: str, raw: bytes, stamp_ns: int | None = None) -> int:
+        """Append one serialized message of `topic`; returns its bag time [ns].
 
         Parameters
         ----------
@@ -195,13 +195,15 @@ class BagRecorder:
         stamp_ns : int, optional
             Bag time [ns]; by default the message's own leading stamp (simulated time).
         """
-        self._writer.write(self._connections[topic], stamp_ns_of(raw) if stamp_ns is None else stamp_ns, raw)
+        stamp = stamp_ns_of(raw) if stamp_ns is None else stamp_ns
+        self._writer.write(self._connections[topic], stamp, raw)
         self.counts[topic] += 1
         self.pending += 1
         self._unlisted += 1
         self._pending_bytes += len(raw) + _RECORD_OVERHEAD
         if self._pending_bytes >= self.flush_bytes:
             self._commit()
+        return stamp
 
     def flush(self) -> None:
         """Commit the pending messages and rewrite ``metadata.yaml``; a no-op when nothing is new."""

@@ -33,9 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
-from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, InnerLoopOptions, Problem
+from quad_control.flight_controller import FlightController
+from quad_control.inner_loop import FAULTY, HEALTHY, MODES, InnerLoop, InnerLoopOptions, Problem
 from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import VelocityLoop
+from quad_control.switching_supervisor import SwitchingCertificate
 from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.gainfile import load_gain_file
 from quad_sim.dynamics import Plant
@@ -229,16 +231,17 @@ def fly(
     FlightRecord
         Up to the end, or up to the sample before the vehicle was lost.
     """
-    dt = inner.dt
-    ratio = outer.pi.dt / dt
-    every = round(ratio)
-    if every < 1 or abs(ratio - every) > 1e-9:
-        raise ValueError(f"fly: outer-loop period {outer.pi.dt} s is not a whole number of inner periods {dt} s")
     if not (math.isfinite(duration) and duration > 0.0):
         raise ValueError(f"fly: duration = {duration!r} s, expected > 0")
     if inner.reads_fault_mode != (mode_signal is not None):
         need = "needs a mode_signal" if inner.reads_fault_mode else "reads no fault mode: pass mode_signal=None"
         raise ValueError(f"fly: the inner loop {type(inner).__name__} {need}")
+    # The node's per-sample core, without supervision or probe force (certificates are the tests' business here).
+    try:
+        control = FlightController(outer, inner, reference, plant.params, SwitchingCertificate(type(inner).__name__))
+    except ValueError as exc:
+        raise ValueError(f"fly: {exc}") from None
+    dt = inner.dt
     n = int(round(duration / dt))
     t0 = plant.time
     motor = inner.faulty_motor
@@ -249,23 +252,18 @@ def fly(
     mode, controller = np.empty(n, dtype=int), np.empty(n, dtype=int)
     x = plant.state
     lost_at = None
-    setpoint = None
     for k in range(n):
         t = float(time[k])
         plant.time = t  # integer ticks re-anchor the plant clock: fault onsets land on exact sub-steps
         y = sensors.measure(x)
-        ref = reference(t)
-        if k % every == 0:
-            setpoint = outer.step(ref, y[9:12], float(y[2]))
-        active = None if mode_signal is None else mode_signal(t, y)
-        command = inner.step(setpoint, y, active)
-        state[k], measured[k], v_ref[k] = x, y, ref
-        att_ref[k], thrust[k], commands[k] = command.reference, setpoint.thrust, command.forces
+        out = control.step(t, y, None if mode_signal is None else _faulty_motors(mode_signal(t, y), motor))
+        state[k], measured[k] = x, y
+        v_ref[k], att_ref[k], thrust[k], controller[k] = out.state[0:3], out.state[3:6], out.state[6], out.state[7]
+        commands[k] = out.forces
         forces[k] = plant.rotor_forces
         mode[k] = 1 if plant.faults.motor_state(motor, t).kind is FaultKind.HEALTHY else 2
-        controller[k] = CONTROLLER_INDEX[command.mode]
         try:
-            x = plant.step(command.forces, dt)
+            x = plant.step(out.forces, dt)
         except SingularAttitudeError:
             lost_at, n = t + dt, k + 1
             break
@@ -275,6 +273,13 @@ def fly(
         arrays[name] = array[:n]
         arrays[name].setflags(write=False)
     return FlightRecord(**arrays, lost_at=lost_at)
+
+
+def _faulty_motors(active: str, motor: int) -> tuple[int, ...]:
+    """The detector decision a mode signal's ``"healthy"`` / ``"faulty"`` stands for (the inner loop's motor)."""
+    if active not in MODES:
+        raise ValueError(f"fly: mode signal gave {active!r}, expected one of {list(MODES)}")
+    return (motor,) if active == FAULTY else ()
 
 
 def fault_schedule(problem: Problem | str, intervals: Sequence[Sequence[float]] | None = None, motor: int = 3, params: VehicleParams | None = None) -> FaultSchedule:

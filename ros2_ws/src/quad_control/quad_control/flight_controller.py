@@ -156,8 +156,9 @@ class FlightController:
             Motors (1..4) the detector declares faulty, for a loop that reads the
             fault mode (:attr:`reads_fault_mode`); ignored otherwise.
         """
+        v_ref = self.reference(t_s)
         if self._count % self._outer_every == 0 or self._setpoint is None:
-            self._setpoint = self.outer.step(self.reference(t_s), measured[9:12], float(measured[2]))
+            self._setpoint = self.outer.step(v_ref, measured[9:12], float(measured[2]))
         self._count += 1
         if self.inner.reads_fault_mode:
             if faulty_motors is None:
@@ -173,7 +174,6 @@ class FlightController:
             self.switches += 1
             if self.fallback_at is None:
                 violations = self.supervisor.switch(t_s)
-        v_ref = self.reference(t_s)
         state = (
             *(float(v) for v in v_ref), *command.reference, self._setpoint.thrust,  # CONTROL_STATE_FIELDS order
             float(index), float(self.fallback_at is not None), float(command.saturated),

@@ -79,20 +79,18 @@ class FddNode(Node):
         return self.pipeline.processed
 
     def _on_sensors(self, raw: bytes) -> None:
-        try:
-            stamp, state = decode_odometry(raw)
-            self._publish(self.pipeline.add_sensor(stamp, state))
-        except MessageError as exc:
-            self._reject(f"sensor sample at {peek_stamp_ns(raw)} ns: {exc}")
-        except RejectedInput as exc:
-            self._reject(str(exc))
+        self._take(raw, decode_odometry, self.pipeline.add_sensor, "sensor sample")
 
     def _on_command(self, raw: bytes) -> None:
+        self._take(raw, decode_rotor_forces, self.pipeline.add_command, "rotor command")
+
+    def _take(self, raw: bytes, decode, add, what: str) -> None:
+        """Decode one input, hand it to the pipeline, publish what it completes; count and report a bad one."""
         try:
-            stamp, forces = decode_rotor_forces(raw)
-            self._publish(self.pipeline.add_command(stamp, forces))
+            stamp, value = decode(raw)
+            self._publish(add(stamp, value))
         except MessageError as exc:
-            self._reject(f"rotor command at {peek_stamp_ns(raw)} ns: {exc}")
+            self._reject(f"{what} at {peek_stamp_ns(raw)} ns: {exc}")
         except RejectedInput as exc:
             self._reject(str(exc))
 

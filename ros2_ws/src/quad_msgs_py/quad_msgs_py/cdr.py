@@ -15,6 +15,7 @@ directions against rclpy and against rosbags' serializer).
 
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Sequence
 
@@ -34,6 +35,12 @@ _ZEROS36 = (0.0,) * 36
 
 class CdrError(MessageError):
     """Bytes that are not the expected message (truncated, wrong encapsulation, bad lengths)."""
+
+
+@functools.lru_cache(maxsize=64)
+def _doubles(n: int) -> struct.Struct:
+    """The packer of `n` float64 (cached: the hot-path messages have a few fixed lengths)."""
+    return struct.Struct(f"<{n}d")
 
 
 def _pad(buf: bytearray, alignment: int) -> None:
@@ -57,7 +64,7 @@ def _put_doubles(buf: bytearray, values: Sequence[float]) -> None:
     buf += _U32.pack(len(values))
     if values:
         _pad(buf, 8)
-        buf += struct.pack(f"<{len(values)}d", *values)
+        buf += _doubles(len(values)).pack(*values)
 
 
 class _Reader:
@@ -94,7 +101,7 @@ class _Reader:
 
     def doubles(self) -> tuple[float, ...]:
         n = self.count()
-        return self.unpack(struct.Struct(f"<{n}d"), 8) if n else ()
+        return self.unpack(_doubles(n), 8) if n else ()
 
     def strings(self) -> list[str]:
         return [self.string() for _ in range(self.count())]
