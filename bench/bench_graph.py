@@ -7,7 +7,9 @@ recorder (a recorder row is added for the in-process events case): ``quad_sim``
 (250 Hz control, 1 kHz physics, seeded noise), ``quad_fdd`` and ``quad_control``
 (``ch6_ilom_inner``), lockstep, motor 3 lost over the middle third of the flight.
 
-- **in-process**: :class:`quad_bringup.in_process.InProcessLaunch` (every node on one executor);
+- **in-process**: :class:`quad_bringup.in_process.InProcessLaunch` (every node on one executor),
+  messages on the intra-process bus (:mod:`quad_msgs_py.intra_process`, the default) or,
+  for comparison, over DDS only;
 - **multi-process**: :class:`quad_bringup.launcher.Launch` (one process per node), the
   executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment.
 
@@ -71,11 +73,11 @@ def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
     return result
 
 
-def in_process(duration: float, kind: str, recorder: bool = False) -> float:
+def in_process(duration: float, kind: str, recorder: bool = False, intra_process: bool = True) -> float:
     """Real-time factor of one in-process flight."""
     out = Path(tempfile.mkdtemp(prefix="bench_graph_"))
     try:
-        launch = InProcessLaunch(nodes(duration, out, recorder), "quad_sim", out, timeout_s=600, executor_kind=kind)
+        launch = InProcessLaunch(nodes(duration, out, recorder), "quad_sim", out, timeout_s=600, executor_kind=kind, intra_process=intra_process)
         launch.run()
         sim = launch.instances["quad_sim"]
         return sim.sim.stamp_ns / 1e9 / sim.flight_wall_s
@@ -169,7 +171,8 @@ def latencies() -> dict[str, float]:
     from quad_fdd.detector import FaultDetector
     from quad_fdd.observer import ActuatorObserver
     from quad_fdd.pipeline import DetectorPipeline
-    from quad_msgs_py.conversions import control_state_to_joint_state, forces_to_joint_state, odometry_to_state, state_to_odometry
+    from quad_msgs_py.cdr import decode_decision, decode_odometry, decode_rotor_forces, encode_decision, encode_odometry, encode_rotor_forces
+    from quad_msgs_py.conversions import odometry_covariances
     from quad_sim.params import VehicleParams
     from quad_sim.sensors import NoiseSpec
     from quad_sim.simulation import Simulation, SimConfig
@@ -199,13 +202,17 @@ def latencies() -> dict[str, float]:
         sim.advance()
         sim.sample()
 
-    odom = state_to_odometry(y, 0)
+    covariances = odometry_covariances(NoiseSpec().variances())
+    sensors = encode_odometry(y, 4_000_000, covariances)
+    command = encode_rotor_forces(hover, 4_000_000)
+    decision = encode_decision(4_000_000, (3,), (0.0, 0.0, -0.3, 0.0))
     return {
         "controller FlightController.step": step,
         "detector pipeline per sample": fdd_us,
         "simulator advance + sample (4 RK4 steps)": best_us(advance),
-        "Odometry -> state (controller, detector)": best_us(lambda k: odometry_to_state(odom)),
-        "command + control-state messages (controller)": best_us(lambda k: (forces_to_joint_state(hover, k), control_state_to_joint_state((0.0,) * 10, k))),
+        "messages, simulator (encode Odometry, decode JointState)": best_us(lambda k: (encode_odometry(y, k, covariances), decode_rotor_forces(command))),
+        "messages, controller (decode Odometry + decision, encode JointState)": best_us(lambda k: (decode_odometry(sensors), decode_decision(decision), encode_rotor_forces(hover, k))),
+        "messages, detector (decode Odometry + JointState, encode decision)": best_us(lambda k: (decode_odometry(sensors), decode_rotor_forces(command), encode_decision(k, (3,), (0.0, 0.0, -0.3, 0.0)))),
     }
 
 
@@ -219,6 +226,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: dict[str, list[float]] = {"no ROS (baseline: the Python work alone)": [without_ros(args.duration) for _ in range(args.repeats)]}
     for kind in args.kinds:
         rows[f"in-process, {kind}"] = [in_process(args.duration, kind) for _ in range(args.repeats)]
+    rows["in-process, events, DDS only (no bus)"] = [in_process(args.duration, "events", intra_process=False) for _ in range(args.repeats)]
     rows["in-process, events, with the recorder"] = [in_process(args.duration, "events", recorder=True) for _ in range(args.repeats)]
     for kind in args.kinds:
         rows[f"multi-process, {kind}"] = [multi_process(args.duration, kind) for _ in range(args.repeats)]

@@ -14,7 +14,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from quad_msgs_py import topics
+from quad_msgs_py import intra_process, topics
 from quad_msgs_py.conversions import forces_to_joint_state, ns_from_stamp
 from quad_msgs_py.runtime import run_node
 from quad_sim.params import VehicleParams
@@ -38,8 +38,8 @@ class FeedforwardNode(Node):
         )
         force = self.get_parameter("hover_force").value
         self._forces = (force,) * 4
-        self._pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, topics.rclpy_qos(topics.ROTOR_COMMANDS))
-        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, topics.rclpy_qos(topics.SENSORS))
+        self._pub = intra_process.create_publisher(self, JointState, topics.ROTOR_COMMANDS)
+        intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors)
         self.get_logger().warn(
             f"open loop: every rotor gets the hover feed-forward {force:.4f} N, no feedback"
         )

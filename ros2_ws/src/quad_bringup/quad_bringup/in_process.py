@@ -9,6 +9,11 @@ nodes that finish by themselves (the recorder) given a grace time, then everythi
 destroyed. In lockstep the flight is the same sample for sample: each sample is
 answered by the same computations whatever carries the messages.
 
+Messages between the nodes go through an intra-process bus
+(:mod:`quad_msgs_py.intra_process`, rclpy's missing counterpart of rclcpp's
+intra-process communication) unless ``intra_process=False``; every endpoint still
+exists in DDS, and messages reach subscribers in other processes over DDS.
+
 Each node module names its class as ``NODE_CLASS``; the class takes
 ``context=`` and ``parameter_overrides=`` like any rclpy node.
 """
@@ -22,6 +27,7 @@ import time
 from pathlib import Path
 
 from quad_bringup.launcher import LaunchError, LaunchResult, NodeSpec, write_node_params
+from quad_msgs_py.intra_process import install_bus, spin_once, uninstall_bus
 from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
 from quad_msgs_py.runtime import make_executor
 
@@ -50,14 +56,18 @@ class InProcessLaunch:
         Wall-clock limit [s].
     executor_kind : str, optional
         ``events`` or ``single`` (default ``$QUADFT_EXECUTOR`` or ``events``).
+    intra_process : bool, optional
+        Carry messages between the nodes on an intra-process bus (default) or over DDS only.
     """
 
-    def __init__(self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float, executor_kind: str | None = None) -> None:
+    def __init__(self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float, executor_kind: str | None = None,
+                 intra_process: bool = True) -> None:
         if primary not in {n.name for n in nodes}:
             raise ValueError(f"primary node {primary!r} is not among {[n.name for n in nodes]}")
         self.nodes, self.primary, self.run_dir = nodes, primary, Path(run_dir)
-        self.timeout_s, self.executor_kind = timeout_s, executor_kind
+        self.timeout_s, self.executor_kind, self.intra_process = timeout_s, executor_kind, intra_process
         self.instances: dict[str, object] = {}
+        self._bus = None
         self._stop_signal: int | None = None
 
     def run(self) -> LaunchResult:
@@ -75,10 +85,12 @@ class InProcessLaunch:
                 context = Context()
                 rclpy.init(context=context, domain_id=lease.domain_id)
                 executor = make_executor(self.executor_kind, context=context)
+                self._bus = install_bus(context) if self.intra_process else None
                 try:
                     self._spin(context, executor)
                 finally:
                     executor.shutdown()
+                    uninstall_bus(context)
                     for node in self.instances.values():
                         node.destroy_node()
                     rclpy.try_shutdown(context=context)
@@ -124,4 +136,4 @@ class InProcessLaunch:
                 if fail:
                     raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)")
                 return
-            executor.spin_once(timeout_sec=0.05)
+            spin_once(executor, self._bus, 0.05)

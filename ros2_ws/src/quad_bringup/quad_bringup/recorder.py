@@ -30,7 +30,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from quad_bringup.recording import BagRecorder, RecorderError, recover_bag, stamp_ns_of
-from quad_msgs_py import topics
+from quad_msgs_py import intra_process, topics
 from quad_msgs_py.runtime import run_node
 
 __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recover_bag", "stamp_ns_of"]
@@ -39,6 +39,11 @@ NODE_NAME = "recorder"
 _QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
 _GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
 _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
+# Reader history per recorded topic [messages]: the contract's 1000 is 4 s at 250 Hz, but a
+# lockstep flight runs several times faster than real time, and a recorder starved of CPU
+# for ~1.5 s (a loaded CI machine) lost samples from its full KEEP_LAST queue. 10000 is 40
+# simulated seconds, at most ~7 MB per topic while it catches up.
+READER_DEPTH = 10000
 
 
 def extra_topic(spec: str) -> topics.Topic:
@@ -93,8 +98,8 @@ class RecorderNode(Node):
         self._recorded = {}
         for topic in recorded:
             write = self._write if topic.name in contract else self._write_on_arrival
-            self._recorded[topic.name] = self.create_subscription(
-                classes[topic.name], topic.name, lambda raw, name=topic.name, w=write: w(name, raw), topics.rclpy_qos(topic), raw=True
+            self._recorded[topic.name] = intra_process.create_subscription(
+                self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True, depth=READER_DEPTH
             )
         self._expected = expected
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the node may run on sim time, which stands still until the simulator starts
@@ -107,7 +112,7 @@ class RecorderNode(Node):
         self._end_ns: int | None = None
         self._last_stamp: dict[str, int | None] = {t.name: None for t in topics.SAMPLE_STREAMS}
         self._last_write = time.monotonic()
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, self._on_status, topics.rclpy_qos(topics.DIAGNOSTICS))
+        intra_process.create_subscription(self, DiagnosticArray, topics.DIAGNOSTICS, self._on_status)
         self.create_timer(0.05, self._check_end, clock=steady)
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:

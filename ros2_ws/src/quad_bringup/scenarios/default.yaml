@@ -14,6 +14,12 @@ controller: switched
 inner_design: ch6_ilom_inner
 reinitialise: true
 reference: [[0, 0, 0, 0], [10, 0, 0, 0.5], [30, 0, 0, 0], [50, 0, 0, -0.5], [70, 0, 0, 0], [90, 0, 0, 0.5], [105, 0, 0, 0]]
+# Detector (seed T_D = 100 ms for ILOM): a fault is published 40 ms after the residual
+# rule decides (which takes ~45-50 ms after the motor stops), so the controller switches
+# ~90-95 ms after the onset; a recovery is published as soon as it is decided (one sample
+# of confirmation, ~70-90 ms after the motor restarts: it has to spin up first). Both stay
+# within the T_D = 0.1 s the ADT certificate of ch6_ilom_inner assumes.
+detector: {decision_delay_s: 0.04, recovery_delay_s: 0.0, clear_persistence_s: 0.004}
 faults:
   - type: loss_of_motor
     motor: 3

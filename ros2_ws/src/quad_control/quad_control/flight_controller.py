@@ -24,7 +24,7 @@ file's certificates; the violations come back with the command.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, Problem
 from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
@@ -37,9 +37,8 @@ from quad_sim.params import VehicleParams
 Reference = Callable[[float], Sequence[float]]
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """The answer to one sensor sample.
+class ControlOutput(NamedTuple):
+    """The answer to one sensor sample (a named tuple: built every sample, it costs half a frozen dataclass).
 
     Attributes
     ----------
@@ -175,7 +174,7 @@ class FlightController:
             if self.fallback_at is None:
                 violations = self.supervisor.switch(t_s)
         state = (
-            *(float(v) for v in v_ref), *command.reference, self._setpoint.thrust,  # CONTROL_STATE_FIELDS order
+            *map(float, v_ref), *command.reference, self._setpoint.thrust,  # CONTROL_STATE_FIELDS order
             float(index), float(self.fallback_at is not None), float(command.saturated),
         )
         return ControlOutput(self._probed(command), state, command.mode, switched, violations)
@@ -189,8 +188,9 @@ class FlightController:
         seen and the vehicle would keep spinning on two rotors. A small probe force
         makes the residual -probe while the motor is lost and 0 once it is back.
         """
+        if not (self._probe and command.mode == FAULTY and getattr(self.inner, "problem", None) is Problem.ILOM):
+            return command.forces
         forces = list(command.forces)
-        if self._probe and command.mode == FAULTY and getattr(self.inner, "problem", None) is Problem.ILOM:
-            lost = self.inner.faulty_motor - 1
-            forces[lost] = max(forces[lost], self._probe)
+        lost = self.inner.faulty_motor - 1
+        forces[lost] = max(forces[lost], self._probe)
         return tuple(forces)

@@ -52,9 +52,11 @@ switched controller is :class:`quad_control.switched_controller.SwitchedControll
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 from quad_control.outer_loop import AttitudeSetpoint, lost_motor_yaw_rate_reference
 from quad_control.switched_controller import SwitchedController
@@ -121,9 +123,8 @@ class InnerLoopOptions:
             raise ValueError(f"InnerLoopOptions.heading = {self.heading!r}: expected a finite angle [rad]")
 
 
-@dataclass(frozen=True)
-class InnerCommand:
-    """One sample of the inner loop.
+class InnerCommand(NamedTuple):
+    """One sample of the inner loop (a named tuple: built every sample, it costs half a frozen dataclass).
 
     Attributes
     ----------
@@ -152,8 +153,9 @@ class InnerCommand:
 
 def clip_to_limits(wanted: Sequence[float], low: float, high: float) -> tuple[list[float], int]:
     """Rotor demands `wanted` [N] clipped to ``[low, high]``, and how many were clipped."""
-    out = [min(max(float(w), low), high) for w in wanted]
-    return out, sum(1 for w, u in zip(wanted, out) if w != u)
+    # A conditional expression, not min(max()): the same result (low <= high), a fifth of the cost.
+    out = [low if w < low else (high if w > high else w) for w in map(float, wanted)]
+    return out, sum(map(operator.ne, wanted, out))
 
 
 class RotorLagCompensator:
@@ -321,15 +323,7 @@ class InnerLoop:
         error = (setpoint.roll - phi, setpoint.pitch - theta, third_err)
         if mode != self.controller.mode:
             self.controller.switch(mode, error)
-        deviation = self.controller.step(error)
-        trim = self.trim(mode, setpoint.thrust)
-        wanted = [b + float(d) for b, d in zip(trim, deviation)]
+        deviation = self.controller.step(error).tolist()
+        wanted = [b + d for b, d in zip(self.trim(mode, setpoint.thrust), deviation)]
         forces, clipped = rotor_demands(self._compensator, wanted, self.params)
-        return InnerCommand(
-            forces=tuple(forces),
-            reference=(setpoint.roll, setpoint.pitch, third_ref),
-            error=error,
-            deviation=tuple(float(d) for d in deviation),
-            mode=mode,
-            saturated=clipped,
-        )
+        return InnerCommand(tuple(forces), (setpoint.roll, setpoint.pitch, third_ref), error, tuple(deviation), mode, clipped)

@@ -60,6 +60,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -135,9 +136,8 @@ class MinSwitchingOptions:
             raise ValueError(f"MinSwitchingOptions.dt = {self.dt!r}: expected a control period > 0 s")
 
 
-@dataclass(frozen=True)
-class MinSwitchingCommand:
-    """One sample of the chapter-7 inner loop.
+class MinSwitchingCommand(NamedTuple):
+    """One sample of the chapter-7 inner loop (a named tuple, like :class:`~quad_control.inner_loop.InnerCommand`).
 
     Attributes
     ----------
@@ -351,10 +351,11 @@ class MinSwitchingInnerLoop:
         if self.rule is SwitchingRule.CONSTANT:
             return 0, ()
         values = lyapunov_values(x, self.lyapunov)
-        best = int(np.argmin(values))  # ties to the lowest index, as quad_control.synthesis.switching_rules
+        best = int(values.argmin())  # ties to the lowest index, as quad_control.synthesis.switching_rules
+        values = values.tolist()
         if self.rule is SwitchingRule.RELAXED and self.active is not None and values[self.active] <= self.mu * values[best]:
             best = self.active
-        return best, tuple(float(v) for v in values)
+        return best, tuple(values)
 
     def step(self, setpoint: AttitudeSetpoint, measured: Sequence[float], mode: str | None = None) -> MinSwitchingCommand:
         """One control period.
@@ -382,18 +383,18 @@ class MinSwitchingInnerLoop:
         if self.active is not None and index != self.active:
             self.switches += 1
         self.active = index
-        deviation = self.gains[index] @ x
+        deviation = (self.gains[index] @ x).tolist()
         self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
         quarter = 0.25 * setpoint.thrust
-        wanted = [quarter + float(d) for d in deviation]
+        wanted = [quarter + d for d in deviation]
         forces, clipped = rotor_demands(self._compensator, wanted, self.params)
         return MinSwitchingCommand(
             forces=tuple(forces),
             reference=(setpoint.roll, setpoint.pitch, self.options.heading),
             error=error,
-            deviation=tuple(float(d) for d in deviation),
+            deviation=tuple(deviation),
             mode=self.modes[index],
-            state=tuple(float(v) for v in x),
+            state=tuple(x.tolist()),
             lyapunov=values,
             saturated=clipped,
         )

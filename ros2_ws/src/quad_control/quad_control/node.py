@@ -45,13 +45,13 @@ from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, M
 from quad_control.outer_loop import VelocityLoop
 from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.gainfile import load_gain_file
-from quad_msgs_py import topics
-from quad_msgs_py.cdr import decode_odometry, encode_joint_state, encode_rotor_forces
+from quad_msgs_py import intra_process, topics
+from quad_msgs_py.cdr import decode_decision, decode_odometry, encode_joint_state, encode_rotor_forces
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
 from quad_msgs_py.conversions import (
-    MessageError, diagnostics_to_decision, ns_from_stamp, status_message,
+    MessageError, status_message,
 )
-from quad_msgs_py.runtime import run_node
+from quad_msgs_py.runtime import EvaluationStream, run_node
 from quad_sim.errors import ParameterError
 from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
 
@@ -119,7 +119,6 @@ class ControllerNode(Node):
             raise ParameterError(f"{NODE_NAME}: {exc}") from None
         self.inner = inner
         self._timeout_s = value("decision_timeout_s")
-        self._always_evaluate = value("always_publish_evaluation")
         self._period_ns = round(self.core.dt * NS_PER_S)
         self._samples: dict[int, object] = {}
         self._waiting_since: float | None = None
@@ -127,14 +126,14 @@ class ControllerNode(Node):
         self._count = 0
         self.switch_log: list[tuple[int, str]] = []
         self.violations: list = []
-        qos = topics.rclpy_qos
-        self._pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, qos(topics.ROTOR_COMMANDS))
-        self._pub_state = self.create_publisher(JointState, topics.CONTROL_STATE.name, qos(topics.CONTROL_STATE))
-        self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        self._pub = intra_process.create_publisher(self, JointState, topics.ROTOR_COMMANDS)
+        self._pub_state = intra_process.create_publisher(self, JointState, topics.CONTROL_STATE)
+        self._state_stream = EvaluationStream(self._pub_state, value("always_publish_evaluation"))
+        self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the controller.
-        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS), raw=True)
+        intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
         if self._uses_decisions:
-            self.create_subscription(DiagnosticArray, topics.FDD_DECISION.name, self._on_decision, qos(topics.FDD_DECISION))
+            intra_process.create_subscription(self, DiagnosticArray, topics.FDD_DECISION, self._on_decision, raw=True)
             # Steady clock: in lockstep, simulated time stands still while we wait.
             self.create_timer(0.1, self._check_detector, clock=Clock(clock_type=ClockType.STEADY_TIME))
         source = self.mode_source if inner.reads_fault_mode else "state-dependent rule (no detector)"
@@ -180,14 +179,13 @@ class ControllerNode(Node):
             return
         self._drain()
 
-    def _on_decision(self, msg: DiagnosticArray) -> None:
-        # A message object, not bytes: rclpy's C deserialiser beats a Python CDR reader on this string-heavy message.
+    def _on_decision(self, raw: bytes) -> None:
         try:
-            faulty, _ = diagnostics_to_decision(msg)
+            stamp, faulty = decode_decision(raw)
         except MessageError as exc:
             self.get_logger().warn(f"ignored decision: {exc}", throttle_duration_sec=1.0)
             return
-        self._decisions[ns_from_stamp(msg.header.stamp)] = faulty
+        self._decisions[stamp] = faulty
         self._drain()
 
     def _decision_for(self, stamp: int) -> tuple[int, ...] | None:
@@ -231,7 +229,7 @@ class ControllerNode(Node):
         out = self.core.step(stamp / NS_PER_S, measured, faulty)
         self._count += 1
         self._pub.publish(encode_rotor_forces(out.forces, stamp))
-        if self._always_evaluate or self._pub_state.get_subscription_count():  # evaluation only: skipped when nobody listens (unless recording)
+        if self._state_stream.wanted():
             self._pub_state.publish(encode_joint_state(stamp, CONTROL_STATE_FIELDS, position=out.state, frame=WORLD_FRAME))
         if out.switched:
             self.switch_log.append((stamp, out.mode))

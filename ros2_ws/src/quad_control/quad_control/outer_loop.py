@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,9 +25,8 @@ from quad_sim.kinematics import attitude_from_virtual_input
 from quad_sim.params import VehicleParams
 
 
-@dataclass(frozen=True)
-class AttitudeSetpoint:
-    """What the outer loop asks of the inner loop.
+class AttitudeSetpoint(NamedTuple):
+    """What the outer loop asks of the inner loop (a named tuple, like the inner loop's commands).
 
     Attributes
     ----------
@@ -79,22 +78,27 @@ class VelocityLoop:
             raise ValueError(f"VelocityLoop: max_tilt = {max_tilt!r} rad, expected (0, pi/2)")
         self.pi = pi
         self.params = params
-        self.max_tilt = max_tilt
+        self.max_tilt = float(max_tilt)
         self.state = np.zeros(pi.order)
         # The lift can never exceed what four saturated rotors give, nor drop below zero.
         self._uz_range = (-params.weight + 1e-3, 4.0 * params.max_rotor_force - params.weight)
 
     def step(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:
         """One sample: world velocity reference and measurement [m/s], current yaw [rad]."""
+        pi = self.pi
         e = np.asarray(v_ref, dtype=float) - np.asarray(v_measured, dtype=float)
-        u = self.pi.c @ self.state + self.pi.d @ e
-        u_z = float(np.clip(u[2], *self._uz_range))
-        phi, theta, thrust = attitude_from_virtual_input(float(u[0]), float(u[1]), u_z, psi, self.params.weight)
-        limited_phi = float(np.clip(phi, -self.max_tilt, self.max_tilt))
-        limited_theta = float(np.clip(theta, -self.max_tilt, self.max_tilt))
-        saturated = limited_phi != phi or limited_theta != theta or u_z != u[2]
+        u_x, u_y, u_wanted = (pi.c @ self.state + pi.d @ e).tolist()
+        # Clips on Python floats, as conditional expressions (= min(max(v, low), high)): numpy's
+        # clip costs microseconds per scalar, min and max a few tenths.
+        low, high = self._uz_range
+        u_z = low if u_wanted < low else (high if u_wanted > high else u_wanted)
+        phi, theta, thrust = attitude_from_virtual_input(u_x, u_y, u_z, psi, self.params.weight)
+        tilt = self.max_tilt
+        limited_phi = -tilt if phi < -tilt else (tilt if phi > tilt else phi)
+        limited_theta = -tilt if theta < -tilt else (tilt if theta > tilt else theta)
+        saturated = limited_phi != phi or limited_theta != theta or u_z != u_wanted
         if saturated:
             thrust = (u_z + self.params.weight) / (math.cos(limited_phi) * math.cos(limited_theta))
         else:
-            self.state = self.pi.a @ self.state + self.pi.b @ e  # conditional integration (anti-windup)
-        return AttitudeSetpoint(limited_phi, limited_theta, thrust, (float(u[0]), float(u[1]), u_z), saturated)
+            self.state = pi.a @ self.state + pi.b @ e  # conditional integration (anti-windup)
+        return AttitudeSetpoint(limited_phi, limited_theta, thrust, (u_x, u_y, u_z), saturated)

@@ -17,9 +17,15 @@ large change of r and must not count as a recovery. Residual-based recovery
 cannot see a lost motor come back while the faulty-mode controller commands it
 to zero; the yaw rule can.
 
-The published decision is delayed by ``decision_delay_s`` (the seed's detection
-delay T_D, beyond the persistence time), through a delay line, so that the
-switching supervisor sees exactly the configured latency.
+The published decision lags the decision machines by ``decision_delay_s`` for a
+motor declared faulty and by ``recovery_delay_s`` (default: the same) for a motor
+declared healthy again, each beyond its persistence time, through a delay line:
+the seed's detection delay T_D is the latency of the whole detector, and a lost
+motor's return takes the residual longer to show than its loss (the rotor has to
+spin up and the estimate to follow), so one delay cannot put both near T_D. The
+changes are published in the order they were decided; a fault shorter than the
+difference of the two delays is not published at all. The residuals a decision
+carries are those of the sample ``decision_delay_s`` earlier.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 from quad_sim.faults import MOTOR_COUNT
 
@@ -57,7 +64,11 @@ class DetectorConfig:
     clear_persistence_s : float
         How long that must hold [s].
     decision_delay_s : float
-        Extra latency of the published decision [s] (seed T_D).
+        Extra latency of a published fault [s] (healthy -> faulty); with the
+        detection latency of the residual it makes the seed's T_D.
+    recovery_delay_s : float or None
+        Extra latency of a published recovery [s] (faulty -> healthy); None: as
+        `decision_delay_s`.
     recovery : Recovery
         Residual-based or Remark 3's yaw-rate rule.
     yaw_fault_rate : float
@@ -77,6 +88,7 @@ class DetectorConfig:
     clear_threshold_n: float = 0.1
     clear_persistence_s: float = 0.05
     decision_delay_s: float = 0.0
+    recovery_delay_s: float | None = None
     recovery: Recovery = Recovery.RESIDUAL
     yaw_fault_rate: float = 1.5
     yaw_recovery_drop: float = 0.5
@@ -88,8 +100,10 @@ class DetectorConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite value > 0")
-        for name in ("persistence_s", "clear_persistence_s", "decision_delay_s"):
+        for name in ("persistence_s", "clear_persistence_s", "decision_delay_s", "recovery_delay_s"):
             value = getattr(self, name)
+            if name == "recovery_delay_s" and value is None:
+                continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite time >= 0 s")
         if self.clear_threshold_n > self.threshold_n:
@@ -102,9 +116,8 @@ class DetectorConfig:
             raise ValueError(f"DetectorConfig.recovery = {self.recovery!r}: expected a Recovery")
 
 
-@dataclass(frozen=True)
-class Decision:
-    """The detector's verdict at one sample.
+class Decision(NamedTuple):
+    """The detector's verdict at one sample (a named tuple: one per sample, it costs half a frozen dataclass).
 
     Attributes
     ----------
@@ -127,18 +140,33 @@ class Decision:
 
 
 class FaultDetector:
-    """Runs the per-motor decision machines; call :meth:`update` once per sample, in time order."""
+    """Runs the per-motor decision machines; call :meth:`update` once per sample, in time order.
+
+    `config` is read once, here: its times are turned into integer nanoseconds.
+    """
 
     def __init__(self, config: DetectorConfig | None = None) -> None:
-        self.config = config or DetectorConfig()
+        self.config = cfg = config or DetectorConfig()
         self._faulty = [False] * MOTOR_COUNT
+        self._faulty_motors: tuple[int, ...] = ()  # the motors of _faulty, ascending (kept with it)
         self._latched: list[float | None] = [None] * MOTOR_COUNT  # input [N] the motor was delivering when declared faulty
-        self._since = [None] * MOTOR_COUNT  # ns when the current transition condition began
+        self._since: list[int | None] = [None] * MOTOR_COUNT  # ns when the current transition condition began
         self._armed = [False] * MOTOR_COUNT  # yaw-rate recovery: |r| has exceeded J_th1 in this fault
         self._yaw_history: deque[tuple[int, float]] = deque()
-        self._pending: deque[Decision] = deque()
-        self._published = Decision(0, (), (0.0,) * MOTOR_COUNT)
+        # Decided changes waiting for their delay: (due [ns], motor index, faulty), due times non-decreasing.
+        self._changes: deque[tuple[int, int, bool]] = deque()
+        self._shown = [False] * MOTOR_COUNT  # the published verdict per motor
+        self._shown_motors: tuple[int, ...] = ()
+        # Residuals waiting for the decision delay, and the ones published: (stamp [ns], residuals).
+        self._pending: deque[tuple[int, tuple[float, ...]]] = deque()
+        self._published: tuple[int, tuple[float, ...]] = (0, (0.0,) * MOTOR_COUNT)
         self._last_ns: int | None = None
+        self._delay_ns = round(cfg.decision_delay_s * NS_PER_S)
+        self._recovery_delay_ns = self._delay_ns if cfg.recovery_delay_s is None else round(cfg.recovery_delay_s * NS_PER_S)
+        self._window_ns = round(cfg.yaw_window_s * NS_PER_S)
+        self._persistence_ns = round(cfg.persistence_s * NS_PER_S)
+        self._clear_persistence_ns = round(cfg.clear_persistence_s * NS_PER_S)
+        self._yaw_recovery = cfg.recovery is Recovery.YAW_RATE
 
     def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
         """Feed one sample: residuals d_1..d_4 [N] and the measured yaw rate r [rad/s].
@@ -153,7 +181,8 @@ class FaultDetector:
         no evidence of recovery and the fault is held. Without `commands` every small
         residual counts.
 
-        Returns the decision to publish at `stamp_ns` (delayed by ``decision_delay_s``).
+        Returns the decision to publish at `stamp_ns` (changes delayed by
+        ``decision_delay_s`` / ``recovery_delay_s``).
         """
         if len(residuals) != MOTOR_COUNT or (commands is not None and len(commands) != MOTOR_COUNT):
             raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}")
@@ -161,54 +190,71 @@ class FaultDetector:
             raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
         self._last_ns = stamp_ns
         spin_drop = self._yaw_drop(stamp_ns, yaw_rate)
-        magnitudes = [abs(float(v)) for v in residuals]
+        values = tuple(map(float, residuals))
+        faulty = self._faulty
         # Single-fault isolation: while the estimates settle, a fault on M1 also shows
         # (with the opposite sign, smaller) on M3, since the pitch torque first reveals
-        # only f3 - f1. Only the largest healthy residual may start a detection, and
-        # only while fewer than max_faulty_motors are faulty.
-        healthy = [i for i in range(MOTOR_COUNT) if not self._faulty[i]]
-        candidate = max(healthy, key=lambda i: magnitudes[i]) if healthy and sum(self._faulty) < self.config.max_faulty_motors else None
+        # only f3 - f1. Only the largest healthy residual (the first of equals) may start
+        # a detection, and only while fewer than max_faulty_motors are faulty.
+        candidate = None
+        if len(self._faulty_motors) < self.config.max_faulty_motors:
+            largest = 0.0
+            for i in range(MOTOR_COUNT):
+                if not faulty[i] and (candidate is None or abs(values[i]) > largest):
+                    candidate, largest = i, abs(values[i])
         for i in range(MOTOR_COUNT):
-            if self._faulty[i] or i == candidate:
+            if faulty[i] or i == candidate:
                 demand = None if commands is None else float(commands[i])
-                self._step_motor(i, stamp_ns, float(residuals[i]), demand, abs(yaw_rate), spin_drop)
+                self._step_motor(i, stamp_ns, values[i], demand, abs(yaw_rate), spin_drop)
             else:
                 self._since[i] = None
-        raw = Decision(stamp_ns, tuple(i + 1 for i, f in enumerate(self._faulty) if f), tuple(float(v) for v in residuals))
-        self._pending.append(raw)
-        delay_ns = round(self.config.decision_delay_s * NS_PER_S)
-        while self._pending and self._pending[0].stamp_ns <= stamp_ns - delay_ns:
-            self._published = self._pending.popleft()
-        return Decision(stamp_ns, self._published.faulty_motors, self._published.residuals)
+        changes = self._changes
+        if changes and changes[0][0] <= stamp_ns:
+            while changes and changes[0][0] <= stamp_ns:
+                _, i, faulty_now = changes.popleft()
+                self._shown[i] = faulty_now
+            self._shown_motors = tuple(m + 1 for m, f in enumerate(self._shown) if f)
+        pending = self._pending
+        pending.append((stamp_ns, values))
+        due_ns = stamp_ns - self._delay_ns
+        while pending and pending[0][0] <= due_ns:
+            self._published = pending.popleft()
+        return Decision(stamp_ns, self._shown_motors, self._published[1])
 
     def _yaw_drop(self, stamp_ns: int, yaw_rate: float) -> float:
         """Fall of |r| over the last yaw_window_s [rad/s] (positive when the spin slows)."""
-        window_ns = round(self.config.yaw_window_s * NS_PER_S)
-        self._yaw_history.append((stamp_ns, abs(yaw_rate)))
-        while len(self._yaw_history) > 1 and self._yaw_history[1][0] <= stamp_ns - window_ns:
-            self._yaw_history.popleft()
-        oldest_ns, oldest = self._yaw_history[0]
-        return oldest - abs(yaw_rate) if oldest_ns <= stamp_ns - window_ns else 0.0
+        history = self._yaw_history
+        start_ns = stamp_ns - self._window_ns
+        history.append((stamp_ns, abs(yaw_rate)))
+        while len(history) > 1 and history[1][0] <= start_ns:
+            history.popleft()
+        oldest_ns, oldest = history[0]
+        return oldest - abs(yaw_rate) if oldest_ns <= start_ns else 0.0
 
     def _step_motor(self, i: int, now_ns: int, residual: float, demand: float | None, spin: float, spin_drop: float) -> None:
         cfg = self.config
         magnitude = abs(residual)
         if not self._faulty[i]:
-            condition, hold_s = magnitude >= cfg.threshold_n, cfg.persistence_s
-        elif cfg.recovery is Recovery.YAW_RATE:
+            condition, hold_ns = magnitude >= cfg.threshold_n, self._persistence_ns
+        elif self._yaw_recovery:
             self._armed[i] = self._armed[i] or spin > cfg.yaw_fault_rate
-            condition, hold_s = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0.0
+            condition, hold_ns = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0
         else:
             latched = self._latched[i]
             informative = demand is None or latched is None or abs(demand - latched) >= cfg.threshold_n
-            condition, hold_s = magnitude < cfg.clear_threshold_n and informative, cfg.clear_persistence_s
+            condition, hold_ns = magnitude < cfg.clear_threshold_n and informative, self._clear_persistence_ns
         if not condition:
             self._since[i] = None
             return
         if self._since[i] is None:
             self._since[i] = now_ns
-        if now_ns - self._since[i] >= round(hold_s * NS_PER_S):
+        if now_ns - self._since[i] >= hold_ns:
             self._faulty[i] = not self._faulty[i]
+            self._faulty_motors = tuple(m + 1 for m, f in enumerate(self._faulty) if f)
+            due_ns = now_ns + (self._delay_ns if self._faulty[i] else self._recovery_delay_ns)
+            if self._changes:
+                due_ns = max(due_ns, self._changes[-1][0])  # in the order decided
+            self._changes.append((due_ns, i, self._faulty[i]))
             self._since[i] = None
             self._armed[i] = False
             self._latched[i] = demand + residual if self._faulty[i] and demand is not None else None

@@ -19,18 +19,14 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from quad_fdd.detector import DetectorConfig, Recovery
+from quad_fdd.detector import DetectorConfig
 from quad_fdd.observer import ObserverTuning
-from quad_fdd.pipeline import DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
-from quad_msgs_py import topics
+from quad_fdd.pipeline import SAME_AS_DECISION_DELAY, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
+from quad_msgs_py import intra_process, topics
 from quad_msgs_py.topics import ROTOR_NAMES
-from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces, encode_diagnostic_array, encode_joint_state, peek_stamp_ns
-from quad_msgs_py.conversions import (
-    MessageError,
-    decision_statuses,
-    status_message,
-)
-from quad_msgs_py.runtime import run_node
+from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces, encode_decision, encode_joint_state, peek_stamp_ns
+from quad_msgs_py.conversions import MessageError, status_message
+from quad_msgs_py.runtime import EvaluationStream, run_node
 from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
 from quad_sim.sensors import NoiseSpec
 
@@ -57,21 +53,22 @@ class FddNode(Node):
             self.declare_parameter(f"noise.{field.name}", field.default, ParameterDescriptor(description="sensor variance the gain is designed for", floating_point_range=_range(0.0, 1.0), **fixed))
         for field in fields(ObserverTuning):
             self.declare_parameter(f"observer.{field.name}", field.default, ParameterDescriptor(description="see quad_fdd.observer.ObserverTuning", floating_point_range=_range(1e-9, 1e6), **fixed))
+        defaults = parameter_defaults()
         for field in fields(DetectorConfig):
-            default = field.default.value if isinstance(field.default, Recovery) else field.default
-            self.declare_parameter(f"detector.{field.name}", default, ParameterDescriptor(description="see quad_fdd.detector.DetectorConfig", **fixed))
+            name = f"detector.{field.name}"
+            text = "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if field.name == "recovery_delay_s" else "")
+            self.declare_parameter(name, defaults[name], ParameterDescriptor(description=text, **fixed))
         values = {name: self.get_parameter(name).value for name in parameter_defaults()}
         self.pipeline = DetectorPipeline(*cores_from_parameters(values, f"{NODE_NAME} parameters"))
-        self._always_evaluate = self.get_parameter("always_publish_evaluation").value
         self.rejected = 0
         self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
-        qos = topics.rclpy_qos
-        self._pub_decision = self.create_publisher(DiagnosticArray, topics.FDD_DECISION.name, qos(topics.FDD_DECISION))
-        self._pub_residuals = self.create_publisher(JointState, topics.FDD_RESIDUALS.name, qos(topics.FDD_RESIDUALS))
-        self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        self._pub_decision = intra_process.create_publisher(self, DiagnosticArray, topics.FDD_DECISION)
+        self._pub_residuals = intra_process.create_publisher(self, JointState, topics.FDD_RESIDUALS)
+        self._residual_stream = EvaluationStream(self._pub_residuals, self.get_parameter("always_publish_evaluation").value)
+        self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the observer.
-        self.create_subscription(Odometry, topics.SENSORS.name, self._on_sensors, qos(topics.SENSORS), raw=True)
-        self.create_subscription(JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS), raw=True)
+        intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
+        intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
 
     @property
     def processed(self) -> int:
@@ -101,8 +98,8 @@ class FddNode(Node):
             if not self.decisions or self.decisions[-1][1] != decision.faulty_motors:
                 self.decisions.append((stamp, decision.faulty_motors))
                 self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: faulty motors {list(decision.faulty_motors) or 'none'}")
-            self._pub_decision.publish(encode_diagnostic_array(stamp, decision_statuses(decision.faulty_motors, estimate.residuals)))
-            if self._always_evaluate or self._pub_residuals.get_subscription_count():  # evaluation only: skipped when nobody listens (unless recording)
+            self._pub_decision.publish(encode_decision(stamp, decision.faulty_motors, estimate.residuals))
+            if self._residual_stream.wanted():
                 self._pub_residuals.publish(encode_joint_state(stamp, ROTOR_NAMES, position=estimate.rotor_forces, effort=estimate.residuals))
             if stamp % NS_PER_S == 0:
                 self._publish_status(stamp)

@@ -27,11 +27,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
 
-from quad_sim.dynamics import ROTOR_COUNT, STATE_SIZE, make_full_derivative, rk4_step
+from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE, make_rk4_step
 from quad_sim.kinematics import wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
 from quad_sim.params import VehicleParams
@@ -92,27 +93,29 @@ def observer_gain(params: VehicleParams, noise: NoiseSpec, tuning: ObserverTunin
     return p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
 
 
-@dataclass(frozen=True)
-class ObserverEstimate:
-    """One observer output.
+class ObserverEstimate(NamedTuple):
+    """One observer output (a named tuple: one per sample, it costs half a frozen dataclass).
 
     Attributes
     ----------
-    state : numpy.ndarray, shape (12,)
-        Estimated rigid-body state.
-    rotor_forces : numpy.ndarray, shape (4,)
+    state : tuple of 12 float
+        Estimated rigid-body state, DESIGN.md order.
+    rotor_forces : tuple of 4 float
         Estimated delivered forces f1..f4 [N].
-    residuals : numpy.ndarray, shape (4,)
+    residuals : tuple of 4 float
         Estimated input faults d_i [N] (delivered minus commanded effective input).
     """
 
-    state: np.ndarray
-    rotor_forces: np.ndarray
-    residuals: np.ndarray
+    state: tuple[float, ...]
+    rotor_forces: tuple[float, ...]
+    residuals: tuple[float, ...]
 
 
 class ActuatorObserver:
     """Runs the observer at a fixed sample time.
+
+    The 20-entry estimate is a list of Python floats: per sample only the gain
+    product is worth numpy's per-call overhead.
 
     Parameters
     ----------
@@ -135,7 +138,7 @@ class ActuatorObserver:
         self.dt = dt
         self.tuning = tuning or ObserverTuning()
         self.gain = observer_gain(params, noise, self.tuning, dt)
-        self._derivative = make_full_derivative(params)
+        self._rk4 = make_rk4_step(params)
         self._steps = int(physics_steps)
         self._low, self._high = params.min_rotor_force, params.max_rotor_force
         self.reset()
@@ -145,32 +148,35 @@ class ActuatorObserver:
         x = np.zeros(STATE_SIZE) if state is None else np.asarray(state, dtype=float)
         if x.shape != (STATE_SIZE,):
             raise ValueError(f"ActuatorObserver.reset: expected a state of shape ({STATE_SIZE},), got {x.shape}")
-        self._z = np.concatenate([x, np.full(ROTOR_COUNT, self.params.hover_force), np.zeros(ROTOR_COUNT)])
+        self._z = x.tolist() + [self.params.hover_force] * ROTOR_COUNT + [0.0] * ROTOR_COUNT
 
     def correct(self, measurement: Sequence[float]) -> ObserverEstimate:
         """Correct the prediction with the measurement (12,) of the current sample; returns the estimate."""
         y = np.asarray(measurement, dtype=float)
         if y.shape != (STATE_SIZE,):
             raise ValueError(f"ActuatorObserver.correct: expected a measurement of shape ({STATE_SIZE},), got {y.shape}")
-        innovation = y - self._z[:STATE_SIZE]
+        z = np.array(self._z)
+        innovation = y - z[:STATE_SIZE]
         innovation[_PSI] = wrap_angle(float(innovation[_PSI]))
-        self._z = self._z + self.gain @ innovation
-        z = self._z
-        return ObserverEstimate(z[:STATE_SIZE].copy(), z[12:16].copy(), z[16:].copy())
+        z = (z + self.gain @ innovation).tolist()
+        self._z = z
+        return ObserverEstimate(tuple(z[:STATE_SIZE]), tuple(z[STATE_SIZE:FULL_STATE_SIZE]), tuple(z[FULL_STATE_SIZE:]))
 
     def predict(self, command: Sequence[float]) -> None:
         """Propagate one sample ahead with the rotor command (4) [N] sent for this period."""
-        u = np.clip(np.asarray(command, dtype=float), self._low, self._high)
-        if u.shape != (ROTOR_COUNT,) or not np.all(np.isfinite(u)):
+        low, high = self._low, self._high
+        u = [low if c < low else (high if c > high else c) for c in map(float, command)]  # = min(max(c, low), high), faster
+        # A finite sum means finite entries; only a sum that overflowed needs each entry checked.
+        if len(u) != ROTOR_COUNT or not (math.isfinite(sum(u)) or all(map(math.isfinite, u))):
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
-        d = self._z[16:]
-        u_eff = (u + d).tolist()
-        x = self._z[:16].tolist()
+        d = self._z[FULL_STATE_SIZE:]
+        u_eff = [a + b for a, b in zip(u, d)]
+        x = self._z[:FULL_STATE_SIZE]
         h = self.dt / self._steps
         for _ in range(self._steps):
-            x = rk4_step(self._derivative, x, u_eff, h)
+            x = self._rk4(x, u_eff, h)
         x[_PSI] = wrap_angle(x[_PSI])
-        self._z = np.concatenate([x, d])
+        self._z = x + d
 
     def update(self, measurement: Sequence[float], command: Sequence[float]) -> ObserverEstimate:
         """:meth:`correct` with the sample's measurement, then :meth:`predict` with its command."""

@@ -15,10 +15,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
-from typing import Any
-
-import numpy as np
+from dataclasses import fields
+from typing import Any, NamedTuple
 
 from quad_fdd.detector import Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
@@ -27,15 +25,15 @@ from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 
 MAX_PENDING = 1000  # samples buffered while waiting for their partner message
+SAME_AS_DECISION_DELAY = -1.0  # ROS value of detector.recovery_delay_s = None
 
 
 class RejectedInput(ValueError):
     """An input the pipeline refuses (stale stamp, non-finite command); the message says which."""
 
 
-@dataclass(frozen=True)
-class ProcessedSample:
-    """One processed sample.
+class ProcessedSample(NamedTuple):
+    """One processed sample (a named tuple, like its parts).
 
     Attributes
     ----------
@@ -62,13 +60,15 @@ def parameter_defaults() -> dict[str, Any]:
         ``observer.*`` and ``detector.*`` fields of
         :class:`~quad_sim.params.VehicleParams`, :class:`~quad_sim.sensors.NoiseSpec`,
         :class:`~quad_fdd.observer.ObserverTuning` and
-        :class:`~quad_fdd.detector.DetectorConfig` (``detector.recovery`` as its
-        string value, as a ROS parameter holds it).
+        :class:`~quad_fdd.detector.DetectorConfig`, as a ROS parameter holds them:
+        ``detector.recovery`` as its string value, ``detector.recovery_delay_s``
+        as :data:`SAME_AS_DECISION_DELAY` for None (a ROS parameter has a type).
     """
     defaults: dict[str, Any] = {"control_rate_hz": 250}
     for prefix, cls in (("vehicle", VehicleParams), ("noise", NoiseSpec), ("observer", ObserverTuning), ("detector", DetectorConfig)):
         for field in fields(cls):
-            defaults[f"{prefix}.{field.name}"] = field.default.value if isinstance(field.default, Recovery) else field.default
+            default = field.default.value if isinstance(field.default, Recovery) else field.default
+            defaults[f"{prefix}.{field.name}"] = SAME_AS_DECISION_DELAY if default is None else default
     return defaults
 
 
@@ -99,6 +99,8 @@ def cores_from_parameters(params: Mapping[str, Any], where: str) -> tuple[Actuat
         tuning = ObserverTuning(**_group(values, "observer"))
         detector = _group(values, "detector")
         detector["recovery"] = Recovery(detector["recovery"])
+        if detector["recovery_delay_s"] == SAME_AS_DECISION_DELAY:
+            detector["recovery_delay_s"] = None
         config = DetectorConfig(**detector)
         observer = ActuatorObserver(vehicle, noise, 1.0 / values["control_rate_hz"], tuning)
     except (TypeError, ValueError, ZeroDivisionError) as exc:
@@ -119,7 +121,9 @@ class DetectorPipeline:
         self.observer = observer
         self.detector = detector
         self._applied: tuple[float, ...] | None = None  # the command the observer last predicted with
-        self._sensors: dict[int, np.ndarray] = {}
+        # Inputs waiting for their partner, by stamp. No stamp is in both (a pair is
+        # processed as soon as it is complete), so each input completes at most its own sample.
+        self._sensors: dict[int, Sequence[float]] = {}
         self._commands: dict[int, tuple[float, ...]] = {}
         self.last_ns = -1
         self.processed = 0
@@ -134,8 +138,11 @@ class DetectorPipeline:
         """
         if stamp_ns <= self.last_ns:
             raise RejectedInput(f"sensor sample at {stamp_ns} ns is not newer than the last processed {self.last_ns} ns")
-        self._sensors[stamp_ns] = state
-        return self._drain()
+        command = self._commands.pop(stamp_ns, None)
+        if command is None:
+            _put(self._sensors, stamp_ns, state)
+            return []
+        return [self._process(stamp_ns, state, command)]
 
     def add_command(self, stamp_ns: int, forces: Sequence[float]) -> list[ProcessedSample]:
         """Take the rotor command f1..f4 [N] answering the sample `stamp_ns` [ns]; return the samples it completes.
@@ -145,28 +152,21 @@ class DetectorPipeline:
         RejectedInput
             The stamp is not newer than the last processed sample, or a force is not finite.
         """
-        if stamp_ns <= self.last_ns or not all(math.isfinite(f) for f in forces):
+        # A finite sum means finite forces; only a sum that overflowed needs each one checked.
+        if stamp_ns <= self.last_ns or not (math.isfinite(sum(forces)) or all(map(math.isfinite, forces))):
             raise RejectedInput(f"rotor command at {stamp_ns} ns is stale or not finite")
-        self._commands[stamp_ns] = tuple(forces)
-        return self._drain()
+        command = tuple(forces)
+        state = self._sensors.pop(stamp_ns, None)
+        if state is None:
+            _put(self._commands, stamp_ns, command)
+            return []
+        return [self._process(stamp_ns, state, command)]
 
-    def _drain(self) -> list[ProcessedSample]:
-        """Process every sample whose sensor reading and command are both in, oldest first."""
-        done = []
-        while True:
-            ready = [s for s in self._sensors if s in self._commands]
-            if not ready:
-                break
-            stamp = min(ready)
+    def _process(self, stamp: int, state: Sequence[float], command: tuple[float, ...]) -> ProcessedSample:
+        """Correct, decide and predict for the complete sample `stamp`; readings older than it are dropped."""
+        if self._sensors:
             for older in [s for s in self._sensors if s < stamp]:
                 del self._sensors[older]  # superseded: its command never came
-            done.append(self._process(stamp, self._sensors.pop(stamp), self._commands.pop(stamp)))
-        for pending in (self._sensors, self._commands):
-            while len(pending) > MAX_PENDING:
-                del pending[min(pending)]
-        return done
-
-    def _process(self, stamp: int, state, command) -> ProcessedSample:
         estimate = self.observer.correct(state)
         decision = self.detector.update(stamp, estimate.residuals, float(state[5]), self._applied)
         self.observer.predict(command)
@@ -174,3 +174,10 @@ class DetectorPipeline:
         self.last_ns = stamp
         self.processed += 1
         return ProcessedSample(stamp, estimate, decision)
+
+
+def _put(pending: dict[int, Any], stamp_ns: int, value: Any) -> None:
+    """Buffer an input until its partner comes, keeping the newest :data:`MAX_PENDING`."""
+    pending[stamp_ns] = value
+    if len(pending) > MAX_PENDING:
+        del pending[min(pending)]

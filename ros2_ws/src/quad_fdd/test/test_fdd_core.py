@@ -5,6 +5,7 @@ import pytest
 
 from quad_fdd.detector import DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverTuning
+from quad_fdd.pipeline import MAX_PENDING, DetectorPipeline, RejectedInput
 from quad_sim import FaultSchedule, Plant, VehicleParams
 from quad_sim.sensors import NoiseSpec, SensorModel
 
@@ -131,3 +132,72 @@ def test_detector_rejects_bad_input_and_config():
         DetectorConfig(threshold_n=0.1, clear_threshold_n=0.2)
     with pytest.raises(ValueError, match="fault_rate"):
         ObserverTuning(fault_rate=0.0)
+
+
+def test_pipeline_pairs_inputs_by_stamp_whatever_their_order():
+    rng = np.random.default_rng(5)
+    ms = 4_000_000
+    reading = {k: rng.normal(0.0, 0.01, 12) for k in range(1, 5)}
+    command = {k: tuple(H + rng.normal(0.0, 0.05, 4)) for k in range(1, 5)}
+    pipeline = DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector())
+    done = []
+    assert pipeline.add_command(1 * ms, command[1]) == []  # waits for its reading
+    done += pipeline.add_sensor(1 * ms, reading[1])
+    assert pipeline.add_sensor(2 * ms, reading[2]) == []  # its command never comes
+    assert pipeline.add_sensor(4 * ms, reading[4]) == []
+    assert pipeline.add_sensor(3 * ms, reading[3]) == []
+    done += pipeline.add_command(3 * ms, command[3])  # supersedes the reading at 2
+    with pytest.raises(RejectedInput, match="stale"):
+        pipeline.add_command(2 * ms, command[2])
+    with pytest.raises(RejectedInput, match="not newer"):
+        pipeline.add_sensor(3 * ms, reading[3])
+    with pytest.raises(RejectedInput, match="not finite"):
+        pipeline.add_command(4 * ms, (H, float("nan"), H, H))
+    done += pipeline.add_command(4 * ms, command[4])
+    assert [s.stamp_ns for s in done] == [1 * ms, 3 * ms, 4 * ms]
+    assert pipeline.processed == 3 and pipeline.last_ns == 4 * ms
+    # The same pairs through the observer and the detector directly, in stamp order.
+    observer, detector, applied = ActuatorObserver(P, NoiseSpec(), DT), FaultDetector(), None
+    for sample, k in zip(done, (1, 3, 4)):
+        estimate = observer.correct(reading[k])
+        assert sample.estimate == estimate
+        assert sample.decision == detector.update(k * ms, estimate.residuals, reading[k][5], applied)
+        observer.predict(command[k])
+        applied = command[k]
+
+
+def test_pipeline_keeps_the_newest_unpaired_inputs():
+    pipeline = DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector())
+    for k in range(1, MAX_PENDING + 3):
+        assert pipeline.add_sensor(k, np.zeros(12)) == []
+    assert pipeline.add_command(1, (H,) * 4) == [] and pipeline.add_command(2, (H,) * 4) == []  # dropped: never pair
+    assert [s.stamp_ns for s in pipeline.add_command(3, (H,) * 4)] == [3]
+
+
+def _published_changes(config, pulses, seconds=1.0):
+    """Feed residual pulses [(start, end) s] of 1 N on motor 2; return [(t, faulty motors)] at each published change."""
+    detector = FaultDetector(config)
+    changes, last = [], ()
+    for k in range(round(seconds / DT)):
+        t = k * DT
+        r = 1.0 if any(a <= t < b for a, b in pulses) else 0.0
+        faulty = detector.update(k * 4_000_000, (0.0, r, 0.0, 0.0), 0.0).faulty_motors
+        if faulty != last:
+            changes.append((round(t, 6), faulty))
+            last = faulty
+    return changes
+
+
+def test_recovery_delay_is_separate_from_the_fault_delay_and_keeps_the_order():
+    cfg = dict(persistence_s=0.02, clear_persistence_s=0.0)
+    raw = _published_changes(DetectorConfig(**cfg), [(0.2, 0.6)])
+    assert raw == [(0.22, (2,)), (0.6, ())]  # persistence on the onset, none on the clear
+    same = _published_changes(DetectorConfig(decision_delay_s=0.1, **cfg), [(0.2, 0.6)])
+    assert same == [(0.32, (2,)), (0.7, ())]  # by default a recovery waits as long as a fault
+    split = _published_changes(DetectorConfig(decision_delay_s=0.1, recovery_delay_s=0.02, **cfg), [(0.2, 0.6)])
+    assert split == [(0.32, (2,)), (0.62, ())]
+    # A fault shorter than the difference of the delays: its recovery falls due with its
+    # onset, so nothing is published.
+    assert _published_changes(DetectorConfig(decision_delay_s=0.1, recovery_delay_s=0.0, **cfg), [(0.2, 0.24)]) == []
+    with pytest.raises(ValueError, match="recovery_delay_s"):
+        DetectorConfig(recovery_delay_s=-0.1)

@@ -11,6 +11,14 @@ ROS 2 wire format (XCDR1, little endian, the 4-byte encapsulation header ``00 01
 and sequences prefixed by a uint32 count, strings with their NUL). The bytes are
 the same messages as rclpy's: any ROS 2 tool reads them (a test checks both
 directions against rclpy and against rosbags' serializer).
+
+Per-sample messages have a fixed layout but for their numbers, so each is one
+precompiled ``struct.Struct`` holding the static bytes (frames, names, counts,
+padding), built once by the general writer below. The decoders read a message laid
+out exactly as these encoders (and rclpy) write it with one ``unpack`` at fixed
+offsets; anything else (other frames, names in another order, trailing bytes,
+non-zero padding) goes through the general reader, which gives the same values
+or names what is wrong.
 """
 
 from __future__ import annotations
@@ -21,7 +29,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from quad_msgs_py.conversions import MessageError, Status, forces_by_rotor, odometry_fields, state_from_odometry_fields
+from quad_msgs_py.conversions import (
+    MessageError,
+    Status,
+    decision_from_statuses,
+    decision_statuses,
+    forces_by_rotor,
+    odometry_fields,
+    residual_text,
+    state_from_odometry_fields,
+)
 from quad_msgs_py.topics import BODY_FRAME, ROTOR_NAMES, WORLD_FRAME
 
 _NS = 1_000_000_000
@@ -29,8 +46,8 @@ _HEADER = b"\x00\x01\x00\x00"  # CDR_LE encapsulation
 _STAMP = struct.Struct("<iI")
 _U32 = struct.Struct("<I")
 _U8 = struct.Struct("<B")
-_ODOMETRY_DOUBLES = struct.Struct("<85d")  # pose (3 + 4), pose covariance 36, twist (3 + 3), twist covariance 36
 _ZEROS36 = (0.0,) * 36
+_COVARIANCE_SIZE = 36  # row-major 6x6
 
 
 class CdrError(MessageError):
@@ -41,6 +58,14 @@ class CdrError(MessageError):
 def _doubles(n: int) -> struct.Struct:
     """The packer of `n` float64 (cached: the hot-path messages have a few fixed lengths)."""
     return struct.Struct(f"<{n}d")
+
+
+def _floats(values: Sequence[float]) -> Sequence[float]:
+    """`values` ready for ``struct``: an array as Python floats (unpacking its numpy scalars costs more)."""
+    return values.tolist() if isinstance(values, np.ndarray) else values
+
+
+# --- general writer (payload offsets: `buf` starts at the payload, as CDR aligns from there) ---
 
 
 def _pad(buf: bytearray, alignment: int) -> None:
@@ -59,12 +84,46 @@ def _put_stamp_and_frame(buf: bytearray, ns: int, frame: str) -> None:
     _put_string(buf, frame)
 
 
-def _put_doubles(buf: bytearray, values: Sequence[float]) -> None:
+def _put_status(buf: bytearray, status: Status) -> None:
+    level, name, message, hardware_id, values = status
+    buf += _U8.pack(level)
+    for text in (name, message, hardware_id):
+        _put_string(buf, text)
     _pad(buf, 4)
     buf += _U32.pack(len(values))
-    if values:
+    for key, value in values:
+        _put_string(buf, key)
+        _put_string(buf, value)
+
+
+def _static_parts(build) -> tuple[bytes, ...]:
+    """The static byte runs of a message around its runs of float64.
+
+    `build(buf, numbers)` writes the payload after the stamp, calling ``numbers(n)``
+    where a run of n doubles goes; this returns the bytes between the runs: the first
+    part follows the stamp, the last one ends the message (often empty).
+    """
+    buf = bytearray(_STAMP.size)
+    marks: list[int] = []
+
+    def numbers(n: int) -> None:
         _pad(buf, 8)
-        buf += _doubles(len(values)).pack(*values)
+        marks.append(len(buf))
+        buf.extend(bytes(8 * n))
+        marks.append(len(buf))
+
+    build(buf, numbers)
+    edges = [_STAMP.size, *marks, len(buf)]
+    return tuple(bytes(buf[edges[i]:edges[i + 1]]) for i in range(0, len(edges), 2))
+
+
+def _struct_of(parts: Sequence[bytes], counts: Sequence[int]) -> struct.Struct:
+    """``header, sec, nanosec, part0, n0 doubles, part1, ...``: a whole message in one ``pack``."""
+    fmt = "<4siI" + "".join(f"{len(p)}s{n}d" for p, n in zip(parts, counts)) + f"{len(parts[-1])}s"
+    return struct.Struct(fmt)
+
+
+# --- general reader ---
 
 
 class _Reader:
@@ -93,7 +152,10 @@ class _Reader:
         start = self._take(size, 1)
         if size == 0 or self.view[start + size - 1] != 0:
             raise CdrError(f"{self.what}: malformed string at byte {start}")
-        return bytes(self.view[start:start + size - 1]).decode()
+        try:
+            return bytes(self.view[start:start + size - 1]).decode()
+        except UnicodeDecodeError:
+            raise CdrError(f"{self.what}: string at byte {start} is not UTF-8") from None
 
     def stamp_ns(self) -> int:
         sec, nanosec = self.unpack(_STAMP, 4)
@@ -105,6 +167,11 @@ class _Reader:
 
     def strings(self) -> list[str]:
         return [self.string() for _ in range(self.count())]
+
+    def status(self) -> Status:
+        level = self.unpack(_U8, 1)[0]
+        name, message, hardware_id = self.string(), self.string(), self.string()
+        return level, name, message, hardware_id, tuple((self.string(), self.string()) for _ in range(self.count()))
 
 
 def peek_stamp_ns(raw: bytes) -> int | None:
@@ -120,16 +187,34 @@ def encode_clock(ns: int) -> bytes:
     return _HEADER + _STAMP.pack(*divmod(int(ns), _NS))
 
 
+# --- nav_msgs/Odometry ---
+
+
+def _odometry_layout(buf: bytearray, numbers) -> None:
+    _put_string(buf, WORLD_FRAME)
+    _put_string(buf, BODY_FRAME)
+    numbers(85)  # pose (3 + 4), pose covariance 36, twist (3 + 3), twist covariance 36
+
+
+_ODOMETRY_FRAMES, _ = _static_parts(_odometry_layout)
+_ODOMETRY = _struct_of((_ODOMETRY_FRAMES, b""), (85,))
+_ODOMETRY_DOUBLES = _doubles(85)
+# The pose (7 doubles) and the twist (6) at their raw offsets; the pose covariance (36) lies between them.
+_ODOMETRY_POSE, _ODOMETRY_POSE_AT = _doubles(7), _ODOMETRY.size - 85 * 8
+_ODOMETRY_TWIST, _ODOMETRY_TWIST_AT = _doubles(6), _ODOMETRY_POSE_AT + (7 + 36) * 8
+
+
 def encode_odometry(state: Sequence[float], ns: int, covariances: tuple[np.ndarray, np.ndarray] | None = None) -> bytes:
     """Serialized ``nav_msgs/Odometry`` of a 12-state, as :func:`quad_msgs_py.conversions.state_to_odometry` builds it."""
     position, orientation, linear, angular = odometry_fields(state)
-    pose_cov, twist_cov = (_ZEROS36, _ZEROS36) if covariances is None else (tuple(covariances[0]), tuple(covariances[1]))
-    buf = bytearray()
-    _put_stamp_and_frame(buf, ns, WORLD_FRAME)
-    _put_string(buf, BODY_FRAME)
-    _pad(buf, 8)
-    buf += _ODOMETRY_DOUBLES.pack(*position, *orientation, *pose_cov, *linear, *angular, *twist_cov)
-    return _HEADER + bytes(buf)
+    if covariances is None:
+        pose_cov = twist_cov = _ZEROS36
+    else:
+        pose_cov, twist_cov = _floats(covariances[0]), _floats(covariances[1])
+        if len(pose_cov) != _COVARIANCE_SIZE or len(twist_cov) != _COVARIANCE_SIZE:
+            raise ValueError(f"encode_odometry: covariances of {len(pose_cov)} and {len(twist_cov)} entries, expected {_COVARIANCE_SIZE} each")
+    sec, nanosec = divmod(int(ns), _NS)
+    return _ODOMETRY.pack(_HEADER, sec, nanosec, _ODOMETRY_FRAMES, *position, *orientation, *pose_cov, *linear, *angular, *twist_cov, b"")
 
 
 def decode_odometry(raw: bytes) -> tuple[int, np.ndarray]:
@@ -140,6 +225,10 @@ def decode_odometry(raw: bytes) -> tuple[int, np.ndarray]:
     CdrError, MessageError
         Not an Odometry, or not one of the contract (frames, quaternion, finite values).
     """
+    if len(raw) == _ODOMETRY.size and raw.startswith(_HEADER) and raw.startswith(_ODOMETRY_FRAMES, 12):
+        sec, nanosec = _STAMP.unpack_from(raw, 4)
+        pose, twist = _ODOMETRY_POSE.unpack_from(raw, _ODOMETRY_POSE_AT), _ODOMETRY_TWIST.unpack_from(raw, _ODOMETRY_TWIST_AT)
+        return sec * _NS + nanosec, state_from_odometry_fields((WORLD_FRAME, BODY_FRAME), pose[0:3], pose[3:7], twist[0:3], twist[3:6])
     reader = _Reader(raw, "Odometry")
     ns = reader.stamp_ns()
     frames = (reader.string(), reader.string())
@@ -147,17 +236,40 @@ def decode_odometry(raw: bytes) -> tuple[int, np.ndarray]:
     return ns, state_from_odometry_fields(frames, d[0:3], d[3:7], d[43:46], d[46:49])
 
 
+# --- sensor_msgs/JointState ---
+
+
+@functools.lru_cache(maxsize=32)
+def _joint_state_struct(frame: str, names: tuple[str, ...], n_position: int, n_effort: int) -> tuple[struct.Struct, tuple[bytes, ...]]:
+    """Packer and static parts of a JointState with these frame and names, `n_position` positions, no velocity and `n_effort` efforts."""
+
+    def layout(buf: bytearray, numbers) -> None:
+        _put_string(buf, frame)
+        _pad(buf, 4)
+        buf += _U32.pack(len(names))
+        for name in names:
+            _put_string(buf, name)
+        for n in (n_position, 0, n_effort):
+            _pad(buf, 4)
+            buf += _U32.pack(n)
+            if n:
+                numbers(n)
+
+    counts = tuple(n for n in (n_position, n_effort) if n)
+    parts = _static_parts(layout)
+    return _struct_of(parts, counts), parts
+
+
 def encode_joint_state(ns: int, names: Sequence[str], position: Sequence[float] = (), effort: Sequence[float] = (), frame: str = BODY_FRAME) -> bytes:
     """Serialized ``sensor_msgs/JointState`` (velocity empty)."""
-    buf = bytearray()
-    _put_stamp_and_frame(buf, ns, frame)
-    _pad(buf, 4)
-    buf += _U32.pack(len(names))
-    for name in names:
-        _put_string(buf, name)
-    for values in (position, (), effort):
-        _put_doubles(buf, [float(v) for v in values])
-    return _HEADER + bytes(buf)
+    position, effort = _floats(position), _floats(effort)
+    packer, parts = _joint_state_struct(frame, tuple(names), len(position), len(effort))
+    sec, nanosec = divmod(int(ns), _NS)
+    if position and effort:
+        return packer.pack(_HEADER, sec, nanosec, parts[0], *position, parts[1], *effort, parts[2])
+    if position or effort:
+        return packer.pack(_HEADER, sec, nanosec, parts[0], *(position or effort), parts[1])
+    return packer.pack(_HEADER, sec, nanosec, parts[0])
 
 
 def decode_joint_state(raw: bytes) -> tuple[int, list[str], tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
@@ -168,9 +280,18 @@ def decode_joint_state(raw: bytes) -> tuple[int, list[str], tuple[float, ...], t
     return ns, reader.strings(), reader.doubles(), reader.doubles(), reader.doubles()
 
 
+_ROTOR_FORCES, (_ROTOR_FORCES_STATIC, _) = _joint_state_struct(BODY_FRAME, ROTOR_NAMES, 0, len(ROTOR_NAMES))
+_ROTOR_FORCES_AT = _ROTOR_FORCES.size - 8 * len(ROTOR_NAMES)
+_ROTOR_FORCE_DOUBLES = _doubles(len(ROTOR_NAMES))
+
+
 def encode_rotor_forces(forces: Sequence[float], ns: int) -> bytes:
     """Serialized rotor forces (effort f1..f4 [N]), as :func:`quad_msgs_py.conversions.forces_to_joint_state`."""
-    return encode_joint_state(ns, ROTOR_NAMES, effort=forces)
+    forces = _floats(forces)
+    if len(forces) != len(ROTOR_NAMES):
+        return encode_joint_state(ns, ROTOR_NAMES, effort=forces)
+    sec, nanosec = divmod(int(ns), _NS)
+    return _ROTOR_FORCES.pack(_HEADER, sec, nanosec, _ROTOR_FORCES_STATIC, *forces, b"")
 
 
 def decode_rotor_forces(raw: bytes) -> tuple[int, tuple[float, ...]]:
@@ -181,9 +302,14 @@ def decode_rotor_forces(raw: bytes) -> tuple[int, tuple[float, ...]]:
     CdrError, MessageError
         Malformed bytes; missing, duplicated or unknown names; effort of the wrong length.
     """
+    if len(raw) == _ROTOR_FORCES.size and raw.startswith(_HEADER) and raw.startswith(_ROTOR_FORCES_STATIC, 12):
+        sec, nanosec = _STAMP.unpack_from(raw, 4)
+        return sec * _NS + nanosec, _ROTOR_FORCE_DOUBLES.unpack_from(raw, _ROTOR_FORCES_AT)
     ns, names, _, _, effort = decode_joint_state(raw)
     return ns, forces_by_rotor(names, effort)
 
+
+# --- diagnostic_msgs/DiagnosticArray ---
 
 
 def encode_diagnostic_array(ns: int, statuses: Sequence[Status], frame: str = "") -> bytes:
@@ -192,14 +318,128 @@ def encode_diagnostic_array(ns: int, statuses: Sequence[Status], frame: str = ""
     _put_stamp_and_frame(buf, ns, frame)
     _pad(buf, 4)
     buf += _U32.pack(len(statuses))
-    for level, name, message, hardware_id, values in statuses:
-        buf += _U8.pack(level)
-        for text in (name, message, hardware_id):
-            _put_string(buf, text)
-        _pad(buf, 4)
-        buf += _U32.pack(len(values))
-        for key, value in values:
-            _put_string(buf, key)
-            _put_string(buf, value)
+    for status in statuses:
+        _put_status(buf, status)
     return _HEADER + bytes(buf)
 
+
+@functools.lru_cache(maxsize=64)
+def _decision_layout(faulty_motors: tuple[int, ...], motors: int) -> tuple[bytes, tuple[tuple[bytes, ...], ...]]:
+    """Static bytes of a decision with `faulty_motors` and `motors` motor statuses, from :func:`decision_statuses`.
+
+    Returns the payload from the frame through the ``quad_fdd`` status, and per motor
+    status its bytes up to the residual's string length, for each start offset mod 4
+    (the residual texts before it vary in length).
+    """
+    head, *statuses = decision_statuses(faulty_motors, (0.0,) * motors)
+    buf = bytearray(_STAMP.size)
+    _put_string(buf, "")  # frame_id
+    _pad(buf, 4)
+    buf += _U32.pack(1 + motors)
+    _put_status(buf, head)
+    blocks = []
+    for level, name, message, hardware_id, ((key, _),) in statuses:
+        by_offset = []
+        for offset in range(4):
+            block = bytearray(offset)
+            _put_status(block, (level, name, message, hardware_id, ((key, ""),)))
+            by_offset.append(bytes(block[offset:-5]))  # without the empty residual string (length 1, NUL)
+        blocks.append(tuple(by_offset))
+    return bytes(buf[_STAMP.size:]), tuple(blocks)
+
+
+def encode_decision(ns: int, faulty_motors: Sequence[int], residuals: Sequence[float]) -> bytes:
+    """Serialized ``/quad/fdd/decision``: ``encode_diagnostic_array(ns, decision_statuses(faulty_motors, residuals))``, faster.
+
+    Parameters
+    ----------
+    ns : int
+        Stamp [ns].
+    faulty_motors : sequence of int
+        Motors (1..4) declared faulty, ascending.
+    residuals : sequence of float
+        Residual [N] per motor.
+    """
+    head, blocks = _decision_layout(tuple(faulty_motors), len(residuals))
+    sec, nanosec = divmod(int(ns), _NS)
+    parts = [_HEADER, _STAMP.pack(sec, nanosec), head]
+    offset = _STAMP.size + len(head)
+    for by_offset, residual in zip(blocks, residuals):
+        block = by_offset[offset % 4]
+        text = residual_text(residual).encode()
+        parts += (block, _U32.pack(len(text) + 1), text, b"\x00")
+        offset += len(block) + len(text) + 5
+    return b"".join(parts)
+
+
+def _decision_messages() -> dict[bytes, tuple[tuple[int, ...], bytes, tuple[tuple[bytes, ...], ...]]]:
+    """Layout of the decision on four motors by the CDR string (length, text, NUL) of its ``quad_fdd`` status message."""
+    layouts = {}
+    motors = range(1, len(ROTOR_NAMES) + 1)
+    for mask in range(2 ** len(ROTOR_NAMES)):
+        faulty = tuple(m for m in motors if mask >> (m - 1) & 1)
+        message = decision_statuses(faulty, ())[0][2].encode() + b"\x00"
+        head, blocks = _decision_layout(faulty, len(ROTOR_NAMES))
+        layouts[_U32.pack(len(message)) + message] = (faulty, head, blocks)
+    return layouts
+
+
+_DECISIONS = _decision_messages()
+# Payload offset of the quad_fdd status message (after the frame, the status count, the level and the name): the same in every layout.
+_HEALTHY_MESSAGE, (_, _HEALTHY_HEAD, _) = next(iter(_DECISIONS.items()))
+_DECISION_MESSAGE_AT = _STAMP.size + _HEALTHY_HEAD.index(_HEALTHY_MESSAGE)
+
+
+def decode_decision(raw: bytes) -> tuple[int, tuple[int, ...]]:
+    """``(stamp [ns], faulty motors)`` of a serialized ``/quad/fdd/decision``, as :func:`quad_msgs_py.conversions.diagnostics_to_decision`.
+
+    The motors come in the message's order: ascending, as the detector publishes them.
+
+    Raises
+    ------
+    CdrError, MessageError
+        Malformed bytes; the ``quad_fdd`` status or a motor's residual missing or unreadable.
+    """
+    fast = _decision_as_published(raw)
+    if fast is not None:
+        return fast
+    reader = _Reader(raw, "DiagnosticArray")
+    ns = reader.stamp_ns()
+    reader.string()  # frame_id
+    statuses = [reader.status() for _ in range(reader.count())]
+    return ns, decision_from_statuses(statuses)[0]
+
+
+def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
+    """:func:`decode_decision` of bytes laid out exactly as :func:`encode_decision` writes them; None for any other layout."""
+    at = 4 + _DECISION_MESSAGE_AT
+    if not raw.startswith(_HEADER) or len(raw) < at + 4:
+        return None
+    (size,) = _U32.unpack_from(raw, at)
+    layout = _DECISIONS.get(raw[at:at + 4 + size])
+    if layout is None:
+        return None
+    faulty, head, blocks = layout
+    if not raw.startswith(head, 12):
+        return None
+    at = 12 + len(head)
+    for by_offset in blocks:
+        block = by_offset[(at - 4) % 4]
+        if not raw.startswith(block, at):
+            return None
+        at += len(block)
+        if len(raw) < at + 4:
+            return None
+        (size,) = _U32.unpack_from(raw, at)
+        end = at + 4 + size
+        if size == 0 or len(raw) < end or raw[end - 1] != 0:
+            return None
+        try:
+            float(raw[at + 4:end - 1].decode())  # decision_from_statuses refuses an unreadable residual
+        except (UnicodeDecodeError, ValueError):
+            return None
+        at = end
+    if at != len(raw):
+        return None
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    return sec * _NS + nanosec, faulty

@@ -97,9 +97,9 @@ def odometry_fields(state: Sequence[float]) -> tuple[tuple[float, ...], ...]:
     position (x, y, z) [m] world; orientation quaternion (x, y, z, w); linear the
     velocity in the body frame (R^T v_world) [m/s]; angular (p, q, r) [rad/s].
     """
-    phi, theta, psi, p, q, r, x, y, z, vx, vy, vz = (float(s) for s in state)
-    rot = _rotation(phi, theta, psi)
-    linear = tuple(rot[0][i] * vx + rot[1][i] * vy + rot[2][i] * vz for i in range(3))
+    phi, theta, psi, p, q, r, x, y, z, vx, vy, vz = np.asarray(state, dtype=float).tolist()
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = _rotation(phi, theta, psi)
+    linear = (r00 * vx + r10 * vy + r20 * vz, r01 * vx + r11 * vy + r21 * vz, r02 * vx + r12 * vy + r22 * vz)  # R^T v
     return (x, y, z), euler_to_quaternion(phi, theta, psi), linear, (p, q, r)
 
 
@@ -120,15 +120,16 @@ def state_from_odometry_fields(
     if not (abs(norm - 1.0) < 1e-6):
         raise MessageError(f"Odometry pose.orientation has norm {norm!r}, expected a unit quaternion")
     phi, theta, psi = quaternion_to_euler(ox, oy, oz, ow)
-    rot = _rotation(phi, theta, psi)
-    vb = tuple(linear)
-    state = np.array(
-        [phi, theta, psi, *angular, *position]
-        + [row[0] * vb[0] + row[1] * vb[1] + row[2] * vb[2] for row in rot]
-    )
-    if not np.all(np.isfinite(state)):
-        raise MessageError(f"Odometry carries non-finite values: {state.tolist()}")
-    return state
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = _rotation(phi, theta, psi)
+    bx, by, bz = linear
+    values = [
+        phi, theta, psi, *angular, *position,
+        r00 * bx + r01 * by + r02 * bz, r10 * bx + r11 * by + r12 * bz, r20 * bx + r21 * by + r22 * bz,  # R v_body
+    ]
+    # A finite sum means finite values; only a sum that overflowed needs each one checked.
+    if not (math.isfinite(sum(values)) or all(map(math.isfinite, values))):
+        raise MessageError(f"Odometry carries non-finite values: {values}")
+    return np.array(values)
 
 
 def state_to_odometry(
@@ -318,14 +319,19 @@ Status = tuple[int, str, str, str, tuple[tuple[str, str], ...]]
 _OK, _ERROR = 0, 2
 
 
+def residual_text(residual: float) -> str:
+    """A residual [N] as the decision's ``residual_n`` value carries it (``repr``: it reads back exactly)."""
+    return repr(float(residual))
+
+
 def decision_statuses(faulty_motors: Sequence[int], residuals: Sequence[float]) -> tuple[Status, ...]:
     """The detector's verdict as status values (layout in the topic table)."""
-    faulty = ",".join(str(m) for m in faulty_motors)
+    faulty = ",".join(map(str, faulty_motors))
     head = (_ERROR if faulty_motors else _OK, "quad_fdd", f"faulty motor(s) {faulty}" if faulty_motors else "healthy", "", (("faulty_motors", faulty),))
-    motors = tuple(
-        (_ERROR if index in faulty_motors else _OK, f"quad_fdd/motor{index}", "", f"M{index}", (("residual_n", repr(float(residual))),))
+    motors = [
+        (_ERROR if index in faulty_motors else _OK, f"quad_fdd/motor{index}", "", f"M{index}", (("residual_n", residual_text(residual)),))
         for index, residual in enumerate(residuals, start=1)
-    )
+    ]
     return (head, *motors)
 
 

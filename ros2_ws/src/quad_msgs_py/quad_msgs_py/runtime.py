@@ -1,4 +1,4 @@
-"""Process entry point shared by every node: executor choice and the Jazzy shutdown pattern.
+"""Process entry point shared by every node: executor choice, the Jazzy shutdown pattern, evaluation streams.
 
 The executor is chosen by the ``QUADFT_EXECUTOR`` environment variable:
 ``events`` (default, ``rclpy.experimental.EventsExecutor``) or ``single``
@@ -8,8 +8,10 @@ events executor is several times faster per message here.
 
 from __future__ import annotations
 
+import math
 import os
 import sys
+import time
 from collections.abc import Callable
 
 EXECUTOR_ENV = "QUADFT_EXECUTOR"
@@ -41,6 +43,7 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.task import Future
 
     rclpy.init(args=args)
     node = None
@@ -53,9 +56,10 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
             return 2
         executor = make_executor(executor_kind)
         executor.add_node(node)
+        never = Future()  # spin in the executor's own loop (cheaper per message than spin_once), looking up every 0.1 s
         while rclpy.ok() and not getattr(node, "finished", False):
             try:
-                executor.spin_once(timeout_sec=0.1)
+                executor.spin_until_future_complete(never, timeout_sec=0.1)
             except Exception:
                 if rclpy.ok():
                     raise
@@ -69,3 +73,37 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+class EvaluationStream:
+    """Whether to send an evaluation-only per-sample stream (ground truth, residuals, control state).
+
+    Sent every sample when `always` (a recorded run: the bag must be complete),
+    otherwise only while a subscription is matched, looked up at most every
+    `period_s` of wall time: a lookup costs a few µs, the streams are asked every
+    control period, and a new subscriber is served within `period_s` of matching.
+
+    Parameters
+    ----------
+    publisher : rclpy publisher
+        Anything with ``get_subscription_count()``.
+    always : bool
+        Send regardless of subscribers.
+    period_s : float
+        Wall time [s] between lookups.
+    """
+
+    def __init__(self, publisher, always: bool, period_s: float = 0.05) -> None:
+        self._publisher, self._always, self._period_s = publisher, always, period_s
+        self._wanted = always
+        self._checked_at = -math.inf
+
+    def wanted(self) -> bool:
+        """True when this sample's message should be sent."""
+        if self._always:
+            return True
+        now = time.monotonic()
+        if now - self._checked_at >= self._period_s:
+            self._wanted = self._publisher.get_subscription_count() > 0
+            self._checked_at = now
+        return self._wanted

@@ -9,6 +9,9 @@ Usage::
 
 Each graph gets its own rclpy context on a leased ROS domain id with
 localhost-only discovery, so tests running in parallel never see each other.
+``isolated_graph(intra_process=True)`` installs an intra-process bus
+(:mod:`quad_msgs_py.intra_process`) on the context, as the in-process launch does;
+create the nodes after entering the context.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
+from quad_msgs_py.intra_process import install_bus, spin_once, uninstall_bus
 from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
 from quad_msgs_py.runtime import make_executor
 
@@ -29,10 +33,11 @@ class GraphTimeout(TimeoutError):
 class InProcessGraph:
     """Nodes sharing one context and one executor."""
 
-    def __init__(self, context, domain_id: int, executor_kind: str | None) -> None:
+    def __init__(self, context, domain_id: int, executor_kind: str | None, intra_process: bool = False) -> None:
         self.context = context
         self.domain_id = domain_id
         self.executor = make_executor(executor_kind, context=context)
+        self.bus = install_bus(context) if intra_process else None
         self._nodes = []
 
     def add(self, *nodes) -> None:
@@ -46,16 +51,17 @@ class InProcessGraph:
         while not predicate():
             if time.monotonic() > deadline:
                 raise GraphTimeout(f"graph on domain {self.domain_id}: condition not met within {timeout_s} s")
-            self.executor.spin_once(timeout_sec=0.05)
+            spin_once(self.executor, self.bus, 0.05)
 
     def close(self) -> None:
         self.executor.shutdown()
+        uninstall_bus(self.context)
         for node in self._nodes:
             node.destroy_node()
 
 
 @contextmanager
-def isolated_graph(executor_kind: str | None = None) -> Iterator[InProcessGraph]:
+def isolated_graph(executor_kind: str | None = None, intra_process: bool = False) -> Iterator[InProcessGraph]:
     """An :class:`InProcessGraph` on its own context and domain; everything torn down on exit."""
     import rclpy
     from rclpy.context import Context
@@ -64,7 +70,7 @@ def isolated_graph(executor_kind: str | None = None) -> Iterator[InProcessGraph]
     with lease_domain_id() as lease:
         context = Context()
         rclpy.init(context=context, domain_id=lease.domain_id)
-        graph = InProcessGraph(context, lease.domain_id, executor_kind)
+        graph = InProcessGraph(context, lease.domain_id, executor_kind, intra_process)
         try:
             yield graph
         finally:

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
@@ -12,6 +13,9 @@ from quad_msgs_py.bag import jazzy_typestore
 from quad_msgs_py.conversions import (
     MessageError,
     clock_message,
+    decision_statuses,
+    decision_to_diagnostics,
+    diagnostics_to_decision,
     forces_to_joint_state,
     odometry_covariances,
     odometry_to_state,
@@ -73,13 +77,71 @@ def test_bad_bytes_and_bad_messages_are_refused():
 
 
 def test_decision_diagnostics_round_trip():
-    from diagnostic_msgs.msg import DiagnosticArray
-
-    from quad_msgs_py.conversions import decision_statuses, decision_to_diagnostics, diagnostics_to_decision
-
     residuals = (0.01, -0.02, -0.31, 0.0)
     raw = cdr.encode_diagnostic_array(8_000_000, decision_statuses((3,), residuals))
     same_fields(deserialize_message(raw, DiagnosticArray), decision_to_diagnostics((3,), residuals, 8_000_000))
     assert diagnostics_to_decision(deserialize_message(raw, DiagnosticArray)) == ((3,), residuals)
     store = jazzy_typestore()
     assert store.serialize_cdr(store.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray"), "diagnostic_msgs/msg/DiagnosticArray") == raw
+
+
+DECISIONS = [((), (0.01, -0.02, 0.0, 1e-7)), ((3,), (0.01, -0.02, -0.31, 0.0)), ((1, 4), (-1.25, 3e-17, float("nan"), -float("inf")))]
+
+
+@pytest.mark.parametrize("faulty, residuals", DECISIONS)
+def test_decision_encoder_and_decoder_agree_with_the_general_path_and_rclpy(faulty, residuals):
+    ns = 12_345_678_901
+    ours = cdr.encode_decision(ns, faulty, residuals)
+    assert ours == cdr.encode_diagnostic_array(ns, decision_statuses(faulty, residuals))
+    theirs = serialize_message(decision_to_diagnostics(faulty, residuals, ns))  # padding not zeroed: the general reader
+    for raw in (ours, theirs):
+        assert cdr.decode_decision(raw) == (ns, faulty) == (ns, diagnostics_to_decision(deserialize_message(raw, DiagnosticArray))[0])
+    five = cdr.encode_decision(ns, faulty, (0.5,) * 5)  # another number of motor statuses
+    assert five == cdr.encode_diagnostic_array(ns, decision_statuses(faulty, (0.5,) * 5))
+    assert cdr.decode_decision(five) == (ns, faulty)
+
+
+HEAD, *MOTORS = decision_statuses((2,), (0.0, 0.4, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("statuses", [
+    pytest.param(MOTORS, id="no quad_fdd status"),
+    pytest.param([HEAD, *MOTORS[:3]], id="a motor missing"),
+    pytest.param([HEAD, *MOTORS[:3], MOTORS[3][:4] + ((("residual_n", "lots"),),)], id="unreadable residual"),
+    pytest.param([HEAD[:4] + ((("faulty_motors", "2,x"),),), *MOTORS], id="unreadable motor list"),
+    pytest.param([HEAD[:4] + ((("motors", "2"),),), *MOTORS], id="no faulty_motors value"),
+])
+def test_decision_decoder_refuses_what_diagnostics_to_decision_refuses(statuses):
+    raw = cdr.encode_diagnostic_array(5, statuses)
+    with pytest.raises(MessageError, match="fault-decision DiagnosticArray is malformed"):
+        diagnostics_to_decision(deserialize_message(raw, DiagnosticArray))
+    with pytest.raises(MessageError, match="fault-decision DiagnosticArray is malformed"):
+        cdr.decode_decision(raw)
+
+
+def test_decision_decoder_refuses_bad_bytes_and_reads_other_layouts_as_rclpy_does():
+    raw = cdr.encode_decision(5, (2,), (0.0, 0.4, 0.0, 0.0))
+    with pytest.raises(cdr.CdrError, match="truncated"):
+        cdr.decode_decision(raw[:-3])
+    with pytest.raises(cdr.CdrError, match="CDR little-endian header"):
+        cdr.decode_decision(b"\x01\x00" + raw[2:])
+    with pytest.raises(MessageError):
+        cdr.decode_decision(cdr.encode_odometry(STATES[1], 5, COV))
+    # Readable variations take the general reader and give what diagnostics_to_decision gives.
+    for statuses in ([*MOTORS, HEAD], [HEAD, *MOTORS, (0, "extra", "", "", ())], [HEAD[:4] + ((("faulty_motors", "4,1"),),), *MOTORS]):
+        raw = cdr.encode_diagnostic_array(5, statuses)
+        assert cdr.decode_decision(raw) == (5, diagnostics_to_decision(deserialize_message(raw, DiagnosticArray))[0])
+    assert cdr.decode_decision(raw + b"\x00") == (5, (4, 1))  # trailing bytes are ignored, as by rclpy
+
+
+def test_fixed_layout_decoders_read_our_bytes_as_the_general_reader_reads_rclpy_bytes():
+    msg = state_to_odometry(STATES[1], 77, COV)
+    ours, theirs = cdr.encode_odometry(STATES[1], 77, COV), serialize_message(msg)
+    assert cdr.decode_odometry(ours)[0] == cdr.decode_odometry(theirs)[0] == 77
+    np.testing.assert_array_equal(cdr.decode_odometry(ours)[1], cdr.decode_odometry(theirs)[1])
+    forces = (1.0, 2.5, 0.0, 4.75)
+    assert cdr.decode_rotor_forces(cdr.encode_rotor_forces(forces, 9)) == cdr.decode_rotor_forces(serialize_message(forces_to_joint_state(forces, 9))) == (9, forces)
+    assert cdr.encode_rotor_forces(np.array(forces), 9) == cdr.encode_rotor_forces(forces, 9)
+    wrong_frame = cdr.encode_odometry(STATES[1], 77, COV).replace(b"world", b"earth")
+    with pytest.raises(MessageError, match="frames 'earth'"):
+        cdr.decode_odometry(wrong_frame)

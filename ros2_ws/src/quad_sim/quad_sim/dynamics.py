@@ -98,8 +98,9 @@ def effective_inputs(
 ) -> list:
     """Rotor inputs after the thrust-limit clip and the faults, four values [N]."""
     low, high = params.min_rotor_force, params.max_rotor_force
+    # The clip is min(max(u, low), high) written as a conditional expression (same result, faster).
     return [
-        state.effectiveness * min(max(u, low), high) + state.stuck_force
+        state.effectiveness * (low if u < low else (high if u > high else u)) + state.stuck_force
         for u, state in zip(commands, fault_states)
     ]
 
@@ -113,11 +114,16 @@ def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
         Wrong length, non-numeric, non-finite or negative entries.
     """
     try:
-        values = tuple(float(c) for c in commands)
+        values = tuple(map(float, commands))
     except (TypeError, ValueError) as exc:
         raise CommandError(f"rotor command {commands!r}: expected {ROTOR_COUNT} numbers ({exc})", "malformed") from None
     if len(values) != ROTOR_COUNT:
         raise CommandError(f"rotor command has {len(values)} entries, expected {ROTOR_COUNT} (f1..f4 in N)", "malformed")
+    # One test per sample on the hot path: a finite sum and a minimum >= 0 pass every good
+    # command (a NaN or an infinity makes the sum non-finite); only a failure (or a sum that
+    # overflows) looks at each entry, to name it.
+    if math.isfinite(sum(values)) and min(values) >= 0.0:
+        return values
     for i, v in enumerate(values):
         if not math.isfinite(v):
             raise CommandError(f"rotor command f{i + 1} = {v!r} is not finite", "not_finite")
@@ -127,7 +133,11 @@ def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
 
 
 def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
-    """One classical Runge-Kutta step of size `h` [s] with input `u` held constant."""
+    """One classical Runge-Kutta step of size `h` [s] with input `u` held constant.
+
+    The generic form, for any derivative; the plant and the observer use
+    :func:`make_rk4_step`, the same arithmetic specialised to the 16-state model.
+    """
     hh = 0.5 * h
     k1 = f(x, u)
     k2 = f([a + hh * b for a, b in zip(x, k1)], u)
@@ -135,6 +145,94 @@ def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
     k4 = f([a + h * b for a, b in zip(x, k3)], u)
     h6 = h / 6.0
     return [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
+
+
+#: ``step(x16, u_eff, h) -> x16``: one RK4 step of the full model (see :func:`make_rk4_step`).
+Rk4Step = Callable[[Sequence[float], Sequence[float], float], list]
+
+
+def make_rk4_step(params: VehicleParams) -> Rk4Step:
+    """Return ``step(x16, u_eff, h) -> x16``: one RK4 step of size `h` [s] of :func:`make_full_derivative`'s model.
+
+    Bit for bit ``rk4_step(make_full_derivative(params), x16, u_eff, h)`` (the same
+    floating-point operations in the same order; ``test_dynamics.py`` checks it), in
+    about half the time: the stages pass scalars instead of building 16-entry lists,
+    and the positions, which no derivative reads, are only summed at the end (their
+    stage derivatives are the stage velocities).
+
+    `x16` is the 12-state followed by the four delivered forces [N]; `u_eff` the four
+    effective rotor inputs [N], held over the step. Returns a new list of 16 floats.
+    """
+    ixx, iyy, izz = params.inertia_xx, params.inertia_yy, params.inertia_zz
+    arm, d, kr = params.arm_length, params.yaw_moment_coefficient, params.rotational_drag
+    inv_m, g = 1.0 / params.mass, params.gravity
+    drag = params.translational_drag * inv_m  # the k_t inv_m product of (4.42)-(4.44), evaluated first there too
+    c_p, c_q, c_r = (izz - iyy) / ixx, (ixx - izz) / iyy, (iyy - ixx) / izz
+    inv_tau = 1.0 / params.rotor_time_constant
+    sin, cos = math.sin, math.cos
+
+    def rates(phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4):
+        # Eqs. (4.36)-(4.44) written as in make_rigid_body_derivative, without the position rows.
+        sf, cf = sin(phi), cos(phi)
+        st, ct = sin(theta), cos(theta)
+        sp, cp = sin(psi), cos(psi)
+        turn = q * sf + r * cf
+        thrust = (f1 + f2 + f3 + f4) * inv_m
+        return (
+            p + turn * st / ct,
+            q * cf - r * sf,
+            turn / ct,
+            (arm * (f4 - f2) - kr * p) / ixx - c_p * q * r,
+            (arm * (f3 - f1) - kr * q) / iyy - c_q * p * r,
+            (d * (f1 - f2 + f3 - f4) - kr * r) / izz - c_r * p * q,
+            thrust * (cf * cp * st + sf * sp) - drag * vx,
+            thrust * (cf * st * sp - cp * sf) - drag * vy,
+            thrust * ct * cf - drag * vz - g,
+        )
+
+    def step(x: Sequence[float], u_eff: Sequence[float], h: float) -> list:
+        phi, theta, psi, p, q, r, px, py, pz, vx, vy, vz, f1, f2, f3, f4 = x
+        u1, u2, u3, u4 = u_eff
+        hh = 0.5 * h
+        # k1 at x (a*: rigid-body rates, l*: rotor-lag rates)
+        a0, a1, a2, a3, a4, a5, a6, a7, a8 = rates(phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4)
+        l1, l2, l3, l4 = (u1 - f1) * inv_tau, (u2 - f2) * inv_tau, (u3 - f3) * inv_tau, (u4 - f4) * inv_tau
+        # k2 at x + h/2 k1 (b*, m*; vx2.. the stage velocities = its position rates)
+        vx2, vy2, vz2 = vx + hh * a6, vy + hh * a7, vz + hh * a8
+        g1, g2, g3, g4 = f1 + hh * l1, f2 + hh * l2, f3 + hh * l3, f4 + hh * l4
+        b0, b1, b2, b3, b4, b5, b6, b7, b8 = rates(phi + hh * a0, theta + hh * a1, psi + hh * a2, p + hh * a3, q + hh * a4, r + hh * a5, vx2, vy2, vz2, g1, g2, g3, g4)
+        m1, m2, m3, m4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
+        # k3 at x + h/2 k2 (c*, n*)
+        vx3, vy3, vz3 = vx + hh * b6, vy + hh * b7, vz + hh * b8
+        g1, g2, g3, g4 = f1 + hh * m1, f2 + hh * m2, f3 + hh * m3, f4 + hh * m4
+        c0, c1, c2, c3, c4, c5, c6, c7, c8 = rates(phi + hh * b0, theta + hh * b1, psi + hh * b2, p + hh * b3, q + hh * b4, r + hh * b5, vx3, vy3, vz3, g1, g2, g3, g4)
+        n1, n2, n3, n4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
+        # k4 at x + h k3 (e*, o*)
+        vx4, vy4, vz4 = vx + h * c6, vy + h * c7, vz + h * c8
+        g1, g2, g3, g4 = f1 + h * n1, f2 + h * n2, f3 + h * n3, f4 + h * n4
+        e0, e1, e2, e3, e4, e5, e6, e7, e8 = rates(phi + h * c0, theta + h * c1, psi + h * c2, p + h * c3, q + h * c4, r + h * c5, vx4, vy4, vz4, g1, g2, g3, g4)
+        o1, o2, o3, o4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
+        h6 = h / 6.0
+        return [
+            phi + h6 * (a0 + 2.0 * (b0 + c0) + e0),
+            theta + h6 * (a1 + 2.0 * (b1 + c1) + e1),
+            psi + h6 * (a2 + 2.0 * (b2 + c2) + e2),
+            p + h6 * (a3 + 2.0 * (b3 + c3) + e3),
+            q + h6 * (a4 + 2.0 * (b4 + c4) + e4),
+            r + h6 * (a5 + 2.0 * (b5 + c5) + e5),
+            px + h6 * (vx + 2.0 * (vx2 + vx3) + vx4),
+            py + h6 * (vy + 2.0 * (vy2 + vy3) + vy4),
+            pz + h6 * (vz + 2.0 * (vz2 + vz3) + vz4),
+            vx + h6 * (a6 + 2.0 * (b6 + c6) + e6),
+            vy + h6 * (a7 + 2.0 * (b7 + c7) + e7),
+            vz + h6 * (a8 + 2.0 * (b8 + c8) + e8),
+            f1 + h6 * (l1 + 2.0 * (m1 + n1) + o1),
+            f2 + h6 * (l2 + 2.0 * (m2 + n2) + o2),
+            f3 + h6 * (l3 + 2.0 * (m3 + n3) + o3),
+            f4 + h6 * (l4 + 2.0 * (m4 + n4) + o4),
+        ]
+
+    return step
 
 
 class Plant:
@@ -168,7 +266,7 @@ class Plant:
         if not (math.isfinite(max_step) and 0.0 < max_step <= 0.01):
             raise ValueError(f"max_step = {max_step!r} s: expected 0 < max_step <= 0.01")
         self.max_step = float(max_step)
-        self._derivative = make_full_derivative(self.params)
+        self._rk4 = make_rk4_step(self.params)
         self._healthy = tuple(self.faults.states(math.inf)) if self.faults.is_empty else None
         self.reset()
 
@@ -261,14 +359,18 @@ class Plant:
             raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
         n = max(1, math.ceil(dt / self.max_step - 1e-9))
         h = dt / n
-        x, t0, derivative, params = self._x, self._time, self._derivative, self.params
+        x, t0, rk4, params = self._x, self._time, self._rk4, self.params
         if self._healthy is not None:  # no faults: the inputs are the same on every sub-step
             u_eff = effective_inputs(u, self._healthy, params)
             for _ in range(n):
-                x = rk4_step(derivative, x, u_eff, h)
+                x = rk4(x, u_eff, h)
         else:
+            states = None
             for k in range(n):
-                x = rk4_step(derivative, x, effective_inputs(u, self.fault_states(t0 + k * h), params), h)
+                now = self.faults.states(t0 + k * h)
+                if now != states:  # the inputs change only where a fault does
+                    states, u_eff = now, effective_inputs(u, now, params)
+                x = rk4(x, u_eff, h)
         x[2] = wrap_angle(x[2])
         if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT or math.cos(x[0]) * math.cos(x[1]) <= 0.0:
             raise SingularAttitudeError(

@@ -294,6 +294,7 @@ class MotorFaultState:
 
 
 _HEALTHY = MotorFaultState(FaultKind.HEALTHY, 1.0, 0.0)
+_LOST = MotorFaultState(FaultKind.LOSS_OF_MOTOR, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -334,7 +335,7 @@ class FaultSchedule:
         for fault in self._by_motor[motor - 1]:
             if isinstance(fault, LossOfMotor):
                 if fault.schedule.active(t):
-                    return MotorFaultState(FaultKind.LOSS_OF_MOTOR, 0.0, 0.0)
+                    return _LOST
             elif isinstance(fault, LossOfControl):
                 if fault.schedule.active(t):
                     stuck = fault.force
@@ -348,7 +349,9 @@ class FaultSchedule:
 
     def states(self, t: float) -> tuple[MotorFaultState, ...]:
         """States of motors 1..4 at time `t` [s]."""
-        return tuple(self.motor_state(m, t) for m in range(1, MOTOR_COUNT + 1))
+        # Evaluated on every physics sub-step of a faulty flight: a motor without faults is
+        # healthy with no schedule to look up.
+        return tuple([self.motor_state(m, t) if faults else _HEALTHY for m, faults in enumerate(self._by_motor, start=1)])
 
     def onsets(self) -> tuple[tuple[int, float], ...]:
         """(motor, time [s]) of every scheduled on/off fault onset, sorted by time."""

@@ -27,7 +27,7 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from quad_msgs_py import topics
+from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import decode_rotor_forces, encode_clock, encode_odometry, encode_rotor_forces, peek_stamp_ns
 from quad_msgs_py.conversions import (
     MessageError,
@@ -35,7 +35,7 @@ from quad_msgs_py.conversions import (
     odometry_covariances,
     status_message,
 )
-from quad_msgs_py.runtime import run_node
+from quad_msgs_py.runtime import EvaluationStream, run_node
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultSchedule
 from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
@@ -66,24 +66,20 @@ class SimNode(Node):
         self.finished = False
         self.exit_code = 0
         self._started = False
-        self._record_all = False
         self._last_faults = None
         self._covariances = odometry_covariances(self.sim.config.noise.variances())
         self._zero_covariances = odometry_covariances([0.0] * 12)
         self._stall_wall_ns = 0
 
-        qos = topics.rclpy_qos
-        self._pub_clock = self.create_publisher(Clock, topics.CLOCK.name, qos(topics.CLOCK))
-        self._pub_sensors = self.create_publisher(Odometry, topics.SENSORS.name, qos(topics.SENSORS))
-        self._pub_truth = self.create_publisher(Odometry, topics.GROUND_TRUTH.name, qos(topics.GROUND_TRUTH))
-        self._pub_forces = self.create_publisher(JointState, topics.ROTOR_FORCES.name, qos(topics.ROTOR_FORCES))
-        self._pub_faults = self.create_publisher(DiagnosticArray, topics.FAULT_STATE.name, qos(topics.FAULT_STATE))
-        self._pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
+        self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
+        self._pub_sensors = intra_process.create_publisher(self, Odometry, topics.SENSORS)
+        self._pub_truth = intra_process.create_publisher(self, Odometry, topics.GROUND_TRUTH)
+        self._pub_forces = intra_process.create_publisher(self, JointState, topics.ROTOR_FORCES)
+        self._pub_faults = intra_process.create_publisher(self, DiagnosticArray, topics.FAULT_STATE)
+        self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         # Hot-path messages travel as serialized bytes (quad_msgs_py.cdr): rclpy's message
         # objects cost more per period than the physics.
-        self._sub_commands = self.create_subscription(
-            JointState, topics.ROTOR_COMMANDS.name, self._on_command, qos(topics.ROTOR_COMMANDS), raw=True
-        )
+        self._sub_commands = intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if self.sim.config.mode is SimMode.LOCKSTEP:
             self._timer = self.create_timer(_START_POLL_S, self._lockstep_tick)
@@ -175,8 +171,11 @@ class SimNode(Node):
 
     def _start(self) -> None:
         self._started = True
-        self._record_all = bool(self.get_parameter("wait_for_all_topics").value)
-        self._stall_wall_ns = self.get_clock().now().nanoseconds
+        everything = bool(self.get_parameter("wait_for_all_topics").value)
+        self._clock_stream, self._truth_stream, self._forces_stream = (
+            EvaluationStream(p, everything) for p in (self._pub_clock, self._pub_truth, self._pub_forces)
+        )
+        self._stall_wall_ns = time.monotonic_ns()
         self._started_wall = time.monotonic()
         self.get_logger().info("graph connected; simulation started")
         self._publish_sample(self.sim.sample())
@@ -188,7 +187,7 @@ class SimNode(Node):
             if self._graph_ready():
                 self._start()
             return
-        waited = (self.get_clock().now().nanoseconds - self._stall_wall_ns) / NS_PER_S
+        waited = (time.monotonic_ns() - self._stall_wall_ns) / NS_PER_S
         if waited > self.get_parameter("stall_warning_s").value:
             self.get_logger().warn(
                 f"lockstep stalled: no valid command for t = {self.sim.stamp_ns / NS_PER_S:.3f} s after {waited:.1f} s wall",
@@ -253,7 +252,7 @@ class SimNode(Node):
         if reason is not None:
             self._report_rejection(reason, stamp, f"forces {list(forces)}")
             return
-        self._stall_wall_ns = self.get_clock().now().nanoseconds
+        self._stall_wall_ns = time.monotonic_ns()
         if self.sim.config.mode is SimMode.LOCKSTEP:
             self._advance()
 
@@ -273,13 +272,12 @@ class SimNode(Node):
         # per-sample check, a CI run under load once recorded /clock with two gaps of
         # 50-80 samples while every other stream was complete (cause not pinned down).
         ns = sample.stamp_ns
-        everything = self._record_all
-        if everything or self._pub_clock.get_subscription_count():
+        if self._clock_stream.wanted():
             self._pub_clock.publish(encode_clock(ns))
         self._pub_sensors.publish(encode_odometry(sample.measured, ns, self._covariances))
-        if everything or self._pub_truth.get_subscription_count():
+        if self._truth_stream.wanted():
             self._pub_truth.publish(encode_odometry(sample.true_state, ns, self._zero_covariances))
-        if everything or self._pub_forces.get_subscription_count():
+        if self._forces_stream.wanted():
             self._pub_forces.publish(encode_rotor_forces(sample.rotor_forces, ns))
         conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
         if conditions != self._last_faults:

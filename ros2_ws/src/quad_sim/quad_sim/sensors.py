@@ -120,10 +120,13 @@ class SensorModel:
         x = np.asarray(true_state, dtype=float)
         if x.shape != (STATE_SIZE,):
             raise ValueError(f"SensorModel.measure: expected a state of shape ({STATE_SIZE},), got {x.shape}")
-        if not self._line:
-            self._line.extend([x.copy()] * self._line.maxlen)
-        else:
-            self._line.append(x.copy())
-        measured = self._line[0] + self._sigma * self._rng.standard_normal(STATE_SIZE)
+        if self.delay_samples:
+            # The line keeps copies: the caller may reuse its array for the next sample.
+            if not self._line:
+                self._line.extend([x.copy()] * self._line.maxlen)
+            else:
+                self._line.append(x.copy())
+            x = self._line[0]
+        measured = x + self._sigma * self._rng.standard_normal(STATE_SIZE)
         measured[2] = wrap_angle(float(measured[2]))
         return measured

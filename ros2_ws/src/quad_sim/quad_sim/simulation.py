@@ -221,20 +221,21 @@ class Simulation:
         """
         if self.finished:
             return RejectReason.FINISHED  # answers to the final sample are expected; not counted
-        reason = self._check(stamp_ns, forces)
+        try:
+            command = validate_rotor_command(forces)
+        except CommandError as exc:
+            reason = RejectReason(exc.reason)
+        else:
+            reason = self._check_stamp(stamp_ns)
         if reason is not None:
             self.rejected[reason] += 1
             return reason
-        self._command = tuple(float(f) for f in forces)
+        self._command = command
         self._last_accepted_ns = stamp_ns
         self.accepted += 1
         return None
 
-    def _check(self, stamp_ns: int, forces: Sequence[float]) -> RejectReason | None:
-        try:
-            validate_rotor_command(forces)
-        except CommandError as exc:
-            return RejectReason(exc.reason)
+    def _check_stamp(self, stamp_ns: int) -> RejectReason | None:
         if stamp_ns > self.stamp_ns:
             return RejectReason.FUTURE
         if self.config.mode is SimMode.LOCKSTEP:

@@ -82,6 +82,8 @@ def test_fault_precedence_and_states():
     assert kinds == [FaultKind.LOSS_OF_EFFECTIVENESS, FaultKind.LOSS_OF_CONTROL, FaultKind.LOSS_OF_MOTOR]
     assert faults.motor_state(3, 6.0).stuck_force == 1.0
     assert all(s.kind is FaultKind.HEALTHY for s in faults.states(6.0)[:2])
+    for t in (0.0, 5.0, 6.0, 8.0, 8.5, 9.0, 12.0):
+        assert faults.states(t) == tuple(faults.motor_state(m, t) for m in (1, 2, 3, 4))
     assert faults.onsets() == ((3, 5.0), (3, 8.0))
     with pytest.raises(ParameterError, match="more than one loss-of-effectiveness"):
         FaultSchedule((LossOfEffectiveness(1, EffectivenessProfile.constant(0.5)),) * 2)
@@ -108,6 +110,28 @@ def test_faults_act_on_the_rotor_input_through_the_lag():
     assert f[1] == pytest.approx(0.3 + (h - 0.3) * decay, rel=1e-9)
     assert f[2] == pytest.approx(h * math.exp(-0.5), rel=1e-9)  # off from 0.1 s
     assert f[3] == pytest.approx(h, rel=1e-12)
+
+
+def test_faults_changing_inside_a_control_period_act_from_their_sub_step():
+    # A 4 ms step integrates 4 sub-steps; a fault that starts, ramps or ends between them
+    # must act from its own sub-step, as if the period were flown in 1 ms steps.
+    faults = FaultSchedule(
+        (
+            LossOfEffectiveness(1, EffectivenessProfile.ramp(0.0015, 0.0065, 1.0, 0.4)),
+            LossOfMotor(2, IntermittentSchedule.from_pairs([[0.002, 0.007]])),
+            LossOfControl(4, 0.2, IntermittentSchedule.from_pairs([[0.003, 0.005]])),
+        )
+    )
+    coarse, fine = Plant(faults=faults), Plant(faults=faults)
+    commands = [1.0, 1.4, 0.9, 1.2]
+    for k in range(3):
+        coarse.time = fine.time = k * 0.004
+        coarse.step(commands, 0.004)
+        for i in range(4):
+            fine.time = k * 0.004 + i * 0.001
+            fine.step(commands, 0.001)
+    np.testing.assert_allclose(coarse.rotor_forces, fine.rotor_forces, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(coarse.state, fine.state, rtol=0, atol=1e-15)
 
 
 def test_fault_config_parsing_and_errors():

@@ -1,0 +1,210 @@
+"""Intra-process delivery between the nodes of one rclpy context (rclpy has none of its own).
+
+rclcpp's ``use_intra_process_comms`` hands a message from a publisher to the
+subscriptions of the same process without going through DDS; rclpy has no
+equivalent, and for quadft's in-process graph the DDS round trip through the
+executor costs more per control period than the nodes' own work. This module
+gives the nodes that equivalent. :class:`quad_bringup.in_process.InProcessLaunch`
+installs an :class:`IntraProcessBus` on its context; the nodes create their
+endpoints with :func:`create_publisher` / :func:`create_subscription`, which are
+plain rclpy endpoints when no bus is installed (every multi-process run, every
+test graph spun without the launcher).
+
+With a bus:
+
+- **Every endpoint still exists in DDS**, so the graph is what it would be without
+  the bus: endpoint counts, matching, ready checks, other processes' tools.
+- **Publishing** queues the message for each subscription of the bus on that topic
+  and sends it over DDS only while a subscription outside the bus is matched
+  (more matched subscriptions than the bus holds for the topic; looked up at most
+  every :data:`MATCH_CHECK_S`, so a reader in another process is served within that
+  much of its matching).
+- **Receiving**: a bus subscription ignores what DDS delivers on a topic that has a
+  publisher on the bus: those are the DDS copies of messages it already got. On
+  such a topic, publishers in other processes are therefore not heard; on a topic
+  with no publisher on the bus, DDS delivers as usual.
+- **Transient-local topics** bypass the bus: a late subscriber needs the writer's
+  history, which only DDS keeps.
+- **Order and dispatch**: one FIFO queue per bus, emptied by whoever spins the
+  nodes (:meth:`IntraProcessBus.dispatch`, between executor turns, in slices of at
+  most :data:`SLICE_S` of wall time so that timers and DDS events are served in
+  between; rclpy's events executor supports no guard conditions to do it from
+  inside). A message published as bytes
+  reaches a subscription that wants objects deserialised (and vice versa), once
+  per publish.
+
+Results do not depend on it: quadft's lockstep nodes pair their inputs by stamp,
+never by arrival order (``tests`` fly the same graph both ways and compare).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from quad_msgs_py.topics import Durability, Topic, rclpy_qos
+
+SLICE_S = 0.02  # wall time [s] the bus may run callbacks before the executor gets a turn (a turn costs 0.3-1.5 ms)
+MATCH_CHECK_S = 0.05  # wall time [s] between looks at a bus publisher's matched DDS subscriptions
+
+_BUSES: dict[int, "IntraProcessBus"] = {}  # by id() of the rclpy Context
+
+
+@dataclass(frozen=True)
+class _LocalSubscription:
+    msg_type: type
+    callback: Callable[[Any], None]
+    raw: bool
+
+
+class IntraProcessBus:
+    """The in-process endpoints of one rclpy context and their message queue."""
+
+    def __init__(self) -> None:
+        self._subscriptions: dict[str, list[_LocalSubscription]] = {}
+        self._publishers: dict[str, int] = {}
+        self._queue: deque[tuple[Callable[[Any], None], Any]] = deque()
+        self.delivered = 0
+
+    def has_publisher(self, topic: str) -> bool:
+        """True when a publisher on the bus sends on `topic`."""
+        return self._publishers.get(topic, 0) > 0
+
+    def subscription_count(self, topic: str) -> int:
+        """Subscriptions on the bus for `topic`."""
+        return len(self._subscriptions.get(topic, ()))
+
+    def add_publisher(self, topic: str) -> None:
+        self._publishers[topic] = self._publishers.get(topic, 0) + 1
+
+    def add_subscription(self, topic: str, subscription: _LocalSubscription) -> None:
+        self._subscriptions.setdefault(topic, []).append(subscription)
+
+    def publish(self, topic: str, data: Any) -> None:
+        """Queue `data` (serialized bytes or a message object) for every bus subscription on `topic`."""
+        subscriptions = self._subscriptions.get(topic)
+        if not subscriptions:
+            return
+        converted = None
+        for sub in subscriptions:
+            if sub.raw == isinstance(data, bytes):
+                self._queue.append((sub.callback, data))
+            else:
+                if converted is None:
+                    converted = _convert(data, sub.msg_type)
+                self._queue.append((sub.callback, converted))
+
+    def dispatch(self, budget_s: float = SLICE_S) -> bool:
+        """Run queued callbacks, oldest first (with what they queue), for up to `budget_s` [s] of wall time.
+
+        Returns
+        -------
+        bool
+            True when messages are still queued.
+        """
+        queue = self._queue
+        deadline = time.perf_counter() + budget_s
+        while queue:
+            callback, data = queue.popleft()
+            callback(data)
+            self.delivered += 1
+            if time.perf_counter() > deadline:
+                break
+        return bool(queue)
+
+
+def spin_once(executor, bus: IntraProcessBus | None, timeout_sec: float) -> None:
+    """One turn of a spin loop over nodes with `bus` (or None): a slice of the bus's queue, else the executor.
+
+    While messages stay queued the executor gets a non-blocking turn between slices
+    (timers, DDS events); with none queued it waits up to `timeout_sec` [s] for work.
+    """
+    if bus is not None and bus.dispatch():
+        executor.spin_once(timeout_sec=0)
+    else:
+        executor.spin_once(timeout_sec=timeout_sec)
+
+
+def _convert(data: Any, msg_type: type) -> Any:
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    return deserialize_message(data, msg_type) if isinstance(data, bytes) else serialize_message(data)
+
+
+def install_bus(context) -> IntraProcessBus:
+    """Install a bus on `context` (before the nodes that use it are created); returns it.
+
+    Whoever spins the context's nodes must call :meth:`IntraProcessBus.dispatch`.
+    """
+    key = id(context)
+    if key in _BUSES:
+        raise RuntimeError("an intra-process bus is installed on this context already")
+    _BUSES[key] = bus = IntraProcessBus()
+    return bus
+
+
+def uninstall_bus(context) -> None:
+    """Remove the bus of `context` (when its nodes are destroyed); no-op without one."""
+    _BUSES.pop(id(context), None)
+
+
+def bus_of(context) -> IntraProcessBus | None:
+    """The bus installed on `context`, or None."""
+    return _BUSES.get(id(context))
+
+
+class _BusPublisher:
+    """A DDS publisher whose messages also (or only) go to the bus; otherwise an rclpy ``Publisher``."""
+
+    def __init__(self, dds, bus: IntraProcessBus, topic: str) -> None:
+        self._dds, self._bus, self._topic = dds, bus, topic
+        self._external = False
+        self._checked_at = -MATCH_CHECK_S
+        bus.add_publisher(topic)
+
+    def publish(self, data: Any) -> None:
+        """Deliver `data` (bytes or message) on the bus, and over DDS to subscriptions outside it."""
+        self._bus.publish(self._topic, data)
+        now = time.perf_counter()
+        if now - self._checked_at >= MATCH_CHECK_S:
+            self._external = self._dds.get_subscription_count() > self._bus.subscription_count(self._topic)
+            self._checked_at = now
+        if self._external:
+            self._dds.publish(data)
+
+    def __getattr__(self, name: str) -> Any:  # topic_name, get_subscription_count, wait_for_all_acked, ...
+        return getattr(self._dds, name)
+
+
+def create_publisher(node, msg_type: type, topic: Topic):
+    """A publisher of `msg_type` on `topic` (name and QoS from the contract), on the node's bus if any."""
+    dds = node.create_publisher(msg_type, topic.name, rclpy_qos(topic))
+    bus = bus_of(node.context)
+    if bus is None or topic.qos.durability is Durability.TRANSIENT_LOCAL:
+        return dds
+    return _BusPublisher(dds, bus, topic.name)
+
+
+def create_subscription(node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False, depth: int | None = None):
+    """A subscription to `topic` calling `callback(message or bytes)`, on the node's bus if any.
+
+    `depth` overrides the contract's history depth for this reader (a recorder
+    buffers more while it catches up; history depth does not affect matching).
+    Returns the rclpy ``Subscription`` (its DDS side).
+    """
+    qos = rclpy_qos(topic)
+    if depth is not None:
+        qos.depth = depth
+    bus = bus_of(node.context)
+    if bus is None or topic.qos.durability is Durability.TRANSIENT_LOCAL:
+        return node.create_subscription(msg_type, topic.name, callback, qos, raw=raw)
+    name = topic.name
+
+    def from_dds(data: Any) -> None:
+        if not bus.has_publisher(name):
+            callback(data)
+
+    bus.add_subscription(name, _LocalSubscription(msg_type, callback, raw))
+    return node.create_subscription(msg_type, name, from_dds, qos, raw=raw)
