@@ -39,11 +39,6 @@ NODE_NAME = "recorder"
 _QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
 _GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
 _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
-# Reader history per recorded topic [messages]: the contract's 1000 is 4 s at 250 Hz, but a
-# lockstep flight runs several times faster than real time, and a recorder starved of CPU
-# for ~1.5 s (a loaded CI machine) lost samples from its full KEEP_LAST queue. 10000 is 40
-# simulated seconds, at most ~7 MB per topic while it catches up.
-READER_DEPTH = 10000
 
 
 def extra_topic(spec: str) -> topics.Topic:
@@ -99,7 +94,7 @@ class RecorderNode(Node):
         for topic in recorded:
             write = self._write if topic.name in contract else self._write_on_arrival
             self._recorded[topic.name] = intra_process.create_subscription(
-                self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True, depth=READER_DEPTH
+                self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True
             )
         self._expected = expected
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the node may run on sim time, which stands still until the simulator starts

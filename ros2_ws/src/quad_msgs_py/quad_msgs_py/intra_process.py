@@ -187,16 +187,12 @@ def create_publisher(node, msg_type: type, topic: Topic):
     return _BusPublisher(dds, bus, topic.name)
 
 
-def create_subscription(node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False, depth: int | None = None):
+def create_subscription(node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False):
     """A subscription to `topic` calling `callback(message or bytes)`, on the node's bus if any.
 
-    `depth` overrides the contract's history depth for this reader (a recorder
-    buffers more while it catches up; history depth does not affect matching).
     Returns the rclpy ``Subscription`` (its DDS side).
     """
     qos = rclpy_qos(topic)
-    if depth is not None:
-        qos.depth = depth
     bus = bus_of(node.context)
     if bus is None or topic.qos.durability is Durability.TRANSIENT_LOCAL:
         return node.create_subscription(msg_type, topic.name, callback, qos, raw=raw)

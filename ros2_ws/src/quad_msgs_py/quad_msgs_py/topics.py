@@ -70,10 +70,14 @@ class Topic:
 
 
 # Deep histories: a reliable KEEP_LAST writer overwrites samples a slow reader has
-# not acknowledged yet, and a reader that is not spinning yet drops the oldest.
-# 1000 samples = 4 s at 250 Hz of slack for a recorder; the lockstep loop itself
-# never has more than one sample in flight.
-_STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1000)
+# not acknowledged yet, and a reader that is not taking them drops the oldest. A
+# lockstep flight runs several times faster than real time, so 10000 samples (40 s at
+# 250 Hz) is ~13 s of wall time at 3x: enough for a recorder starved of CPU on a loaded
+# machine, and for Fast DDS to repair a sample its transport dropped (the repair waits
+# for the writer's next heartbeat, every 3 s by default). With 1000, CI runs under load
+# lost samples both ways. Memory is taken only as a reader falls behind. The lockstep
+# loop itself never has more than one sample in flight.
+_STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10000)
 _LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 100)
 
 CLOCK = Topic(
