@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import signal
 import sys
 import time
 from collections import Counter
@@ -254,6 +255,10 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
+def _interrupt(signum, _frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def _with_ros(isolated: bool, body: Callable[[object], int]) -> int:
     """Run `body(context)` on a fresh rclpy context (Jazzy shutdown pattern), isolated if asked."""
     import os
@@ -265,6 +270,10 @@ def _with_ros(isolated: bool, body: Callable[[object], int]) -> int:
     from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
 
     with ExitStack() as stack:
+        # rclpy installs no signal handlers for a context other than the default one, so
+        # SIGTERM would end the process on the spot: make it stop the replay like Ctrl-C.
+        previous = signal.signal(signal.SIGTERM, _interrupt)
+        stack.callback(signal.signal, signal.SIGTERM, previous)
         domain = {}
         if isolated:
             os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises

@@ -170,6 +170,25 @@ def test_quad_replay_command_publishes_and_reports(bag, capfd):
     assert "FAILED: fewer than 1 subscriber(s) on ['/clock', " in capfd.readouterr().err
 
 
+def test_sigterm_stops_a_replay_cleanly(bag):
+    # rclpy installs no signal handler for a non-default context: without quad replay's
+    # own, SIGTERM ended the process on the spot (status 143, nothing cleaned up).
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "quad_bringup.cli", "replay", str(bag), "--rate", "0.05", "--isolated"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert "messages on" in proc.stdout.readline() + proc.stdout.readline()  # started publishing
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == replay.EXIT_INTERRUPTED and "interrupted" in err
+
+
 def test_detector_rerun_reproduces_the_recorded_decisions(bag, run_dir, tmp_path):
     parameters = resolve_parameters(bag)
     assert parameters.source == str(run_dir / "params" / "quad_fdd.yaml")
