@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 
 import pytest
 import rclpy
@@ -36,6 +37,19 @@ class Outsider:
         rclpy.try_shutdown(context=self.context)
 
 
+@contextmanager
+def local_node_and_outsider(name: str):
+    """(graph with a bus, a node on it, an :class:`Outsider` on the graph's domain); all torn down after."""
+    with isolated_graph(intra_process=True) as graph:
+        outsider = Outsider(graph.domain_id)
+        try:
+            node = rclpy.create_node(name, context=graph.context)
+            graph.add(node)
+            yield graph, node, outsider
+        finally:
+            outsider.close()
+
+
 def spin_both(graph, outsider: Outsider, predicate, timeout_s: float = 10.0) -> None:
     deadline = time.monotonic() + timeout_s
     while not predicate():
@@ -60,50 +74,37 @@ def test_bus_delivers_in_process_without_dds_and_converts_bytes_to_messages():
         assert [decode_rotor_forces(r) for r in raw] == [(k, (1.0, 2.0, 3.0, float(k))) for k in range(5)]
         assert [tuple(m.effort) for m in objects] == [(1.0, 2.0, 3.0, float(k)) for k in range(5)]
         # Nothing went over DDS: spinning the executor delivers no copy.
-        graph.spin_until(lambda: True, timeout_s=1)
         for _ in range(20):
             graph.executor.spin_once(timeout_sec=0.01)
         assert len(raw) == 5 and len(objects) == 5
 
 
 def test_dds_copy_reaches_other_processes_once_and_local_subscribers_get_no_duplicate():
-    with isolated_graph(intra_process=True) as graph:
-        outsider = Outsider(graph.domain_id)
-        try:
-            node = rclpy.create_node("local", context=graph.context)
-            graph.add(node)
-            local, remote = [], []
-            intra_process.create_subscription(node, JointState, STREAM, local.append, raw=True)
-            pub = intra_process.create_publisher(node, JointState, STREAM)
-            outsider.node.create_subscription(JointState, STREAM.name, remote.append, topics.rclpy_qos(STREAM), raw=True)
-            spin_both(graph, outsider, lambda: pub.get_subscription_count() == 2)
-            for k in range(10):
-                pub.publish(encode_rotor_forces((0.5,) * 4, k))
-            spin_both(graph, outsider, lambda: len(remote) == 10)
-            for _ in range(20):
-                spin_both(graph, outsider, lambda: True)
-                graph.executor.spin_once(timeout_sec=0.01)
-            assert [decode_rotor_forces(r)[0] for r in local] == list(range(10))
-            assert [decode_rotor_forces(r)[0] for r in remote] == list(range(10))
-        finally:
-            outsider.close()
+    with local_node_and_outsider("local") as (graph, node, outsider):
+        local, remote = [], []
+        intra_process.create_subscription(node, JointState, STREAM, local.append, raw=True)
+        pub = intra_process.create_publisher(node, JointState, STREAM)
+        outsider.node.create_subscription(JointState, STREAM.name, remote.append, topics.rclpy_qos(STREAM), raw=True)
+        spin_both(graph, outsider, lambda: pub.get_subscription_count() == 2)
+        for k in range(10):
+            pub.publish(encode_rotor_forces((0.5,) * 4, k))
+        spin_both(graph, outsider, lambda: len(remote) == 10)
+        for _ in range(20):  # give a DDS copy to the local subscriber time to show up
+            intra_process.spin_once(graph.executor, graph.bus, 0.01)
+            outsider.executor.spin_once(timeout_sec=0.01)
+        assert [decode_rotor_forces(r)[0] for r in local] == list(range(10))
+        assert [decode_rotor_forces(r)[0] for r in remote] == list(range(10))
 
 
 def test_topic_without_a_local_publisher_is_heard_over_dds():
-    with isolated_graph(intra_process=True) as graph:
-        outsider = Outsider(graph.domain_id)
-        try:
-            node = rclpy.create_node("listener", context=graph.context)
-            graph.add(node)
-            heard = []
-            sub = intra_process.create_subscription(node, JointState, STREAM, heard.append, raw=True)
-            pub = outsider.node.create_publisher(JointState, STREAM.name, topics.rclpy_qos(STREAM))
-            spin_both(graph, outsider, lambda: sub.get_publisher_count() == 1 and pub.get_subscription_count() == 1)
-            pub.publish(encode_rotor_forces((1.0,) * 4, 7))
-            spin_both(graph, outsider, lambda: len(heard) == 1)
-            assert decode_rotor_forces(heard[0]) == (7, (1.0,) * 4)
-        finally:
-            outsider.close()
+    with local_node_and_outsider("listener") as (graph, node, outsider):
+        heard = []
+        sub = intra_process.create_subscription(node, JointState, STREAM, heard.append, raw=True)
+        pub = outsider.node.create_publisher(JointState, STREAM.name, topics.rclpy_qos(STREAM))
+        spin_both(graph, outsider, lambda: sub.get_publisher_count() == 1 and pub.get_subscription_count() == 1)
+        pub.publish(encode_rotor_forces((1.0,) * 4, 7))
+        spin_both(graph, outsider, lambda: len(heard) == 1)
+        assert decode_rotor_forces(heard[0]) == (7, (1.0,) * 4)
 
 
 def test_transient_local_topics_bypass_the_bus_so_late_subscribers_get_the_history():
