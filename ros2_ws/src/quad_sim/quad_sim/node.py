@@ -70,6 +70,7 @@ class SimNode(Node):
         self._covariances = odometry_covariances(self.sim.config.noise.variances())
         self._zero_covariances = odometry_covariances([0.0] * 12)
         self._stall_wall_ns = 0
+        self._ended_wall: float | None = None
 
         self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
         self._pub_sensors = intra_process.create_publisher(self, Odometry, topics.SENSORS)
@@ -223,6 +224,7 @@ class SimNode(Node):
         # up to linger_s of wall time, before letting the process end. Polling rather
         # than blocking keeps the executor free to deliver to in-process subscribers.
         self._timer.cancel()
+        self._ended_wall = time.monotonic()  # the flight's wall time excludes the linger below
         deadline = time.monotonic() + self.get_parameter("linger_s").value
         publishers = (self._pub_clock, self._pub_sensors, self._pub_truth, self._pub_forces, self._pub_faults, self._pub_diag)
 
@@ -288,8 +290,10 @@ class SimNode(Node):
 
     @property
     def flight_wall_s(self) -> float:
-        """Wall time [s] since the first sample (0 before the start)."""
-        return time.monotonic() - self._started_wall if self._started else 0.0
+        """Wall time [s] from the first sample to the last, or to now while flying (0 before the start)."""
+        if not self._started:
+            return 0.0
+        return (self._ended_wall if self._ended_wall is not None else time.monotonic()) - self._started_wall
 
     def _publish_status(self) -> None:
         sim = self.sim
