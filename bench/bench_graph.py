@@ -43,7 +43,7 @@ from quad_bringup.in_process import InProcessLaunch
 from quad_bringup.launcher import Launch, NodeSpec
 from quad_bringup.run import graph
 from quad_bringup.scenario import scenario_from_mapping
-from quad_msgs_py.runtime import EXECUTOR_ENV
+from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 
 
 def scenario(duration: float):
@@ -220,7 +220,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per flight")
     parser.add_argument("--repeats", type=int, default=2)
-    parser.add_argument("--kinds", nargs="+", default=["events", "single"], choices=["events", "single"])
+    parser.add_argument("--kinds", nargs="+", default=list(EXECUTORS), choices=EXECUTORS)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     rows: dict[str, list[float]] = {"no ROS (baseline: the Python work alone)": [without_ros(args.duration) for _ in range(args.repeats)]}

@@ -28,6 +28,7 @@ from rosbags.interfaces import QosDurability, QosReliability
 
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.topics import Durability, QosSpec, Reliability, Topic
 
 NS_PER_S = 1_000_000_000
@@ -224,17 +225,10 @@ class ReplayBag:
                 for connection, stamp, raw in reader.messages(connections=wanted):
                     if clock is not None and stamp != last_clock:
                         last_clock = stamp
-                        yield BagMessage(clock.row.name, stamp, clock_cdr(stamp), _CLOCK_TYPE)
+                        yield BagMessage(clock.row.name, stamp, encode_clock(stamp), _CLOCK_TYPE)
                     yield BagMessage(by_source[connection.topic].row.name, stamp, bytes(raw), connection.msgtype)
         except _BAG_ERRORS as exc:
             raise BagReplayError(f"{self.path}: damaged bag data: {_one_line(exc)}") from None
-
-
-def clock_cdr(stamp_ns: int) -> bytes:
-    """A serialized ``rosgraph_msgs/msg/Clock`` holding `stamp_ns` [ns]."""
-    store = jazzy_typestore()
-    time = store.types["builtin_interfaces/msg/Time"](sec=stamp_ns // NS_PER_S, nanosec=stamp_ns % NS_PER_S)
-    return bytes(store.serialize_cdr(store.types[_CLOCK_TYPE](clock=time), _CLOCK_TYPE))
 
 
 def wall_offset_s(stamp_ns: int, start_ns: int, rate: float) -> float:

@@ -167,12 +167,10 @@ class RecorderNode(Node):
 
 
 def _message_class(type_name: str):
-    package, _, name = type_name.split("/")
     try:
-        module = __import__(f"{package}.msg", fromlist=[name])
-        return getattr(module, name)
-    except (ImportError, AttributeError):
-        raise RecorderError(f"{NODE_NAME}: message type {type_name!r} is not installed for rclpy") from None
+        return topics.message_class(type_name)
+    except LookupError as exc:
+        raise RecorderError(f"{NODE_NAME}: {exc}") from None
 
 
 #: The node class, for :mod:`quad_bringup.in_process`.

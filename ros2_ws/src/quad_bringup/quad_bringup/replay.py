@@ -30,7 +30,6 @@ the module itself stays importable without ROS.
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import signal
 import sys
@@ -96,11 +95,10 @@ def message_class(type_name: str, bag: ReplayBag):
     BagReplayError
         Its package is not installed in this environment.
     """
-    package, _, name = type_name.rpartition("/")
     try:
-        return getattr(importlib.import_module(package.replace("/", ".")), name)
-    except (ImportError, AttributeError, ValueError):
-        raise BagReplayError(f"{bag.path}: message type {type_name} is not installed here (cannot publish it)") from None
+        return topics.message_class(type_name)
+    except LookupError as exc:
+        raise BagReplayError(f"{bag.path}: {exc} (cannot publish it)") from None
 
 
 class Replayer:

@@ -96,11 +96,10 @@ def main(argv: list[str] | None = None) -> int:
     run_dir.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, run_dir / "scenario.yaml")
     if args.in_process:
-        from quad_bringup.in_process import InProcessLaunch
-
-        launch = InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        from quad_bringup.in_process import InProcessLaunch as launch_class
     else:
-        launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        launch_class = Launch
+    launch = launch_class(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
     except LaunchError as exc:

@@ -33,6 +33,16 @@ def metadata(bag: Path) -> dict:
     return yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
 
 
+def record(path: Path, storage: str, periods: int) -> tuple[BagRecorder, list[tuple[str, int, bytes]]]:
+    """A closed bag of `periods` control periods of every contract topic; the recorder and what it was sent."""
+    sent = flight_sequence(periods)
+    bag = BagRecorder(path, storage)
+    for topic, _, raw in sent:
+        bag.write(topic, raw)
+    bag.close()
+    return bag, sent
+
+
 def snapshot(bag: Path, dst: Path) -> Path:
     """What a hard kill would leave now: the bag's files as the kernel has them."""
     shutil.copytree(bag, dst)
@@ -44,11 +54,7 @@ def snapshot(bag: Path, dst: Path) -> Path:
 
 @pytest.mark.parametrize("storage", STORAGES)
 def test_every_contract_topic_reads_back_message_for_message(tmp_path, storage):
-    sent = flight_sequence(25)
-    bag = BagRecorder(tmp_path / "bag", storage)
-    for topic, _, raw in sent:
-        bag.write(topic, raw)
-    bag.close()
+    bag, sent = record(tmp_path / "bag", storage, 25)
     bag.close()  # idempotent
     assert read_back(tmp_path / "bag") == sent
     with AnyReader([tmp_path / "bag"], default_typestore=STORE) as reader:
@@ -64,11 +70,7 @@ def test_metadata_is_what_ros2_bag_info_reads(tmp_path, storage):
     # rosbag2 Jazzy (metadata version 9, rosbag2_storage/yaml.hpp) reads these keys with
     # yaml-cpp `as<>`: a missing one fails `ros2 bag info`; offered_qos_profiles is a YAML
     # list of profiles with enum names (v8 and earlier: one YAML string with numbers).
-    sent = flight_sequence(10)
-    bag = BagRecorder(tmp_path / "bag", storage)
-    for topic, _, raw in sent:
-        bag.write(topic, raw)
-    bag.close()
+    _, sent = record(tmp_path / "bag", storage, 10)
     info = metadata(tmp_path / "bag")
     data_file = f"bag{'.mcap' if storage == 'mcap' else '.db3'}"
     assert info["version"] == 9 and info["storage_identifier"] == storage and info["ros_distro"] == "rosbags"

@@ -17,13 +17,14 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Writer
 
 from quad_bringup import replay
-from quad_bringup.bag_replay import BagReplayError, ReplayBag, clock_cdr, parse_remap, wall_offset_s
+from quad_bringup.bag_replay import BagReplayError, ReplayBag, parse_remap, wall_offset_s
 from quad_bringup.fdd_rerun import FddRerunError, load_parameter_file, rerun_fdd, resolve_parameters
 from quad_bringup.recorder import BagRecorder
 from quad_bringup.replay import Replayer, message_class, replay_through_fdd_node
 from quad_bringup.run import main as quad_run
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.testing import isolated_graph
 
 pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
@@ -270,7 +271,7 @@ def test_a_foreign_bag_replays_with_a_synthesised_clock_but_has_no_detector_run(
     assert [(m.topic, m.stamp_ns) for m in replayed.messages()] == [
         (topics.CLOCK.name, 1_000_000_000), ("/chatter", 1_000_000_000), (topics.CLOCK.name, 2_000_000_000), ("/chatter", 2_000_000_000),
     ]
-    assert next(replayed.messages()).raw == clock_cdr(1_000_000_000)
+    assert next(replayed.messages()).raw == encode_clock(1_000_000_000)
     assert replay.main([str(foreign), "--through", "fdd"]) == 2
     err = capfd.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith(f"quad replay: {foreign}: no /quad/sensors/odom, /quad/rotor_commands, /quad/fdd/decision")

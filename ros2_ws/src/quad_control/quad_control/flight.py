@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quad_control.flight_controller import FlightController
+from quad_control.flight_controller import FlightController, Reference
 from quad_control.inner_loop import FAULTY, HEALTHY, MODES, InnerLoop, InnerLoopOptions, Problem
 from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import VelocityLoop
@@ -49,7 +49,6 @@ from quad_sim.sensors import NoiseSpec, SensorModel
 #: Committed gain files of this package.
 
 ModeSignal = Callable[[float, np.ndarray], str]
-Reference = Callable[[float], Sequence[float]]
 
 #: Seed 6.6.2: motor 3 is off over these intervals [s].
 ILOM_FAULT_INTERVALS = ((20.0, 39.0), (45.0, 60.0), (75.0, 85.0), (92.0, 104.0), (107.0, 110.0), (114.0, 120.0))

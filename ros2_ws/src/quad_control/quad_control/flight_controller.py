@@ -27,7 +27,7 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, Problem
-from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
+from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import AttitudeSetpoint, VelocityLoop
 from quad_control.switching_supervisor import SwitchingCertificate, SwitchingSupervisor, SwitchingViolation
 from quad_control.synthesis.design import Design
@@ -115,7 +115,7 @@ class FlightController:
     @staticmethod
     def certificate_of(design: Design) -> SwitchingCertificate:
         """The switching certificate of an inner-loop design (chapter-7 rules are state-dependent)."""
-        return SwitchingCertificate.from_design(design, state_dependent=design.model == "ch7_augmented_rotational")
+        return SwitchingCertificate.from_design(design, state_dependent=design.model == AUGMENTED_MODEL)
 
     @property
     def reads_fault_mode(self) -> bool:

@@ -117,7 +117,6 @@ class ControllerNode(Node):
             )
         except ValueError as exc:
             raise ParameterError(f"{NODE_NAME}: {exc}") from None
-        self.inner = inner
         self._timeout_s = value("decision_timeout_s")
         self._period_ns = round(self.core.dt * NS_PER_S)
         self._samples: dict[int, object] = {}

@@ -204,8 +204,11 @@ _ODOMETRY_POSE, _ODOMETRY_POSE_AT = _doubles(7), _ODOMETRY.size - 85 * 8
 _ODOMETRY_TWIST, _ODOMETRY_TWIST_AT = _doubles(6), _ODOMETRY_POSE_AT + (7 + 36) * 8
 
 
-def encode_odometry(state: Sequence[float], ns: int, covariances: tuple[np.ndarray, np.ndarray] | None = None) -> bytes:
-    """Serialized ``nav_msgs/Odometry`` of a 12-state, as :func:`quad_msgs_py.conversions.state_to_odometry` builds it."""
+def encode_odometry(state: Sequence[float], ns: int, covariances: tuple[Sequence[float], Sequence[float]] | None = None) -> bytes:
+    """Serialized ``nav_msgs/Odometry`` of a 12-state, as :func:`quad_msgs_py.conversions.state_to_odometry` builds it.
+
+    `covariances` (pose, twist; 36 each) default to zeros; pass tuples when they never change (arrays are converted per call).
+    """
     position, orientation, linear, angular = odometry_fields(state)
     if covariances is None:
         pose_cov = twist_cov = _ZEROS36

@@ -64,22 +64,23 @@ class IntraProcessBus:
 
     def __init__(self) -> None:
         self._subscriptions: dict[str, list[_LocalSubscription]] = {}
-        self._publishers: dict[str, int] = {}
+        self._published: set[str] = set()  # topics with a publisher on the bus
         self._queue: deque[tuple[Callable[[Any], None], Any]] = deque()
-        self.delivered = 0
 
     def has_publisher(self, topic: str) -> bool:
         """True when a publisher on the bus sends on `topic`."""
-        return self._publishers.get(topic, 0) > 0
+        return topic in self._published
 
     def subscription_count(self, topic: str) -> int:
         """Subscriptions on the bus for `topic`."""
         return len(self._subscriptions.get(topic, ()))
 
     def add_publisher(self, topic: str) -> None:
-        self._publishers[topic] = self._publishers.get(topic, 0) + 1
+        """Register a bus publisher on `topic` (from then on DDS copies on it are ignored)."""
+        self._published.add(topic)
 
     def add_subscription(self, topic: str, subscription: _LocalSubscription) -> None:
+        """Register a bus subscription on `topic`."""
         self._subscriptions.setdefault(topic, []).append(subscription)
 
     def publish(self, topic: str, data: Any) -> None:
@@ -109,7 +110,6 @@ class IntraProcessBus:
         while queue:
             callback, data = queue.popleft()
             callback(data)
-            self.delivered += 1
             if time.perf_counter() > deadline:
                 break
         return bool(queue)

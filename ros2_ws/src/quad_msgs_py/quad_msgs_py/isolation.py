@@ -8,6 +8,7 @@ ends when its holder closes it or its process exits (the kernel drops the lock).
 from __future__ import annotations
 
 import fcntl
+import itertools
 import os
 import tempfile
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from pathlib import Path
 # the default domain 0 and below the ephemeral port range.
 DOMAIN_RANGE = range(1, 101)
 LEASE_DIR = Path(tempfile.gettempdir()) / "quadft-domain-leases"
+_LEASES = itertools.count()  # leases taken by this process
 ISOLATION_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "RMW_IMPLEMENTATION": "rmw_fastrtps_cpp"}
 
 
@@ -48,7 +50,10 @@ def lease_domain_id() -> DomainLease:
         Every id is leased by other graphs on this machine.
     """
     LEASE_DIR.mkdir(parents=True, exist_ok=True)
-    start = os.getpid() % len(DOMAIN_RANGE)  # spread concurrent callers over the range
+    # Spread concurrent callers over the range, and move on at each lease: a domain just
+    # released may still hold a killed graph's Fast DDS shared-memory ports, and a test
+    # graph reusing it at once was seen to match endpoints that then exchanged nothing.
+    start = (os.getpid() + next(_LEASES)) % len(DOMAIN_RANGE)
     ids = list(DOMAIN_RANGE)
     for domain_id in ids[start:] + ids[:start]:
         fd = os.open(LEASE_DIR / f"{domain_id}.lock", os.O_CREAT | os.O_RDWR, 0o666)

@@ -7,6 +7,7 @@ topic string. Only standard ``common_interfaces`` messages are used.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from enum import Enum
 
@@ -154,6 +155,21 @@ def topic_table_markdown() -> str:
     for t in ALL_TOPICS:
         rows.append(f"| `{t.name}` | `{t.type_name}` | {t.publisher} | {t.rate} | {t.qos.describe()} | {t.frame} | {t.content} |")
     return "\n".join(rows)
+
+
+def message_class(type_name: str) -> type:
+    """The Python class of ROS 2 interface `type_name` (``pkg/msg/Name``), imported on demand.
+
+    Raises
+    ------
+    LookupError
+        Its package is not installed in this environment.
+    """
+    package, _, name = type_name.rpartition("/")
+    try:
+        return getattr(importlib.import_module(package.replace("/", ".")), name)
+    except (ImportError, AttributeError, ValueError):
+        raise LookupError(f"message type {type_name!r} is not installed here") from None
 
 
 def rclpy_qos(topic: Topic):

@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import decode_rotor_forces, encode_rotor_forces
-from quad_msgs_py.testing import isolated_graph
+from quad_msgs_py.testing import GraphTimeout, isolated_graph
 from quad_msgs_py.topics import Durability, QosSpec, Reliability, Topic
 
 STREAM = topics.ROTOR_COMMANDS
@@ -50,10 +50,11 @@ def local_node_and_outsider(name: str):
             outsider.close()
 
 
-def spin_both(graph, outsider: Outsider, predicate, timeout_s: float = 10.0) -> None:
+def spin_both(graph, outsider: Outsider, predicate, what: str, timeout_s: float = 30.0) -> None:
+    """Spin both participants until `predicate()`; discovery between them can take seconds on a loaded machine."""
     deadline = time.monotonic() + timeout_s
     while not predicate():
-        assert time.monotonic() < deadline, "condition not met in time"
+        assert time.monotonic() < deadline, f"not within {timeout_s} s: {what}"
         intra_process.spin_once(graph.executor, graph.bus, 0.01)
         outsider.executor.spin_once(timeout_sec=0.01)
 
@@ -67,7 +68,10 @@ def test_bus_delivers_in_process_without_dds_and_converts_bytes_to_messages():
         intra_process.create_subscription(sub_node, JointState, STREAM, raw.append, raw=True)
         intra_process.create_subscription(sub_node, JointState, STREAM, objects.append)
         pub = intra_process.create_publisher(pub_node, JointState, STREAM)
-        graph.spin_until(lambda: pub.get_subscription_count() == 2, timeout_s=10)  # both DDS readers exist and match
+        try:
+            graph.spin_until(lambda: pub.get_subscription_count() == 2, timeout_s=30)  # both DDS readers exist and match
+        except GraphTimeout:
+            pytest.fail(f"{pub.get_subscription_count()} matched subscriptions, expected the 2 local ones")
         for k in range(5):
             pub.publish(encode_rotor_forces((1.0, 2.0, 3.0, float(k)), k))
         assert graph.bus.dispatch() is False
@@ -85,10 +89,10 @@ def test_dds_copy_reaches_other_processes_once_and_local_subscribers_get_no_dupl
         intra_process.create_subscription(node, JointState, STREAM, local.append, raw=True)
         pub = intra_process.create_publisher(node, JointState, STREAM)
         outsider.node.create_subscription(JointState, STREAM.name, remote.append, topics.rclpy_qos(STREAM), raw=True)
-        spin_both(graph, outsider, lambda: pub.get_subscription_count() == 2)
+        spin_both(graph, outsider, lambda: pub.get_subscription_count() == 2, "the outsider's subscription matched")
         for k in range(10):
             pub.publish(encode_rotor_forces((0.5,) * 4, k))
-        spin_both(graph, outsider, lambda: len(remote) == 10)
+        spin_both(graph, outsider, lambda: len(remote) == 10, f"10 DDS copies at the outsider (got {len(remote)})")
         for _ in range(20):  # give a DDS copy to the local subscriber time to show up
             intra_process.spin_once(graph.executor, graph.bus, 0.01)
             outsider.executor.spin_once(timeout_sec=0.01)
@@ -101,9 +105,9 @@ def test_topic_without_a_local_publisher_is_heard_over_dds():
         heard = []
         sub = intra_process.create_subscription(node, JointState, STREAM, heard.append, raw=True)
         pub = outsider.node.create_publisher(JointState, STREAM.name, topics.rclpy_qos(STREAM))
-        spin_both(graph, outsider, lambda: sub.get_publisher_count() == 1 and pub.get_subscription_count() == 1)
+        spin_both(graph, outsider, lambda: sub.get_publisher_count() == 1 and pub.get_subscription_count() == 1, "the outsider's publisher matched")
         pub.publish(encode_rotor_forces((1.0,) * 4, 7))
-        spin_both(graph, outsider, lambda: len(heard) == 1)
+        spin_both(graph, outsider, lambda: len(heard) == 1, "the outsider's message heard over DDS")
         assert decode_rotor_forces(heard[0]) == (7, (1.0,) * 4)
 
 

@@ -67,8 +67,9 @@ class SimNode(Node):
         self.exit_code = 0
         self._started = False
         self._last_faults = None
-        self._covariances = odometry_covariances(self.sim.config.noise.variances())
-        self._zero_covariances = odometry_covariances([0.0] * 12)
+        # As tuples once: the encoder would convert the arrays on every sample.
+        self._covariances = tuple(tuple(c.tolist()) for c in odometry_covariances(self.sim.config.noise.variances()))
+        self._zero_covariances = None  # ground truth: all-zero covariances
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
 
