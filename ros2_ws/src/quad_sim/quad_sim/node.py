@@ -72,6 +72,7 @@ class SimNode(Node):
         self._zero_covariances = None  # ground truth: all-zero covariances
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
+        self._max_factor = self.get_parameter("max_lockstep_factor").value
 
         self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
         self._pub_sensors = intra_process.create_publisher(self, Odometry, topics.SENSORS)
@@ -109,6 +110,7 @@ class SimNode(Node):
         declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
+        declare("max_lockstep_factor", 0.0, ParameterDescriptor(description="lockstep: never run faster than this many times real time (0 = as fast as the graph can); set for a recorder in another process, which cannot keep up otherwise", floating_point_range=_float_range(0.0, 1000.0), **fixed))
         declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
         declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
         declare("linger_s", 5.0, ParameterDescriptor(description="after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", floating_point_range=_float_range(0.0, 60.0), **fixed))
@@ -257,7 +259,17 @@ class SimNode(Node):
             return
         self._stall_wall_ns = time.monotonic_ns()
         if self.sim.config.mode is SimMode.LOCKSTEP:
+            self._hold_pace()
             self._advance()
+
+    def _hold_pace(self) -> None:
+        """Lockstep with ``max_lockstep_factor``: wait until the wall clock allows the next period."""
+        factor = self._max_factor
+        if factor > 0:
+            due = self._started_wall + (self.sim.stamp_ns + self.sim.period_ns) / NS_PER_S / factor
+            delay = due - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
 
     def _report_rejection(self, reason: RejectReason, stamp_ns: int, detail: str) -> None:
         self.get_logger().warn(
