@@ -8,8 +8,12 @@ Measures, best of R repeats of N steps each (median and min over the repeats):
   validation, thrust clip + fault inputs, one RK4 step of the 16-state model,
   yaw wrap, loss check, numpy copy of the 12-state returned);
 - the same with two faults configured (fault states evaluated each sub-step);
-- quadft core: ``rk4_step(make_full_derivative(params), x, u, 1e-3)`` alone
-  (plain Python floats), to show how much of ``Plant.step`` is API overhead;
+- quadft kernel: the compiled RK4 step ``make_rk4_integrator(params)(x, u, 1e-3)``
+  alone (what ``Plant.step`` integrates with), to show how much of
+  ``Plant.step`` is API overhead;
+- quadft readable core: ``rk4_step(make_full_derivative(params), x, u, 1e-3)``
+  in plain Python floats, the kernel's bit-for-bit reference, i.e. what the
+  compiling buys;
 - numpy baseline: the same 16-state derivative and RK4 written here with numpy
   arrays (vectorised), plus the same clip; checked against quadft to ~1e-12;
 - RotorPy 3.0.0 ``Multirotor.step`` (hummingbird, cmd_motor_speeds, dt 1e-3,
@@ -41,6 +45,7 @@ from _quadft_path import ensure_importable  # noqa: E402
 IMPORT_SOURCE = ensure_importable()
 
 from quad_sim.dynamics import Plant, make_full_derivative, rk4_step  # noqa: E402
+from quad_sim.rk4_kernel import make_rk4_integrator  # noqa: E402
 from quad_sim.faults import FaultSchedule  # noqa: E402
 from quad_sim.params import VehicleParams  # noqa: E402
 
@@ -199,6 +204,14 @@ def main() -> int:
 
     core = summary(time_loop(core_step, core_reset, commands, args.steps, args.repeats))
 
+    # 2b. the compiled kernel Plant.step integrates with (same arithmetic as 2, bit for bit).
+    integrate = make_rk4_integrator(params)
+
+    def kernel_step(c):
+        core_state["x"] = integrate(core_state["x"], c, DT)
+
+    kernel = summary(time_loop(kernel_step, core_reset, commands, args.steps, args.repeats))
+
     # 3. numpy baseline.
     nplant = NumpyPlant(params)
     numpy_res = summary(time_loop(lambda c: nplant.step(c, DT), lambda: nplant.reset(hover), commands_np, args.steps, args.repeats))
@@ -215,7 +228,8 @@ def main() -> int:
     rows = [
         ("quadft Plant.step (public API)", quadft),
         ("quadft Plant.step, 2 faults configured", faulted),
-        ("quadft core rk4_step + full_derivative", core),
+        ("quadft kernel (compiled RK4 step)", kernel),
+        ("quadft readable rk4_step + full_derivative", core),
         ("numpy baseline (vectorised, this file)", numpy_res),
     ]
     if isinstance(rotorpy, dict):
@@ -225,9 +239,10 @@ def main() -> int:
         print(f"  {name:<44} {res['min']:>12.2f} {res['median']:>10.2f}")
     print()
     print(f"  target  quadft Plant.step <= 30 µs           : {q:.2f} µs -> {'MET' if q <= 30 else 'NOT MET'}")
-    print(f"  Plant.step / core                            : {q / core['min']:.2f}  (API overhead per call {q - core['min']:.2f} µs)")
+    print(f"  Plant.step / kernel                          : {q / kernel['min']:.2f}  (API overhead per call {q - kernel['min']:.2f} µs)")
+    print(f"  readable rk4_step / kernel                   : {core['min'] / kernel['min']:.1f}  (what compiling buys)")
     print(f"  ratio   numpy_us / quadft_us                 : {numpy_res['min'] / q:.2f}")
-    print(f"  ratio   numpy_us / quadft_core_us            : {numpy_res['min'] / core['min']:.2f}")
+    print(f"  ratio   numpy_us / quadft_readable_us        : {numpy_res['min'] / core['min']:.2f}")
     if isinstance(rotorpy, dict):
         r = min(rotorpy["step_us"])
         print(f"  ratio   rotorpy_us / quadft_us               : {r / q:.1f}  (target >= 10 -> {'MET' if r / q >= 10 else 'NOT MET'})")
@@ -242,7 +257,7 @@ def main() -> int:
     elif rotorpy is not None:
         print(f"  {rotorpy}")
     if args.json:
-        args.json.write_text(json.dumps({"quadft": quadft, "faulted": faulted, "core": core, "numpy": numpy_res, "rotorpy": rotorpy, "max_dev": max_dev}, indent=2))
+        args.json.write_text(json.dumps({"quadft": quadft, "faulted": faulted, "kernel": kernel, "core": core, "numpy": numpy_res, "rotorpy": rotorpy, "max_dev": max_dev}, indent=2))
     return 0
 
 

@@ -32,10 +32,11 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE, make_rk4_step
+from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE
 from quad_sim.kinematics import wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
 from quad_sim.params import VehicleParams
+from quad_sim.rk4_kernel import make_rk4_integrator
 from quad_sim.sensors import NoiseSpec
 
 OBSERVER_STATES = STATE_SIZE + 2 * ROTOR_COUNT  # rigid body, rotor forces, input faults
@@ -138,7 +139,7 @@ class ActuatorObserver:
         self.dt = dt
         self.tuning = tuning or ObserverTuning()
         self.gain = observer_gain(params, noise, self.tuning, dt)
-        self._rk4 = make_rk4_step(params)
+        self._integrate = make_rk4_integrator(params)
         self._steps = int(physics_steps)
         self._low, self._high = params.min_rotor_force, params.max_rotor_force
         self.reset()
@@ -171,10 +172,7 @@ class ActuatorObserver:
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
         d = self._z[FULL_STATE_SIZE:]
         u_eff = [a + b for a, b in zip(u, d)]
-        x = self._z[:FULL_STATE_SIZE]
-        h = self.dt / self._steps
-        for _ in range(self._steps):
-            x = self._rk4(x, u_eff, h)
+        x = list(self._integrate(self._z[:FULL_STATE_SIZE], u_eff, self.dt / self._steps, self._steps))
         x[_PSI] = wrap_angle(x[_PSI])
         self._z = x + d
 

@@ -11,8 +11,10 @@ command clipped to the thrust limits and then acted on by any fault (see
 :mod:`quad_sim.faults`). Seed typos fixed here: R33 = cos(theta) cos(phi) in the
 heave equation (4.44, not 4.35) and (I_yy - I_xx) in the yaw equation (4.41, not 4.26).
 
-The core is written in plain Python floats: on 16-element states this is several
-times faster than numpy (array creation dominates), see ``bench/bench_plant.py``.
+The derivatives are written in plain Python floats (on 16-element states several
+times faster than numpy, whose array creation dominates); the integration the
+plant runs on every physics step is the same arithmetic compiled
+(:mod:`quad_sim.rk4_kernel`), see ``bench/bench_plant.py``.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from quad_sim.errors import CommandError, SingularAttitudeError
 from quad_sim.faults import MOTOR_COUNT, FaultSchedule, MotorFaultState
 from quad_sim.kinematics import wrap_angle
 from quad_sim.params import VehicleParams
+from quad_sim.rk4_kernel import make_rk4_integrator
 
 STATE_SIZE = 12
 ROTOR_COUNT = MOTOR_COUNT
@@ -136,7 +139,8 @@ def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
     """One classical Runge-Kutta step of size `h` [s] with input `u` held constant.
 
     The generic form, for any derivative; the plant and the observer use
-    :func:`make_rk4_step`, the same arithmetic specialised to the 16-state model.
+    :func:`quad_sim.rk4_kernel.make_rk4_integrator`, the same arithmetic
+    specialised to the 16-state model and compiled.
     """
     hh = 0.5 * h
     k1 = f(x, u)
@@ -145,94 +149,6 @@ def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
     k4 = f([a + h * b for a, b in zip(x, k3)], u)
     h6 = h / 6.0
     return [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
-
-
-#: ``step(x16, u_eff, h) -> x16``: one RK4 step of the full model (see :func:`make_rk4_step`).
-Rk4Step = Callable[[Sequence[float], Sequence[float], float], list]
-
-
-def make_rk4_step(params: VehicleParams) -> Rk4Step:
-    """Return ``step(x16, u_eff, h) -> x16``: one RK4 step of size `h` [s] of :func:`make_full_derivative`'s model.
-
-    Bit for bit ``rk4_step(make_full_derivative(params), x16, u_eff, h)`` (the same
-    floating-point operations in the same order; ``test_dynamics.py`` checks it), in
-    about half the time: the stages pass scalars instead of building 16-entry lists,
-    and the positions, which no derivative reads, are only summed at the end (their
-    stage derivatives are the stage velocities).
-
-    `x16` is the 12-state followed by the four delivered forces [N]; `u_eff` the four
-    effective rotor inputs [N], held over the step. Returns a new list of 16 floats.
-    """
-    ixx, iyy, izz = params.inertia_xx, params.inertia_yy, params.inertia_zz
-    arm, d, kr = params.arm_length, params.yaw_moment_coefficient, params.rotational_drag
-    inv_m, g = 1.0 / params.mass, params.gravity
-    drag = params.translational_drag * inv_m  # the k_t inv_m product of (4.42)-(4.44), evaluated first there too
-    c_p, c_q, c_r = (izz - iyy) / ixx, (ixx - izz) / iyy, (iyy - ixx) / izz
-    inv_tau = 1.0 / params.rotor_time_constant
-    sin, cos = math.sin, math.cos
-
-    def rates(phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4):
-        # Eqs. (4.36)-(4.44) written as in make_rigid_body_derivative, without the position rows.
-        sf, cf = sin(phi), cos(phi)
-        st, ct = sin(theta), cos(theta)
-        sp, cp = sin(psi), cos(psi)
-        turn = q * sf + r * cf
-        thrust = (f1 + f2 + f3 + f4) * inv_m
-        return (
-            p + turn * st / ct,
-            q * cf - r * sf,
-            turn / ct,
-            (arm * (f4 - f2) - kr * p) / ixx - c_p * q * r,
-            (arm * (f3 - f1) - kr * q) / iyy - c_q * p * r,
-            (d * (f1 - f2 + f3 - f4) - kr * r) / izz - c_r * p * q,
-            thrust * (cf * cp * st + sf * sp) - drag * vx,
-            thrust * (cf * st * sp - cp * sf) - drag * vy,
-            thrust * ct * cf - drag * vz - g,
-        )
-
-    def step(x: Sequence[float], u_eff: Sequence[float], h: float) -> list:
-        phi, theta, psi, p, q, r, px, py, pz, vx, vy, vz, f1, f2, f3, f4 = x
-        u1, u2, u3, u4 = u_eff
-        hh = 0.5 * h
-        # k1 at x (a*: rigid-body rates, l*: rotor-lag rates)
-        a0, a1, a2, a3, a4, a5, a6, a7, a8 = rates(phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4)
-        l1, l2, l3, l4 = (u1 - f1) * inv_tau, (u2 - f2) * inv_tau, (u3 - f3) * inv_tau, (u4 - f4) * inv_tau
-        # k2 at x + h/2 k1 (b*, m*; vx2.. the stage velocities = its position rates)
-        vx2, vy2, vz2 = vx + hh * a6, vy + hh * a7, vz + hh * a8
-        g1, g2, g3, g4 = f1 + hh * l1, f2 + hh * l2, f3 + hh * l3, f4 + hh * l4
-        b0, b1, b2, b3, b4, b5, b6, b7, b8 = rates(phi + hh * a0, theta + hh * a1, psi + hh * a2, p + hh * a3, q + hh * a4, r + hh * a5, vx2, vy2, vz2, g1, g2, g3, g4)
-        m1, m2, m3, m4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
-        # k3 at x + h/2 k2 (c*, n*)
-        vx3, vy3, vz3 = vx + hh * b6, vy + hh * b7, vz + hh * b8
-        g1, g2, g3, g4 = f1 + hh * m1, f2 + hh * m2, f3 + hh * m3, f4 + hh * m4
-        c0, c1, c2, c3, c4, c5, c6, c7, c8 = rates(phi + hh * b0, theta + hh * b1, psi + hh * b2, p + hh * b3, q + hh * b4, r + hh * b5, vx3, vy3, vz3, g1, g2, g3, g4)
-        n1, n2, n3, n4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
-        # k4 at x + h k3 (e*, o*)
-        vx4, vy4, vz4 = vx + h * c6, vy + h * c7, vz + h * c8
-        g1, g2, g3, g4 = f1 + h * n1, f2 + h * n2, f3 + h * n3, f4 + h * n4
-        e0, e1, e2, e3, e4, e5, e6, e7, e8 = rates(phi + h * c0, theta + h * c1, psi + h * c2, p + h * c3, q + h * c4, r + h * c5, vx4, vy4, vz4, g1, g2, g3, g4)
-        o1, o2, o3, o4 = (u1 - g1) * inv_tau, (u2 - g2) * inv_tau, (u3 - g3) * inv_tau, (u4 - g4) * inv_tau
-        h6 = h / 6.0
-        return [
-            phi + h6 * (a0 + 2.0 * (b0 + c0) + e0),
-            theta + h6 * (a1 + 2.0 * (b1 + c1) + e1),
-            psi + h6 * (a2 + 2.0 * (b2 + c2) + e2),
-            p + h6 * (a3 + 2.0 * (b3 + c3) + e3),
-            q + h6 * (a4 + 2.0 * (b4 + c4) + e4),
-            r + h6 * (a5 + 2.0 * (b5 + c5) + e5),
-            px + h6 * (vx + 2.0 * (vx2 + vx3) + vx4),
-            py + h6 * (vy + 2.0 * (vy2 + vy3) + vy4),
-            pz + h6 * (vz + 2.0 * (vz2 + vz3) + vz4),
-            vx + h6 * (a6 + 2.0 * (b6 + c6) + e6),
-            vy + h6 * (a7 + 2.0 * (b7 + c7) + e7),
-            vz + h6 * (a8 + 2.0 * (b8 + c8) + e8),
-            f1 + h6 * (l1 + 2.0 * (m1 + n1) + o1),
-            f2 + h6 * (l2 + 2.0 * (m2 + n2) + o2),
-            f3 + h6 * (l3 + 2.0 * (m3 + n3) + o3),
-            f4 + h6 * (l4 + 2.0 * (m4 + n4) + o4),
-        ]
-
-    return step
 
 
 class Plant:
@@ -266,8 +182,9 @@ class Plant:
         if not (math.isfinite(max_step) and 0.0 < max_step <= 0.01):
             raise ValueError(f"max_step = {max_step!r} s: expected 0 < max_step <= 0.01")
         self.max_step = float(max_step)
-        self._rk4 = make_rk4_step(self.params)
+        self._integrate = make_rk4_integrator(self.params)
         self._healthy = tuple(self.faults.states(math.inf)) if self.faults.is_empty else None
+        self._steady: tuple[float, float, tuple[MotorFaultState, ...]] = (math.inf, math.inf, ())  # (from, until, states)
         self.reset()
 
     def reset(
@@ -329,7 +246,14 @@ class Plant:
         """Motor conditions at time `t` [s] (default: now)."""
         if self._healthy is not None:
             return self._healthy
-        return self.faults.states(self._time if t is None else t)
+        return self._states_at(self._time if t is None else t)
+
+    def _states_at(self, t: float) -> tuple[MotorFaultState, ...]:
+        """``faults.states(t)``, reused while `t` stays in the span the last evaluation holds for."""
+        steady = self._steady
+        if not steady[0] <= t < steady[1]:
+            steady = self._steady = (t, self.faults.steady_until(t), self.faults.states(t))
+        return steady[2]
 
     def step(self, commands: Sequence[float], dt: float) -> np.ndarray:
         """Advance by `dt` [s] with the rotor force demands held constant.
@@ -359,18 +283,22 @@ class Plant:
             raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
         n = max(1, math.ceil(dt / self.max_step - 1e-9))
         h = dt / n
-        x, t0, rk4, params = self._x, self._time, self._rk4, self.params
+        x, t0, params = self._x, self._time, self.params
         if self._healthy is not None:  # no faults: the inputs are the same on every sub-step
-            u_eff = effective_inputs(u, self._healthy, params)
-            for _ in range(n):
-                x = rk4(x, u_eff, h)
+            x = self._integrate(x, effective_inputs(u, self._healthy, params), h, n)
         else:
-            states = None
-            for k in range(n):
-                now = self.faults.states(t0 + k * h)
-                if now != states:  # the inputs change only where a fault does
-                    states, u_eff = now, effective_inputs(u, now, params)
-                x = rk4(x, u_eff, h)
+            # Faults are evaluated at the start of each sub-step; the sub-steps that
+            # start before the next change of any fault share one call.
+            k = 0
+            while k < n:
+                states = self._states_at(t0 + k * h)
+                until = self._steady[1]
+                j = k + 1
+                while j < n and t0 + j * h < until:
+                    j += 1
+                x = self._integrate(x, effective_inputs(u, states, params), h, j - k)
+                k = j
+        x = list(x)
         x[2] = wrap_angle(x[2])
         if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT or math.cos(x[0]) * math.cos(x[1]) <= 0.0:
             raise SingularAttitudeError(

@@ -149,6 +149,11 @@ class IntermittentSchedule:
         """Whether the fault is active at time `t` [s]."""
         return bisect.bisect_right(self._edges, t) % 2 == 1
 
+    def steady_until(self, t: float) -> float:
+        """The first edge after `t` [s] (inf if none): :meth:`active` is the same on [t, steady_until(t))."""
+        i = bisect.bisect_right(self._edges, t)
+        return self._edges[i] if i < len(self._edges) else math.inf
+
     def onsets(self) -> tuple[float, ...]:
         """Start times of the active periods [s]."""
         return tuple(iv.start for iv in self.intervals)
@@ -222,6 +227,16 @@ class EffectivenessProfile:
         """From ``[(t, k), ...]`` knots."""
         points = [tuple(p) for p in points]
         return cls(tuple(p[0] for p in points), tuple(p[1] for p in points))
+
+    def steady_until(self, t: float) -> float:
+        """Until when [s] :meth:`value` keeps its value at `t`: the next knot on a flat segment, inf beyond the last, `t` on a slope."""
+        times = self.times
+        i = bisect.bisect_right(times, t)
+        if i == len(times):
+            return math.inf
+        if i == 0 or self.values[i - 1] == self.values[i]:
+            return times[i]
+        return t
 
     def value(self, t: float) -> float:
         """k(t) (right-continuous at steps)."""
@@ -352,6 +367,10 @@ class FaultSchedule:
         # Evaluated on every physics sub-step of a faulty flight: a motor without faults is
         # healthy with no schedule to look up.
         return tuple([self.motor_state(m, t) if faults else _HEALTHY for m, faults in enumerate(self._by_motor, start=1)])
+
+    def steady_until(self, t: float) -> float:
+        """Until when [s] :meth:`states` keeps its value at `t` (`t` itself while an effectiveness varies, inf if never)."""
+        return min((f.profile if isinstance(f, LossOfEffectiveness) else f.schedule).steady_until(t) for f in self.faults) if self.faults else math.inf
 
     def onsets(self) -> tuple[tuple[int, float], ...]:
         """(motor, time [s]) of every scheduled on/off fault onset, sorted by time."""

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from quad_sim import CommandError, FaultSchedule, IntermittentSchedule, LossOfMotor, Plant, SingularAttitudeError, VehicleParams
-from quad_sim.dynamics import make_full_derivative, make_rigid_body_derivative, make_rk4_step, rk4_step
+from quad_sim.dynamics import make_full_derivative, make_rigid_body_derivative, rk4_step
+from quad_sim.rk4_kernel import make_rk4_integrator
 
 P = VehicleParams()
 
@@ -110,15 +111,17 @@ def test_rk4_converges_at_fourth_order():
 
 
 @pytest.mark.parametrize("params", [P, VehicleParams(mass=0.9, inertia_zz=0.02, arm_length=0.3, rotor_time_constant=0.1)])
-def test_specialised_rk4_step_is_the_generic_one_bit_for_bit(params):
-    # The plant and the observer run make_rk4_step; it must be the same arithmetic as the readable form.
+def test_compiled_rk4_is_the_generic_one_bit_for_bit(params):
+    # The plant and the observer run the compiled kernel; it must be the same arithmetic as the readable form.
     rng = np.random.default_rng(3)
-    step, derivative = make_rk4_step(params), make_full_derivative(params)
+    integrate, derivative = make_rk4_integrator(params), make_full_derivative(params)
     for h in (1e-3, 2e-3, 0.004 / 3):
         for _ in range(200):
             x = np.r_[rng.uniform(-1.5, 1.5, 12), rng.uniform(0.0, 5.0, 4)].tolist()
             u = rng.uniform(0.0, 5.0, 4).tolist()
-            assert step(x, u, h) == rk4_step(derivative, x, u, h)
+            assert list(integrate(x, u, h)) == rk4_step(derivative, x, u, h)
+        steps = rk4_step(derivative, rk4_step(derivative, rk4_step(derivative, x, u, h), u, h), u, h)
+        assert list(integrate(x, u, h, 3)) == steps  # several steps in one call: the same as one at a time
 
 
 def test_yaw_is_wrapped_and_state_is_a_copy():

@@ -134,6 +134,28 @@ def test_faults_changing_inside_a_control_period_act_from_their_sub_step():
     np.testing.assert_allclose(coarse.state, fine.state, rtol=0, atol=1e-15)
 
 
+def test_steady_until_bounds_where_the_motor_states_stay_the_same():
+    # The plant integrates every sub-step before steady_until(t) with the states at t.
+    faults = FaultSchedule(
+        (
+            LossOfEffectiveness(1, EffectivenessProfile.piecewise_linear([[1.0, 1.0], [1.0, 0.7], [2.0, 0.7], [3.0, 0.4]])),
+            LossOfMotor(3, IntermittentSchedule.from_pairs(ILOM)),
+            LossOfControl(4, 0.2, IntermittentSchedule.from_pairs([[0.5, 0.75]])),
+        )
+    )
+    assert faults.steady_until(0.1) == 0.5 and faults.steady_until(0.5) == 0.75
+    assert faults.steady_until(0.8) == 1.0 and faults.steady_until(1.5) == 2.0
+    assert faults.steady_until(2.5) == 2.5  # on the ramp: no promise beyond now
+    assert faults.steady_until(3.0) == 20.0 and faults.steady_until(39.0) == 45.0
+    assert faults.steady_until(120.0) == math.inf and FaultSchedule().steady_until(0.0) == math.inf
+    rng = np.random.default_rng(4)
+    for t in np.r_[rng.uniform(0.0, 125.0, 300), [0.5, 0.75, 1.0, 2.0, 3.0, 20.0, 39.0]]:
+        until = min(faults.steady_until(t), 130.0)
+        for s in np.r_[t, rng.uniform(t, until, 5), np.nextafter(until, -math.inf)]:
+            if t <= s < until:
+                assert faults.states(s) == faults.states(t), (t, s, until)
+
+
 def test_fault_config_parsing_and_errors():
     config = [
         {"type": "loss_of_motor", "motor": 3, "intervals": ILOM},
