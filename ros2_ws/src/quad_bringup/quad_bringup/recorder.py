@@ -16,6 +16,13 @@ and the streams have gone quiet. The bag is committed every ``flush_period_s``
 wall seconds, so a hard kill loses at most the messages of the last period
 (see :mod:`quad_bringup.recording`; :func:`~quad_bringup.recording.recover_bag`
 makes a killed MCAP bag readable).
+
+Every 20 ms of wall time it publishes how far the bag has got
+(:data:`quad_msgs_py.topics.RECORDER_PROGRESS`: the stamp of the last sensor
+sample written), so that a lockstep simulator with ``max_recorder_lag_s`` set
+never runs further ahead of the bag than that: without it, a flight several
+times faster than real time overflowed the readers' queues of a recorder in
+another process and the bag lost its tail.
 """
 
 from __future__ import annotations
@@ -25,12 +32,14 @@ import time
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rosgraph_msgs.msg import Clock as ClockMessage
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from quad_bringup.recording import BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import intra_process, topics
+from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.runtime import run_node
 
 __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recover_bag", "stamp_ns_of"]
@@ -38,6 +47,7 @@ __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recov
 NODE_NAME = "recorder"
 _QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
 _GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
+_PROGRESS_PERIOD_S = 0.02  # wall time between progress messages: a simulator held by max_recorder_lag_s waits at most this long past the catch-up
 _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
 
 
@@ -109,6 +119,10 @@ class RecorderNode(Node):
         self._last_write = time.monotonic()
         intra_process.create_subscription(self, DiagnosticArray, topics.DIAGNOSTICS, self._on_status)
         self.create_timer(0.05, self._check_end, clock=steady)
+        # Flow control: how far the bag has got, for a simulator that must not run away from it.
+        self._pub_progress = intra_process.create_publisher(self, ClockMessage, topics.RECORDER_PROGRESS)
+        self._progress_sent: int | None = None
+        self.create_timer(_PROGRESS_PERIOD_S, self._publish_progress, clock=steady)
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:
             self._ready_timer = self.create_timer(0.02, self._check_ready, clock=steady)
@@ -123,6 +137,12 @@ class RecorderNode(Node):
             self.get_logger().warning(f"{topic}: {exc}; written at its arrival time", throttle_duration_sec=5.0)
             self.bag.write(topic, raw, self.get_clock().now().nanoseconds)
         self._last_write = time.monotonic()
+
+    def _publish_progress(self) -> None:
+        written = self._last_stamp[topics.SENSORS.name]
+        if written is not None and written != self._progress_sent:
+            self._pub_progress.publish(encode_clock(written))
+            self._progress_sent = written
 
     def _write_on_arrival(self, topic: str, raw: bytes) -> None:
         self.bag.write(topic, raw, self.get_clock().now().nanoseconds)

@@ -47,16 +47,9 @@ def resolve_scenario(arg: str | None) -> Path:
     return scenarios_dir() / f"{arg}.yaml"
 
 
-#: Lockstep pace limit of a recorded multi-process run [x real time]. The flight nodes take
-#: both cores; a recorder in its own process then keeps up with ~2x at best here (at 2.25-2.5x
-#: it fell 50-75 simulated seconds behind and its queue overflowed).
-RECORDED_MULTI_PROCESS_FACTOR = 1.5
-
-
-def graph(scenario: Scenario, bag: Path, max_lockstep_factor: float = 0.0) -> list[NodeSpec]:
-    """The node processes flying `scenario`, recording to `bag`; `max_lockstep_factor` caps the simulator's pace (0 = none)."""
+def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
+    """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace, see :data:`quad_bringup.scenario.RECORDER_LAG_S`)."""
     params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=True).items()}
-    params["quad_sim"]["max_lockstep_factor"] = float(max_lockstep_factor)
     modules = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node"}
     others = [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
     # The recorder must have matched every publisher of the other nodes before the simulator
@@ -102,12 +95,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"quad run: NOTE {NOT_BUILT}")
     run_dir.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(path, run_dir / "scenario.yaml")
-    if args.in_process:  # the recorder takes its messages off the intra-process bus: no pace limit needed
+    if args.in_process:
         from quad_bringup.in_process import InProcessLaunch
 
         launch = InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
-        launch = Launch(graph(scenario, bag, RECORDED_MULTI_PROCESS_FACTOR), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
     except LaunchError as exc:

@@ -55,6 +55,11 @@ _KEYS = {
     "inner_design", "reinitialise", "switching_rule", "fallback_design", "reference", "detector",
 }
 
+#: How far [simulated s] a recorded lockstep flight may run ahead of its bag. The recorder's
+#: queues hold 40 s per stream (the contract's depth 10000 at 250 Hz); 2 s keeps a recorder in
+#: another process, short of CPU, far from overflowing them, at the cost of a pause now and then.
+RECORDER_LAG_S = 2.0
+
 
 class ScenarioError(ParameterError):
     """A scenario file is unreadable or invalid; the message names the file and the key."""
@@ -94,7 +99,8 @@ class Scenario:
         """``{node_name: {"ros__parameters": {...}}}`` for the simulator and the command source.
 
         With `recording`, the simulator also waits for the recorder to subscribe
-        to every topic before its first sample.
+        to every topic before its first sample, and never runs more than
+        :data:`RECORDER_LAG_S` ahead of the bag.
         """
         sim = self.sim
         quad_sim = {
@@ -108,6 +114,7 @@ class Scenario:
             "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True).strip(),
             "wait_for_command_publishers": 1,
             "wait_for_all_topics": recording,
+            "max_recorder_lag_s": RECORDER_LAG_S if recording else 0.0,
         }
         quad_sim.update({f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()})
         quad_sim.update({f"noise.{k}": v for k, v in asdict(sim.noise).items()})

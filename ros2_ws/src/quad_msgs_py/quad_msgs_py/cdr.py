@@ -442,7 +442,9 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
         except (UnicodeDecodeError, ValueError):
             return None
         at = end
-    if at != len(raw):
+    # Between processes Fast DDS pads the payload with zeros to a multiple of 4 bytes
+    # (measured; within a process the bytes arrive as written): accept that padding.
+    if at != len(raw) and not (len(raw) % 4 == 0 and len(raw) - at < 4 and not any(raw[at:])):
         return None
     sec, nanosec = _STAMP.unpack_from(raw, 4)
     return sec * _NS + nanosec, faulty

@@ -145,6 +145,16 @@ ALL_TOPICS: tuple[Topic, ...] = (
     CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE,
 )
 
+RECORDER_PROGRESS = Topic(
+    "/quad/recorder/progress", "rosgraph_msgs/msg/Clock", QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1), "recorder",
+    "every 20 ms of wall time while the bag grows", "-",
+    "clock = stamp of the last sensor sample written to the bag [ns]; flow control: a lockstep simulator with "
+    "max_recorder_lag_s > 0 waits while the bag is further behind (not recorded)",
+)
+
+#: Flow control between nodes, not flight data: in the table, never recorded.
+FLOW_CONTROL_TOPICS: tuple[Topic, ...] = (RECORDER_PROGRESS,)
+
 #: Topics with one message per control period stamped with its sample, up to the last one.
 SAMPLE_STREAMS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE)
 
@@ -152,7 +162,7 @@ SAMPLE_STREAMS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMAND
 def topic_table_markdown() -> str:
     """The topic table as Markdown (the README embeds exactly this)."""
     rows = ["| topic | type | publisher | rate | QoS | frame | content and units |", "|---|---|---|---|---|---|---|"]
-    for t in ALL_TOPICS:
+    for t in (*ALL_TOPICS, *FLOW_CONTROL_TOPICS):
         rows.append(f"| `{t.name}` | `{t.type_name}` | {t.publisher} | {t.rate} | {t.qos.describe()} | {t.frame} | {t.content} |")
     return "\n".join(rows)
 

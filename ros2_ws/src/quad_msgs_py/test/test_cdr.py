@@ -101,6 +101,21 @@ def test_decision_encoder_and_decoder_agree_with_the_general_path_and_rclpy(faul
     assert cdr.decode_decision(five) == (ns, faulty)
 
 
+@pytest.mark.parametrize("faulty, residuals", DECISIONS)
+def test_decision_padded_as_between_processes_takes_the_fast_path(faulty, residuals):
+    # Fast DDS pads a payload with zeros to a multiple of 4 bytes between processes (not
+    # within one); the controller reads every decision it gets over DDS, so that form must
+    # not fall back to the general reader (it did: ~4x the decode time in a multi-process flight).
+    for last in (0.5, 0.25, 0.125, 1.0625):  # residual texts of every length mod 4
+        raw = cdr.encode_decision(7, faulty, residuals[:3] + (last,))
+        padded = raw + b"\x00" * (-len(raw) % 4)
+        assert cdr._decision_as_published(padded) == cdr._decision_as_published(raw) == (7, faulty)
+        assert cdr.decode_decision(padded) == (7, faulty)
+    if len(raw) % 4:
+        assert cdr._decision_as_published(raw + b"\x01" * (-len(raw) % 4)) is None  # not padding: the general reader decides
+    assert cdr._decision_as_published(raw + b"\x00" * 4) is None
+
+
 HEAD, *MOTORS = decision_statuses((2,), (0.0, 0.4, 0.0, 0.0))
 
 

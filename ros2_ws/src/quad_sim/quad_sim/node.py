@@ -72,7 +72,6 @@ class SimNode(Node):
         self._zero_covariances = None  # ground truth: all-zero covariances
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
-        self._max_factor = self.get_parameter("max_lockstep_factor").value
 
         self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
         self._pub_sensors = intra_process.create_publisher(self, Odometry, topics.SENSORS)
@@ -83,6 +82,12 @@ class SimNode(Node):
         # Hot-path messages travel as serialized bytes (quad_msgs_py.cdr): rclpy's message
         # objects cost more per period than the physics.
         self._sub_commands = intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
+        # Backpressure from a recorder (max_recorder_lag_s): the bag's progress, and whether a sample waits for it.
+        self._max_lag_ns = round(self.get_parameter("max_recorder_lag_s").value * NS_PER_S)
+        self._recorded_ns: int | None = None
+        self._held = False
+        if self._max_lag_ns:
+            intra_process.create_subscription(self, Clock, topics.RECORDER_PROGRESS, self._on_recorder_progress, raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if self.sim.config.mode is SimMode.LOCKSTEP:
             self._timer = self.create_timer(_START_POLL_S, self._lockstep_tick)
@@ -110,7 +115,7 @@ class SimNode(Node):
         declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
-        declare("max_lockstep_factor", 0.0, ParameterDescriptor(description="lockstep: never run faster than this many times real time (0 = as fast as the graph can); set for a recorder in another process, which cannot keep up otherwise", floating_point_range=_float_range(0.0, 1000.0), **fixed))
+        declare("max_recorder_lag_s", 0.0, ParameterDescriptor(description="lockstep: once a recorder reports its progress, hold the next sample while the bag is more than this far behind [simulated s] (0 = never wait)", floating_point_range=_float_range(0.0, 1000.0), **fixed))
         declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
         declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
         declare("linger_s", 5.0, ParameterDescriptor(description="after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", floating_point_range=_float_range(0.0, 60.0), **fixed))
@@ -193,8 +198,10 @@ class SimNode(Node):
             return
         waited = (time.monotonic_ns() - self._stall_wall_ns) / NS_PER_S
         if waited > self.get_parameter("stall_warning_s").value:
+            why = (f"the bag is at t = {self._recorded_ns / NS_PER_S:.3f} s (max_recorder_lag_s)" if self._held
+                   else "no valid command")
             self.get_logger().warn(
-                f"lockstep stalled: no valid command for t = {self.sim.stamp_ns / NS_PER_S:.3f} s after {waited:.1f} s wall",
+                f"lockstep stalled: {why} for t = {self.sim.stamp_ns / NS_PER_S:.3f} s after {waited:.1f} s wall",
                 throttle_duration_sec=5.0,
             )
 
@@ -259,17 +266,24 @@ class SimNode(Node):
             return
         self._stall_wall_ns = time.monotonic_ns()
         if self.sim.config.mode is SimMode.LOCKSTEP:
-            self._hold_pace()
+            if self._bag_behind():
+                self._held = True  # _on_recorder_progress advances once the bag has caught up
+                return
             self._advance()
 
-    def _hold_pace(self) -> None:
-        """Lockstep with ``max_lockstep_factor``: wait until the wall clock allows the next period."""
-        factor = self._max_factor
-        if factor > 0:
-            due = self._started_wall + (self.sim.stamp_ns + self.sim.period_ns) / NS_PER_S / factor
-            delay = due - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
+    def _bag_behind(self) -> bool:
+        """A recorder has reported its progress and the bag is more than max_recorder_lag_s behind."""
+        return self._recorded_ns is not None and self.sim.stamp_ns - self._recorded_ns > self._max_lag_ns
+
+    def _on_recorder_progress(self, raw: bytes) -> None:
+        stamp = peek_stamp_ns(raw)
+        if stamp is None:
+            return
+        self._recorded_ns = stamp
+        if self._held and not self._bag_behind():
+            self._held = False
+            self._stall_wall_ns = time.monotonic_ns()
+            self._advance()
 
     def _report_rejection(self, reason: RejectReason, stamp_ns: int, detail: str) -> None:
         self.get_logger().warn(

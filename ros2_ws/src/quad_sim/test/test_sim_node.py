@@ -1,6 +1,7 @@
 """The quad_sim node in one process: lockstep protocol, determinism, bad commands, real time."""
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -166,3 +167,43 @@ def test_runtime_parameter_changes_are_validated():
         assert sim.set_parameters([Parameter("realtime_factor", value=2.0)])[0].successful
         assert not sim.set_parameters([Parameter("realtime_factor", value=500.0)])[0].successful  # outside its range
         assert not sim.set_parameters([Parameter("seed", value=9)])[0].successful  # read-only after start
+
+
+def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
+    # A stand-in recorder reports progress by hand: the simulator runs ahead of it by at most
+    # max_recorder_lag_s, holds, and goes on when the bag catches up.
+    from quad_msgs_py.cdr import encode_clock
+    from rosgraph_msgs.msg import Clock
+
+    lag = 0.1
+    with isolated_graph() as graph:
+        sim = SimNode(context=graph.context, parameter_overrides=[
+            Parameter("duration_s", value=2.0), Parameter("linger_s", value=0.0), Parameter("max_recorder_lag_s", value=lag),
+        ])
+        recorder = Node("fake_recorder", context=graph.context)
+        progress = recorder.create_publisher(Clock, topics.RECORDER_PROGRESS.name, topics.rclpy_qos(topics.RECORDER_PROGRESS))
+        graph.add(sim, recorder)
+        graph.spin_until(lambda: progress.get_subscription_count() > 0, timeout_s=30)
+        progress.publish(encode_clock(0))
+        graph.spin_until(lambda: sim._recorded_ns == 0, timeout_s=30)
+        pilot = Pilot(graph.context)  # the flight starts once its command publisher is matched
+        graph.add(pilot)
+        for bag_at in (0, 300_000_000, 900_000_000):
+            if bag_at:
+                progress.publish(encode_clock(bag_at))
+            limit = bag_at + round(lag * 1e9)
+            graph.spin_until(lambda: sim._held and sim.sim.stamp_ns > limit, timeout_s=60)
+            assert sim.sim.stamp_ns == limit + sim.sim.period_ns  # the first sample more than the lag ahead
+            waited_until = time.monotonic() + 0.3
+            graph.spin_until(lambda: time.monotonic() > waited_until, timeout_s=5)
+            assert sim._held and sim.sim.stamp_ns == limit + sim.sim.period_ns  # held: nothing moves however long we wait
+            assert pilot.samples[-1][0] == sim.sim.stamp_ns  # the held sample is out; the next advance waits
+        progress.publish(encode_clock(2_000_000_000))
+        graph.spin_until(lambda: sim.finished, timeout_s=60)
+        graph.spin_until(lambda: len(pilot.samples) == 501, timeout_s=5)
+    assert [s for s, _ in pilot.samples] == [k * 4_000_000 for k in range(501)]  # held, never skipped
+
+
+def test_without_a_recorder_heard_max_recorder_lag_s_never_holds():
+    sim, pilot = fly(duration=0.5, extra=[Parameter("max_recorder_lag_s", value=0.01)])
+    assert sim.sim.finished and len(pilot.samples) == 126
