@@ -45,12 +45,6 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
     from rclpy.executors import ExternalShutdownException
     from rclpy.task import Future
 
-    if os.environ.get("RELAY_BATCH") == "1":
-        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
-    _pin = dict(kv.split(":") for kv in os.environ.get("RELAY_PIN", "").split(",") if kv)
-    _me = next((v for k, v in _pin.items() if k in " ".join(sys.argv)), None)
-    if _me is not None:
-        os.sched_setaffinity(0, {int(c) for c in _me.split("+")})
     rclpy.init(args=args)
     node = None
     executor = None
