@@ -118,6 +118,11 @@ class FlightController:
         return SwitchingCertificate.from_design(design, state_dependent=design.model == AUGMENTED_MODEL)
 
     @property
+    def steps(self) -> int:
+        """Samples answered so far."""
+        return self._count
+
+    @property
     def reads_fault_mode(self) -> bool:
         """True while the flying inner loop wants the detector's decision each sample."""
         return self.inner.reads_fault_mode

@@ -122,9 +122,7 @@ class ControllerNode(Node):
         self._samples: dict[int, object] = {}
         self._waiting_since: float | None = None
         self._decisions: dict[int, tuple[int, ...]] = {}
-        self._count = 0
         self.switch_log: list[tuple[int, str]] = []
-        self.violations: list = []
         self._pub = intra_process.create_publisher(self, JointState, topics.ROTOR_COMMANDS)
         self._pub_state = intra_process.create_publisher(self, JointState, topics.CONTROL_STATE)
         self._state_stream = EvaluationStream(self._pub_state, value("always_publish_evaluation"))
@@ -189,7 +187,7 @@ class ControllerNode(Node):
 
     def _decision_for(self, stamp: int) -> tuple[int, ...] | None:
         """Faulty motors for sample `stamp`: the decision on the previous sample; None while awaited."""
-        if self.mode_source == "healthy_only" or self._count == 0:
+        if self.mode_source == "healthy_only" or self.core.steps == 0:
             return ()  # no decision can exist before the first sample is answered
         previous = stamp - self._period_ns
         if previous not in self._decisions:
@@ -226,7 +224,6 @@ class ControllerNode(Node):
 
     def _control(self, stamp: int, measured, faulty: tuple[int, ...]) -> None:
         out = self.core.step(stamp / NS_PER_S, measured, faulty)
-        self._count += 1
         self._pub.publish(encode_rotor_forces(out.forces, stamp))
         if self._state_stream.wanted():
             self._pub_state.publish(encode_joint_state(stamp, CONTROL_STATE_FIELDS, position=out.state, frame=WORLD_FRAME))
@@ -234,17 +231,16 @@ class ControllerNode(Node):
             self.switch_log.append((stamp, out.mode))
             self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: switched to the {out.mode} controller")
         for violation in out.violations:
-            self.violations.append(violation)
             self.get_logger().warn(f"switching certificate violated: {violation.message}")
             self._publish_status(stamp, DiagnosticStatus.WARN, violation.message)
         if stamp % NS_PER_S == 0:
-            self._publish_status(stamp, DiagnosticStatus.WARN if self.violations or self.core.fallback_at is not None else DiagnosticStatus.OK, "running")
+            self._publish_status(stamp, DiagnosticStatus.WARN if self.core.supervisor.violations or self.core.fallback_at is not None else DiagnosticStatus.OK, "running")
 
     def _publish_status(self, stamp: int, level, message: str) -> None:
         core = self.core
         values = {
             "mode": core.inner.mode or "", "inner_design": core.design_name, "yaw_reference": core.yaw_reference,
-            "switches": core.switches, "violations": len(self.violations), "samples": self._count,
+            "switches": core.switches, "violations": len(core.supervisor.violations), "samples": core.steps,
             "fallback": "" if core.fallback_at is None else f"t = {core.fallback_at:.3f} s: {core.fallback_reason}",
         }
         self._pub_diag.publish(status_message(NODE_NAME, level, message, values, stamp))

@@ -24,8 +24,7 @@ the seed's detection delay T_D is the latency of the whole detector, and a lost
 motor's return takes the residual longer to show than its loss (the rotor has to
 spin up and the estimate to follow), so one delay cannot put both near T_D. The
 changes are published in the order they were decided; a fault shorter than the
-difference of the two delays is not published at all. The residuals a decision
-carries are those of the sample ``decision_delay_s`` earlier.
+difference of the two delays is not published at all.
 """
 
 from __future__ import annotations
@@ -125,13 +124,10 @@ class Decision(NamedTuple):
         Time of the sample the verdict is published at [ns].
     faulty_motors : tuple of int
         Motors (1..4) currently declared faulty, ascending.
-    residuals : tuple of float
-        Residuals [N] of the sample the verdict was formed on (before the delay line).
     """
 
     stamp_ns: int
     faulty_motors: tuple[int, ...]
-    residuals: tuple[float, ...]
 
     @property
     def healthy(self) -> bool:
@@ -157,9 +153,6 @@ class FaultDetector:
         self._changes: deque[tuple[int, int, bool]] = deque()
         self._shown = [False] * MOTOR_COUNT  # the published verdict per motor
         self._shown_motors: tuple[int, ...] = ()
-        # Residuals waiting for the decision delay, and the ones published: (stamp [ns], residuals).
-        self._pending: deque[tuple[int, tuple[float, ...]]] = deque()
-        self._published: tuple[int, tuple[float, ...]] = (0, (0.0,) * MOTOR_COUNT)
         self._last_ns: int | None = None
         self._delay_ns = round(cfg.decision_delay_s * NS_PER_S)
         self._recovery_delay_ns = self._delay_ns if cfg.recovery_delay_s is None else round(cfg.recovery_delay_s * NS_PER_S)
@@ -214,12 +207,7 @@ class FaultDetector:
                 _, i, faulty_now = changes.popleft()
                 self._shown[i] = faulty_now
             self._shown_motors = tuple(m + 1 for m, f in enumerate(self._shown) if f)
-        pending = self._pending
-        pending.append((stamp_ns, values))
-        due_ns = stamp_ns - self._delay_ns
-        while pending and pending[0][0] <= due_ns:
-            self._published = pending.popleft()
-        return Decision(stamp_ns, self._shown_motors, self._published[1])
+        return Decision(stamp_ns, self._shown_motors)
 
     def _yaw_drop(self, stamp_ns: int, yaw_rate: float) -> float:
         """Fall of |r| over the last yaw_window_s [rad/s] (positive when the spin slows)."""

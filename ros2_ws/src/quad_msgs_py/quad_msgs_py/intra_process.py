@@ -44,6 +44,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from quad_msgs_py.throttled import Throttled
 from quad_msgs_py.topics import Durability, Topic, rclpy_qos
 
 SLICE_S = 0.02  # wall time [s] the bus may run callbacks before the executor gets a turn (a turn costs 0.3-1.5 ms)
@@ -160,18 +161,13 @@ class _BusPublisher:
 
     def __init__(self, dds, bus: IntraProcessBus, topic: str) -> None:
         self._dds, self._bus, self._topic = dds, bus, topic
-        self._external = False
-        self._checked_at = -MATCH_CHECK_S
+        self._external = Throttled(lambda: dds.get_subscription_count() > bus.subscription_count(topic), MATCH_CHECK_S)
         bus.add_publisher(topic)
 
     def publish(self, data: Any) -> None:
         """Deliver `data` (bytes or message) on the bus, and over DDS to subscriptions outside it."""
         self._bus.publish(self._topic, data)
-        now = time.perf_counter()
-        if now - self._checked_at >= MATCH_CHECK_S:
-            self._external = self._dds.get_subscription_count() > self._bus.subscription_count(self._topic)
-            self._checked_at = now
-        if self._external:
+        if self._external.check():
             self._dds.publish(data)
 
     def __getattr__(self, name: str) -> Any:  # topic_name, get_subscription_count, wait_for_all_acked, ...

@@ -8,11 +8,11 @@ events executor is several times faster per message here.
 
 from __future__ import annotations
 
-import math
 import os
 import sys
-import time
 from collections.abc import Callable
+
+from quad_msgs_py.throttled import Throttled
 
 EXECUTOR_ENV = "QUADFT_EXECUTOR"
 EXECUTORS = ("events", "single")
@@ -94,16 +94,9 @@ class EvaluationStream:
     """
 
     def __init__(self, publisher, always: bool, period_s: float = 0.05) -> None:
-        self._publisher, self._always, self._period_s = publisher, always, period_s
-        self._wanted = always
-        self._checked_at = -math.inf
+        self._always = always
+        self._subscribed = Throttled(lambda: publisher.get_subscription_count() > 0, period_s)
 
     def wanted(self) -> bool:
         """True when this sample's message should be sent."""
-        if self._always:
-            return True
-        now = time.monotonic()
-        if now - self._checked_at >= self._period_s:
-            self._wanted = self._publisher.get_subscription_count() > 0
-            self._checked_at = now
-        return self._wanted
+        return self._always or self._subscribed.check()
