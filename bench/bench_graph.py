@@ -66,7 +66,7 @@ def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
             continue
         params = dict(spec.parameters)
         if spec.name == "quad_sim":
-            params.update(wait_for_all_topics=False, wait_for_sensor_subscribers=2)
+            params.update(wait_for_all_topics=False, wait_for_sensor_subscribers=2, max_recorder_lag_s=0.0)
         else:
             params.update(always_publish_evaluation=False)
         result.append(NodeSpec(spec.name, spec.module, params))

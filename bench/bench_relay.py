@@ -64,7 +64,7 @@ def run_role(role: str, samples: int, work_us: float) -> None:
 
     from quad_msgs_py import topics
     from quad_msgs_py.cdr import encode_decision, encode_odometry, encode_rotor_forces
-    from quad_msgs_py.intra_process import rclpy_qos
+    from quad_msgs_py.topics import rclpy_qos
     from quad_msgs_py.runtime import make_executor
 
     rclpy.init()

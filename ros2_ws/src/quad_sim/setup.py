@@ -11,7 +11,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     python_requires='>=3.11',
-    install_requires=['numpy', 'scipy', 'pyyaml'],
+    install_requires=['numpy', 'scipy', 'pyyaml', 'numba'],
     zip_safe=True,
     maintainer='quadft maintainers',
     maintainer_email='maintainers@quadft.invalid',

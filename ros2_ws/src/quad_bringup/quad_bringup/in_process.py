@@ -21,15 +21,13 @@ Each node module names its class as ``NODE_CLASS``; the class takes
 from __future__ import annotations
 
 import importlib
-import os
 import signal
 import time
 from pathlib import Path
 
 from quad_bringup.launcher import LaunchError, LaunchResult, NodeSpec, write_node_params
-from quad_msgs_py.intra_process import install_bus, spin_once, uninstall_bus
-from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
-from quad_msgs_py.runtime import make_executor
+from quad_msgs_py.intra_process import spin_once
+from quad_msgs_py.testing import InProcessGraph, isolated_graph
 
 _GRACE_S = 5.0  # how long nodes that finish by themselves get after the primary
 _READY_TIMEOUT_S = 120.0
@@ -67,57 +65,43 @@ class InProcessLaunch:
         self.nodes, self.primary, self.run_dir = nodes, primary, Path(run_dir)
         self.timeout_s, self.executor_kind, self.intra_process = timeout_s, executor_kind, intra_process
         self.instances: dict[str, object] = {}
-        self._bus = None
         self._stop_signal: int | None = None
 
     def run(self) -> LaunchResult:
         """Create, spin and destroy the graph; SIGINT/SIGTERM stop it cleanly."""
-        import rclpy
-        from rclpy.context import Context
-
         t0 = time.monotonic()
         previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
         for s in previous:
             signal.signal(s, self._on_signal)
-        os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises
         try:
-            with lease_domain_id() as lease:
-                context = Context()
-                rclpy.init(context=context, domain_id=lease.domain_id)
-                executor = make_executor(self.executor_kind, context=context)
-                self._bus = install_bus(context) if self.intra_process else None
-                try:
-                    self._spin(context, executor)
-                finally:
-                    executor.shutdown()
-                    uninstall_bus(context)
-                    for node in self.instances.values():
-                        node.destroy_node()
-                    rclpy.try_shutdown(context=context)
+            # The test graphs' own setup and teardown: leased domain, own context, bus.
+            with isolated_graph(self.executor_kind, self.intra_process) as graph:
+                self._spin(graph)
+                domain_id = graph.domain_id
         finally:
             for s, handler in previous.items():
                 signal.signal(s, handler)
         codes = {name: int(getattr(node, "exit_code", 0)) for name, node in self.instances.items()}
-        return LaunchResult(codes, time.monotonic() - t0, lease.domain_id, interrupted=self._stop_signal is not None)
+        return LaunchResult(codes, time.monotonic() - t0, domain_id, interrupted=self._stop_signal is not None)
 
     def _on_signal(self, signum, _frame) -> None:
         self._stop_signal = signum
 
-    def _spin(self, context, executor) -> None:
+    def _spin(self, graph: InProcessGraph) -> None:
         deadline = time.monotonic() + self.timeout_s
         for spec in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
             if spec.name == self.primary:
-                self._spin_until(executor, lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file), min(deadline, time.monotonic() + _READY_TIMEOUT_S), "connected")
-            self.instances[spec.name] = self._create(spec, context)
-            executor.add_node(self.instances[spec.name])
+                self._spin_until(graph, lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file), min(deadline, time.monotonic() + _READY_TIMEOUT_S), "connected")
+            self.instances[spec.name] = self._create(spec, graph.context)
+            graph.add(self.instances[spec.name])
         primary = self.instances[self.primary]
-        self._spin_until(executor, lambda: getattr(primary, "finished", False), deadline, "finished")
+        self._spin_until(graph, lambda: getattr(primary, "finished", False), deadline, "finished")
         if self._stop_signal is None and int(getattr(primary, "exit_code", 0)) != 0:
             raise LaunchError(f"node '{self.primary}' ended with status {primary.exit_code} (in-process run)")
         finishing = [self.instances[n.name] for n in self.nodes if n.finishes_itself]
         if self._stop_signal is None and finishing:
             grace = min(deadline, time.monotonic() + _GRACE_S)
-            self._spin_until(executor, lambda: all(getattr(n, "finished", False) for n in finishing), grace, "drained", fail=False)
+            self._spin_until(graph, lambda: all(getattr(n, "finished", False) for n in finishing), grace, "drained", fail=False)
 
     def _create(self, spec: NodeSpec, context):
         module = importlib.import_module(spec.module)
@@ -130,10 +114,10 @@ class InProcessLaunch:
         except ValueError as exc:
             raise LaunchError(f"node '{spec.name}' refused its parameters: {exc}") from None
 
-    def _spin_until(self, executor, predicate, deadline: float, what: str, fail: bool = True) -> None:
+    def _spin_until(self, graph: InProcessGraph, predicate, deadline: float, what: str, fail: bool = True) -> None:
         while not predicate() and self._stop_signal is None:
             if time.monotonic() > deadline:
                 if fail:
                     raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)")
                 return
-            spin_once(executor, self._bus, 0.05)
+            spin_once(graph.executor, graph.bus, 0.05)

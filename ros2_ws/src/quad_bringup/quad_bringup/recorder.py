@@ -139,6 +139,10 @@ class RecorderNode(Node):
         self._last_write = time.monotonic()
 
     def _publish_progress(self) -> None:
+        # The sensor stream stands for all: the wait-set executor takes one message per
+        # ready subscription in turn, so the streams drain together; and it is the one
+        # stream every flight has to the end (a detector may go silent mid-flight, and a
+        # minimum over its streams would then hold the simulator for good).
         written = self._last_stamp[topics.SENSORS.name]
         if written is not None and written != self._progress_sent:
             self._pub_progress.publish(encode_clock(written))
@@ -202,7 +206,8 @@ def main(args: list[str] | None = None) -> int:
     # The wait-set executor, not the events executor: under load the events executor
     # was seen to leave samples in a reader's cache undispatched (a bag of a 1 s
     # flight stopped at 0.4 s while the writer had every sample acknowledged). The
-    # recorder is outside the lockstep loop, so its per-message cost slows nothing.
+    # recorder is outside the lockstep loop: its per-message cost slows a flight only
+    # through the simulator's max_recorder_lag_s, when the bag falls that far behind.
     return run_node(RecorderNode, args, executor_kind="single")
 
 

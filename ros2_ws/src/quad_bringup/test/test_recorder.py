@@ -238,7 +238,7 @@ def test_node_records_every_topic_it_receives_and_finishes_after_the_simulators_
     from rclpy.parameter import Parameter
     from std_msgs.msg import String
 
-    from quad_bringup.recorder import RecorderNode
+    from quad_bringup.recorder import RecorderNode, _message_class
     from quad_msgs_py.testing import isolated_graph
 
     sent = flight_sequence(20)
@@ -254,6 +254,11 @@ def test_node_records_every_topic_it_receives_and_finishes_after_the_simulators_
         graph.add(recorder, probe)
         pubs = _publishers(probe, [t.name for t in topics.ALL_TOPICS])
         chatter = probe.create_publisher(String, "/test/chatter", 10)
+        progress: list[int] = []  # the recorder's flow-control topic: where the bag is
+        probe.create_subscription(
+            _message_class(topics.RECORDER_PROGRESS.type_name), topics.RECORDER_PROGRESS.name,
+            lambda m: progress.append(m.clock.sec * NS + m.clock.nanosec), topics.rclpy_qos(topics.RECORDER_PROGRESS),
+        )
         graph.spin_until(lambda: all(p.get_subscription_count() for p in [*pubs.values(), chatter]), timeout_s=20)
         for topic, _, raw in sent:
             pubs[topic].publish(raw)  # the exact bytes, published as they are
@@ -263,6 +268,9 @@ def test_node_records_every_topic_it_receives_and_finishes_after_the_simulators_
         pubs[topics.CLOCK.name].publish(odd)
         t_odd = time.time_ns()
         graph.spin_until(lambda: sum(recorder.bag.counts.values()) == len(sent) + 4, timeout_s=20)
+        last_sensor = max(stamp for topic, stamp, _ in sent if topic == topics.SENSORS.name)
+        graph.spin_until(lambda: progress and progress[-1] == last_sensor, timeout_s=10)
+        assert progress == sorted(set(progress))  # sent only when the bag has moved on, never backwards
         deadline = time.monotonic() + 1.0  # recording alone, it does not end by itself
         graph.spin_until(lambda: time.monotonic() > deadline, timeout_s=5)
         assert not recorder.finished

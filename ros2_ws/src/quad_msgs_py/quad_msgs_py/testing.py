@@ -1,4 +1,4 @@
-"""Helpers to test a graph with every node spun in one process.
+"""A graph with every node spun in one process: for tests, and under the in-process launch.
 
 Usage::
 
@@ -10,8 +10,8 @@ Usage::
 Each graph gets its own rclpy context on a leased ROS domain id with
 localhost-only discovery, so tests running in parallel never see each other.
 ``isolated_graph(intra_process=True)`` installs an intra-process bus
-(:mod:`quad_msgs_py.intra_process`) on the context, as the in-process launch does;
-create the nodes after entering the context.
+(:mod:`quad_msgs_py.intra_process`) on the context; create the nodes after entering
+the context. :class:`quad_bringup.in_process.InProcessLaunch` runs its graphs on it.
 """
 
 from __future__ import annotations

@@ -84,10 +84,11 @@ class SimNode(Node):
         self._sub_commands = intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
         # Backpressure from a recorder (max_recorder_lag_s): the bag's progress, and whether a sample waits for it.
         self._max_lag_ns = round(self.get_parameter("max_recorder_lag_s").value * NS_PER_S)
-        self._recorded_ns: int | None = None
+        self._recorded_ns = 0  # a bag with nothing in it yet counts as at t = 0
         self._held = False
+        self._sub_progress = None
         if self._max_lag_ns:
-            intra_process.create_subscription(self, Clock, topics.RECORDER_PROGRESS, self._on_recorder_progress, raw=True)
+            self._sub_progress = intra_process.create_subscription(self, Clock, topics.RECORDER_PROGRESS, self._on_recorder_progress, raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if self.sim.config.mode is SimMode.LOCKSTEP:
             self._timer = self.create_timer(_START_POLL_S, self._lockstep_tick)
@@ -115,7 +116,7 @@ class SimNode(Node):
         declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
         declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
-        declare("max_recorder_lag_s", 0.0, ParameterDescriptor(description="lockstep: once a recorder reports its progress, hold the next sample while the bag is more than this far behind [simulated s] (0 = never wait)", floating_point_range=_float_range(0.0, 1000.0), **fixed))
+        declare("max_recorder_lag_s", 0.0, ParameterDescriptor(description="lockstep: start once a recorder's progress is matched, and hold a sample while the bag is more than this far behind [simulated s] (0 = no recorder to follow)", floating_point_range=_float_range(0.0, 1000.0), **fixed))
         declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
         declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
         declare("linger_s", 5.0, ParameterDescriptor(description="after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", floating_point_range=_float_range(0.0, 60.0), **fixed))
@@ -176,6 +177,7 @@ class SimNode(Node):
             self._pub_sensors.get_subscription_count() >= self.get_parameter("wait_for_sensor_subscribers").value
             and self._sub_commands.get_publisher_count() >= self.get_parameter("wait_for_command_publishers").value
             and (not self.get_parameter("wait_for_all_topics").value or all(p.get_subscription_count() for p in publishers))
+            and (self._sub_progress is None or self._sub_progress.get_publisher_count() > 0)
         )
 
     def _start(self) -> None:
@@ -272,8 +274,8 @@ class SimNode(Node):
             self._advance()
 
     def _bag_behind(self) -> bool:
-        """A recorder has reported its progress and the bag is more than max_recorder_lag_s behind."""
-        return self._recorded_ns is not None and self.sim.stamp_ns - self._recorded_ns > self._max_lag_ns
+        """The bag is more than max_recorder_lag_s behind the current sample (never, with the lag 0)."""
+        return self._max_lag_ns > 0 and self.sim.stamp_ns - self._recorded_ns > self._max_lag_ns
 
     def _on_recorder_progress(self, raw: bytes) -> None:
         stamp = peek_stamp_ns(raw)

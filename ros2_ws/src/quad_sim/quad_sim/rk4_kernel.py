@@ -13,8 +13,9 @@ contracts to fused multiply-adds, and ``math.sin`` / ``math.cos`` call the same
 libm as CPython. The positions, which no derivative reads, are only summed at the
 end (their stage derivatives are the stage velocities).
 
-Compiled code is cached next to this file (``__pycache__``) on first use: a
-process pays ~0.4 s to import Numba and, once per machine, ~2 s to compile.
+Compiled code is cached next to this file (``__pycache__``): importing this
+module costs a process ~0.4 s for Numba and ~0.1 s to load the cached code
+(once per machine, ~2 s to compile it).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from quad_sim.params import VehicleParams
 
@@ -67,7 +68,14 @@ def _rates(c, phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4):  # pragma: 
     )
 
 
-@njit(cache=True)
+# An explicit signature: compiled (or loaded from the cache) at import, not on a flight's first
+# sample, and integer inputs are converted rather than compiled for anew.
+_SIGNATURE = types.UniTuple(types.float64, 16)(
+    types.float64[::1], types.UniTuple(types.float64, 16), types.UniTuple(types.float64, 4), types.float64, types.int64,
+)
+
+
+@njit(_SIGNATURE, cache=True)
 def _integrate(c, x, u, h, steps):  # pragma: no cover - compiled
     inv_tau = c[12]
     phi, theta, psi, p, q, r, px, py, pz, vx, vy, vz, f1, f2, f3, f4 = (
@@ -128,8 +136,6 @@ def make_rk4_integrator(params: VehicleParams) -> Rk4Integrator:
     `steps` calls of ``rk4_step(make_full_derivative(params), ...)``.
     """
     constants = model_constants(params)
-    # The first call loads (or compiles) the machine code, 0.1-2 s: pay it here, not on a flight's first sample.
-    _integrate(constants, (0.0,) * 16, (0.0,) * 4, 1e-3, 1)
 
     def integrate(x: Sequence[float], u_eff: Sequence[float], h: float, steps: int = 1) -> tuple:
         # Numba reflects lists slowly (and deprecates them): hand it tuples.

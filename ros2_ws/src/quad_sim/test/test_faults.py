@@ -156,6 +156,38 @@ def test_steady_until_bounds_where_the_motor_states_stay_the_same():
                 assert faults.states(s) == faults.states(t), (t, s, until)
 
 
+def test_plant_steps_are_the_sub_step_by_sub_step_integration_even_when_time_goes_back():
+    # Plant.step integrates the sub-steps between fault changes in one call and reuses the
+    # motor states while they hold; the reference evaluates the faults at every sub-step.
+    from quad_sim.dynamics import effective_inputs, make_full_derivative, rk4_step, validate_rotor_command
+    from quad_sim.kinematics import wrap_angle
+
+    p = VehicleParams()
+    derivative = make_full_derivative(p)
+    rng = np.random.default_rng(11)
+    faults = FaultSchedule(
+        (
+            LossOfEffectiveness(1, EffectivenessProfile.piecewise_linear([[0.0, 1.0], [0.0105, 1.0], [0.0185, 0.6], [0.03, 0.6], [0.03, 0.3]])),
+            LossOfMotor(2, IntermittentSchedule.from_pairs([[0.002, 0.007], [0.012, 0.0121], [0.024, 0.05]])),
+            LossOfControl(4, 0.2, IntermittentSchedule.from_pairs([[0.003, 0.016]])),
+        )
+    )
+    plant = Plant(p, faults)
+    x = list(plant._x)
+    for k, dt in enumerate([0.004, 0.003, 0.0025, 0.001, 0.0041] * 3):
+        if k == 7:  # back in time: the states held for a later span must not be reused
+            plant.time = 0.001
+        t0 = plant.time
+        commands = (p.hover_force * rng.uniform(0.8, 1.2, 4)).tolist()
+        plant.step(commands, dt)
+        n = math.ceil(dt / 1e-3 - 1e-9)
+        u = validate_rotor_command(commands)
+        for i in range(n):
+            x = rk4_step(derivative, x, effective_inputs(u, faults.states(t0 + i * (dt / n)), p), dt / n)
+        x[2] = wrap_angle(x[2])
+        assert plant._x == x, (k, t0, dt)
+
+
 def test_fault_config_parsing_and_errors():
     config = [
         {"type": "loss_of_motor", "motor": 3, "intervals": ILOM},

@@ -170,8 +170,9 @@ def test_runtime_parameter_changes_are_validated():
 
 
 def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
-    # A stand-in recorder reports progress by hand: the simulator runs ahead of it by at most
-    # max_recorder_lag_s, holds, and goes on when the bag catches up.
+    # A stand-in recorder reports progress by hand: the simulator waits for it to be matched,
+    # runs ahead of the bag by at most max_recorder_lag_s (an empty bag counts as at t = 0),
+    # holds, and goes on when the bag catches up.
     from quad_msgs_py.cdr import encode_clock
     from rosgraph_msgs.msg import Clock
 
@@ -180,14 +181,15 @@ def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
         sim = SimNode(context=graph.context, parameter_overrides=[
             Parameter("duration_s", value=2.0), Parameter("linger_s", value=0.0), Parameter("max_recorder_lag_s", value=lag),
         ])
+        pilot = Pilot(graph.context)
+        graph.add(sim, pilot)
+        graph.spin_until(lambda: sim._sub_commands.get_publisher_count() > 0, timeout_s=30)
+        waited_until = time.monotonic() + 0.3
+        graph.spin_until(lambda: time.monotonic() > waited_until, timeout_s=5)
+        assert not sim._started  # no recorder's progress matched yet
         recorder = Node("fake_recorder", context=graph.context)
         progress = recorder.create_publisher(Clock, topics.RECORDER_PROGRESS.name, topics.rclpy_qos(topics.RECORDER_PROGRESS))
-        graph.add(sim, recorder)
-        graph.spin_until(lambda: progress.get_subscription_count() > 0, timeout_s=30)
-        progress.publish(encode_clock(0))
-        graph.spin_until(lambda: sim._recorded_ns == 0, timeout_s=30)
-        pilot = Pilot(graph.context)  # the flight starts once its command publisher is matched
-        graph.add(pilot)
+        graph.add(recorder)
         for bag_at in (0, 300_000_000, 900_000_000):
             if bag_at:
                 progress.publish(encode_clock(bag_at))
@@ -202,8 +204,3 @@ def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
         graph.spin_until(lambda: sim.finished, timeout_s=60)
         graph.spin_until(lambda: len(pilot.samples) == 501, timeout_s=5)
     assert [s for s, _ in pilot.samples] == [k * 4_000_000 for k in range(501)]  # held, never skipped
-
-
-def test_without_a_recorder_heard_max_recorder_lag_s_never_holds():
-    sim, pilot = fly(duration=0.5, extra=[Parameter("max_recorder_lag_s", value=0.01)])
-    assert sim.sim.finished and len(pilot.samples) == 126
