@@ -1,9 +1,9 @@
 """``quad replay --through fdd``, ROS-free: re-run the detector on a bag and compare with its decisions.
 
-The recorded ``/quad/sensors/odom`` and ``/quad/rotor_commands`` are fed, in
-bag order, to a :class:`quad_fdd.pipeline.DetectorPipeline`: the very code the
-``quad_fdd`` node runs per message (stamp pairing, observer correction,
-decision, prediction; the same message conversions and the same rejections).
+The recorded ``/quad/sensors/odom`` and ``/quad/rotor_commands`` bytes are fed,
+in bag order, to a :class:`quad_fdd.pipeline.DetectorPipeline`: the very code the
+``quad_fdd`` node runs per message (its CDR decoders, stamp pairing, observer
+correction, decision, prediction, and the same rejections).
 Its decision at every sample is compared with the one recorded on
 ``/quad/fdd/decision``.
 
@@ -26,7 +26,8 @@ from quad_bringup.bag_replay import NS_PER_S, ReplayBag
 from quad_fdd.pipeline import DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
-from quad_msgs_py.conversions import MessageError, diagnostics_to_decision, joint_state_to_forces, odometry_to_state
+from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces
+from quad_msgs_py.conversions import MessageError, diagnostics_to_decision
 from quad_sim.faults import MOTOR_COUNT
 
 NODE_NAME = "quad_fdd"  # the detector node's name: the key of its parameter file (quad_fdd.node imports rclpy)
@@ -159,9 +160,9 @@ class RecordedRun:
     ----------
     bag : str
         The bag.
-    inputs : tuple of (str, int, object)
-        (topic, stamp [ns], deserialized message) of every sensor reading and
-        rotor command, in bag order.
+    inputs : tuple of (str, bytes)
+        (topic, serialized message) of every sensor reading and rotor command,
+        in bag order.
     decisions : mapping
         Recorded decisions, see :data:`DecisionSeries`.
     """
@@ -194,7 +195,7 @@ def read_recorded_run(bag: str | Path) -> RecordedRun:
             except MessageError as exc:
                 raise FddRerunError(f"{bag}: decision at {m.stamp_ns} ns: {exc}") from None
         elif m.topic != topics.CLOCK.name:
-            inputs.append((m.topic, m.stamp_ns, store.deserialize_cdr(m.raw, m.msgtype)))
+            inputs.append((m.topic, bytes(m.raw)))
     return RecordedRun(str(bag), tuple(inputs), MappingProxyType(decisions))
 
 
@@ -214,8 +215,8 @@ class Rerun:
     rejected: int
 
 
-def rerun_detector(inputs: Iterable[tuple[str, int, Any]], parameters: FddParameters) -> Rerun:
-    """Feed (topic, stamp [ns], message) inputs to a fresh pipeline, as the node's callbacks do."""
+def rerun_detector(inputs: Iterable[tuple[str, bytes]], parameters: FddParameters) -> Rerun:
+    """Feed (topic, serialized message) inputs to a fresh pipeline, as the node's callbacks do."""
     pipeline = DetectorPipeline(*cores_from_parameters(parameters.values, parameters.source))
     decisions: dict = {}
     rejected = 0
@@ -224,12 +225,12 @@ def rerun_detector(inputs: Iterable[tuple[str, int, Any]], parameters: FddParame
         for s in samples:
             decisions[s.stamp_ns] = (s.decision.faulty_motors, tuple(float(v) for v in s.estimate.residuals))
 
-    for topic, stamp, msg in inputs:
+    for topic, raw in inputs:
         try:
             if topic == topics.SENSORS.name:
-                keep(pipeline.add_sensor(stamp, odometry_to_state(msg)))
+                keep(pipeline.add_sensor(*decode_odometry(raw)))
             else:
-                keep(pipeline.add_command(stamp, joint_state_to_forces(msg)))
+                keep(pipeline.add_command(*decode_rotor_forces(raw)))
         except (MessageError, RejectedInput):
             rejected += 1
     return Rerun(MappingProxyType(decisions), rejected)
