@@ -57,20 +57,7 @@ def scenario(duration: float):
 
 def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
     """The launch graph, without the recorder unless asked for."""
-    specs = graph(scenario(duration), out / "bag")
-    if recorder:
-        return specs
-    result = []
-    for spec in specs:
-        if spec.name == "recorder":
-            continue
-        params = dict(spec.parameters)
-        if spec.name == "quad_sim":
-            params.update(wait_for_all_topics=False, wait_for_sensor_subscribers=2, max_recorder_lag_s=0.0)
-        else:
-            params.update(always_publish_evaluation=False)
-        result.append(NodeSpec(spec.name, spec.module, params))
-    return result
+    return graph(scenario(duration), out / "bag" if recorder else None)
 
 
 def in_process(duration: float, kind: str, recorder: bool = False, intra_process: bool = True) -> float:

@@ -47,11 +47,15 @@ def resolve_scenario(arg: str | None) -> Path:
     return scenarios_dir() / f"{arg}.yaml"
 
 
-def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
-    """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace, see :data:`quad_bringup.scenario.RECORDER_LAG_S`)."""
-    params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=True).items()}
+def graph(scenario: Scenario, bag: Path | None) -> list[NodeSpec]:
+    """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace,
+    see :data:`quad_bringup.scenario.RECORDER_LAG_S`); with `bag` None, the flight alone (benchmarks)."""
+    params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=bag is not None).items()}
     modules = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node"}
     others = [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
+    flight = others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
+    if bag is None:
+        return flight
     # The recorder must have matched every publisher of the other nodes before the simulator
     # (which itself waits for the recorder on its own topics) produces the first sample.
     published = {
@@ -64,7 +68,7 @@ def graph(scenario: Scenario, bag: Path) -> list[NodeSpec]:
     # in its process (rclpy's time source) was seen to coincide with a lost /clock tail.
     recorder = {"output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
-    return nodes + others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
+    return nodes + flight
 
 
 def main(argv: list[str] | None = None) -> int:
