@@ -11,7 +11,8 @@ recorder (a recorder row is added for the in-process events case): ``quad_sim``
   messages on the intra-process bus (:mod:`quad_msgs_py.intra_process`, the default) or,
   for comparison, over DDS only;
 - **multi-process**: :class:`quad_bringup.launcher.Launch` (one process per node), the
-  executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment.
+  executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment; and once placed
+  on CPUs by :func:`quad_bringup.launcher.pinned` (``quad run --pin``), events executor.
 
 The real-time factor is the simulator's own: simulated seconds over wall seconds
 from its first sample to its last (``SimNode.flight_wall_s``, also printed in its
@@ -40,7 +41,7 @@ import time
 from pathlib import Path
 
 from quad_bringup.in_process import InProcessLaunch
-from quad_bringup.launcher import Launch, NodeSpec
+from quad_bringup.launcher import Launch, NodeSpec, pinned
 from quad_bringup.run import graph
 from quad_bringup.scenario import scenario_from_mapping
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
@@ -75,13 +76,14 @@ def in_process(duration: float, kind: str, recorder: bool = False, intra_process
 _COMPLETED = re.compile(r"completed at t = ([0-9.]+) s in ([0-9.]+) s wall")
 
 
-def multi_process(duration: float, kind: str) -> float:
-    """Real-time factor of one multi-process flight (read from the simulator's log)."""
+def multi_process(duration: float, kind: str, pin: bool = False) -> float:
+    """Real-time factor of one multi-process flight (read from the simulator's log); `pin`: :func:`quad_bringup.launcher.pinned`."""
     out = Path(tempfile.mkdtemp(prefix="bench_graph_"))
     previous = os.environ.get(EXECUTOR_ENV)
     os.environ[EXECUTOR_ENV] = kind
     try:
-        Launch(nodes(duration, out, False), "quad_sim", out, timeout_s=600).run()
+        specs = nodes(duration, out, False)
+        Launch(pinned(specs) if pin else specs, "quad_sim", out, timeout_s=600).run()
         match = _COMPLETED.search((out / "logs" / "quad_sim.log").read_text())
         if match is None:
             raise RuntimeError(f"multi-process flight did not complete; see {out / 'logs'}")
@@ -217,6 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     rows["in-process, events, with the recorder"] = [in_process(args.duration, "events", recorder=True) for _ in range(args.repeats)]
     for kind in args.kinds:
         rows[f"multi-process, {kind}"] = [multi_process(args.duration, kind) for _ in range(args.repeats)]
+    rows["multi-process, events, pinned (--pin)"] = [multi_process(args.duration, "events", pin=True) for _ in range(args.repeats)]
     base = max(rows["no ROS (baseline: the Python work alone)"])
     print(f"\nclosed-loop graph, {args.duration:g} s simulated per flight, best of {args.repeats} (median)")
     print(f"  {'':<44} {'RTF':>7} {'(median)':>9} {'/ baseline':>11}")

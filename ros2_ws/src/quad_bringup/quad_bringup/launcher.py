@@ -16,7 +16,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
@@ -44,6 +44,46 @@ class LaunchError(RuntimeError):
     """A node failed; the message names it and points at its log."""
 
 
+def _start_node(node: NodeSpec):
+    """What the child runs before exec: :func:`_die_with_parent`, then the node's CPUs and scheduling policy.
+
+    Set here, before the node's first thread exists, so that Fast DDS's threads inherit them.
+    """
+
+    def preexec() -> None:
+        _die_with_parent()
+        if node.cpus:
+            os.sched_setaffinity(0, node.cpus)
+        if node.batch_scheduling:
+            os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+
+    return preexec
+
+
+def pinned(nodes: list[NodeSpec]) -> list[NodeSpec]:
+    """`nodes` placed for a lockstep flight on a machine with two CPUs or more, all under ``SCHED_BATCH``.
+
+    The simulator and the command source (controller or feedforward) never compute at the
+    same time, so they share CPU 0 and hand each sample over without crossing cores; the
+    detector, which works while the simulator does, gets CPU 1; any other node (the
+    recorder) CPU 2 if there is one, else CPU 1. Batch scheduling keeps a woken reader from
+    preempting a node in the middle of its publish. Measured on 2 cores: +10-30 % real-time
+    factor, host noise of the same order (bench/README.md).
+
+    Raises
+    ------
+    LaunchError
+        This process may use fewer than two CPUs.
+    """
+    available = sorted(os.sched_getaffinity(0))
+    if len(available) < 2:
+        raise LaunchError(f"pinning needs two CPUs or more; this process may use {available}")
+    first, second = available[0], available[1]
+    other = available[2] if len(available) > 2 else second
+    place = {"quad_sim": first, "quad_control": first, "feedforward": first, "quad_fdd": second}
+    return [replace(n, cpus=(place.get(n.name, other),), batch_scheduling=True) for n in nodes]
+
+
 @dataclass(frozen=True)
 class NodeSpec:
     """One node process.
@@ -63,6 +103,10 @@ class NodeSpec:
     finishes_itself : bool
         After the primary exits, let this node exit by itself (up to a grace time)
         before it is signalled, e.g. the recorder draining its last messages.
+    cpus : tuple of int
+        CPUs the process (every thread of it) may run on; empty for any.
+    batch_scheduling : bool
+        Run it under ``SCHED_BATCH``: a thread it wakes does not preempt it (see :func:`pinned`).
     """
 
     name: str
@@ -70,6 +114,8 @@ class NodeSpec:
     parameters: dict = field(default_factory=dict)
     ready_file: str = ""
     finishes_itself: bool = False
+    cpus: tuple[int, ...] = ()
+    batch_scheduling: bool = False
 
 
 def write_node_params(run_dir: Path, node: NodeSpec) -> Path:
@@ -118,7 +164,7 @@ class Launch:
             cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
             self.processes[node.name] = subprocess.Popen(
                 cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
-                preexec_fn=_die_with_parent,
+                preexec_fn=_start_node(node),
             )
             log.close()
 

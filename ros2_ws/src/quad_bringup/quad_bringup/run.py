@@ -17,7 +17,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from quad_bringup.launcher import Launch, LaunchError, NodeSpec
+from quad_bringup.launcher import Launch, LaunchError, NodeSpec, pinned
 from quad_msgs_py import topics
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
@@ -76,7 +76,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
     parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit [s] (default 600)")
-    parser.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
+    placement = parser.add_mutually_exclusive_group()
+    placement.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
+    placement.add_argument("--pin", action="store_true", help="one process per node, placed on CPUs for lockstep (simulator and controller on one, detector on another; launcher.pinned)")
     parser.add_argument("--executor", choices=EXECUTORS, default=None, help=f"executor of the lockstep nodes (default ${EXECUTOR_ENV} or events)")
     args = parser.parse_args(argv)
     if args.executor:
@@ -104,7 +106,13 @@ def main(argv: list[str] | None = None) -> int:
 
         launch = InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
-        launch = Launch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        nodes = graph(scenario, bag)
+        try:
+            nodes = pinned(nodes) if args.pin else nodes
+        except LaunchError as exc:
+            print(f"quad run: --pin: {exc}", file=sys.stderr)
+            return 2
+        launch = Launch(nodes, primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
     except LaunchError as exc:

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from quad_bringup.flight_log import FlightLogError, read_flight
-from quad_bringup.launcher import Launch, LaunchError
+from quad_bringup.launcher import Launch, LaunchError, NodeSpec, _start_node, pinned
 from quad_bringup.run import graph, main
 from quad_bringup.scenario import scenario_from_mapping
 
@@ -59,12 +59,32 @@ def test_run_flies_records_and_reports(tmp_path, capsys):
     np.testing.assert_allclose(log.commands, 0.468 * 9.81 / 4)
     assert (out / "plots" / "flight.png").stat().st_size > 10_000
     assert "| outcome | completed |" in (out / "report.md").read_text()
-    # Determinism across processes: a second run records the same ground truth.
+    # Determinism across processes: a second run, placed on CPUs (--pin), records the same flight.
     out2 = tmp_path / "run2"
-    assert main([str(write(tmp_path, SHORT)), "--out", str(out2)]) == 0
+    assert main([str(write(tmp_path, SHORT)), "--out", str(out2), "--pin"]) == 0
     again = read_flight(out2 / "bag")
     np.testing.assert_array_equal(log.truth, again.truth)
     np.testing.assert_array_equal(log.measured, again.measured)
+
+
+def test_pinned_puts_the_lockstep_pair_on_one_cpu_and_the_detector_on_another(monkeypatch):
+    specs = [NodeSpec(n, "m") for n in ("recorder", "quad_fdd", "quad_control", "quad_sim")]
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {4, 7})
+    assert {n.name: n.cpus for n in pinned(specs)} == {"recorder": (7,), "quad_fdd": (7,), "quad_control": (4,), "quad_sim": (4,)}
+    assert all(n.batch_scheduling for n in pinned(specs)) and not any(n.cpus for n in specs)  # copies; the input is unchanged
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
+    assert [n.cpus for n in pinned(specs)] == [(2,), (1,), (0,), (0,)]
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {3})
+    with pytest.raises(LaunchError, match="two CPUs or more"):
+        pinned(specs)
+
+
+def test_a_node_process_starts_on_its_cpus_under_its_scheduling_policy():
+    cpu = max(os.sched_getaffinity(0))
+    probe = "import os; print(sorted(os.sched_getaffinity(0)), os.sched_getscheduler(0) == os.SCHED_BATCH)"
+    for spec, expected in ((NodeSpec("n", "m", cpus=(cpu,), batch_scheduling=True), f"[{cpu}] True"), (NodeSpec("n", "m"), f"{sorted(os.sched_getaffinity(0))} False")):
+        out = subprocess.run([sys.executable, "-c", probe], preexec_fn=_start_node(spec), capture_output=True, text=True, timeout=30)
+        assert out.stdout.strip() == expected
 
 
 def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
