@@ -119,8 +119,7 @@ def without_ros(duration: float) -> float:
         plant.time = k * ctl.dt
         y = sensors.measure(plant.state)
         out = ctl.step(k * ctl.dt, y, faulty)
-        pipeline.add_sensor(stamp, y)
-        done = pipeline.add_command(stamp, out.forces)
+        done = pipeline.add_sensor(stamp, y) + pipeline.add_command(stamp, out.forces)  # used from the next sample on, as the node does
         faulty = done[-1].decision.faulty_motors if done else faulty
         for _ in range(4):
             plant.step(out.forces, ctl.dt / 4)

@@ -2,10 +2,11 @@
 
 Thin edge over :class:`quad_fdd.pipeline.DetectorPipeline` (observer and
 detector). Inputs are paired by stamp, never by arrival order: the sample
-stamped t_k is processed once both its sensor reading and the rotor command
-that answers it are in (correct with the reading, decide, then predict with the
-command), so the same inputs always give the same decisions. Publishes the
-decision and the residuals for every sample, and its health on ``/diagnostics``.
+stamped t_k is corrected and decided once its sensor reading is in (and the
+previous sample has been predicted), and predicted once the rotor command that
+answers it is in, so the same inputs always give the same decisions, and the
+decision on t_k is published before the controller has answered t_k. Publishes
+the decision and the residuals for every sample, and its health on ``/diagnostics``.
 """
 
 from __future__ import annotations

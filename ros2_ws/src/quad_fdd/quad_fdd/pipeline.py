@@ -1,14 +1,22 @@
-"""The detector's per-sample loop without ROS: pair inputs by stamp, correct, decide, predict.
+"""The detector's per-sample loop without ROS: correct and decide on each reading, predict on each command.
 
 :class:`quad_fdd.node.FddNode` converts messages and hands them to a
 :class:`DetectorPipeline`; ``quad replay --through fdd`` feeds the same class
 with the recorded inputs, so a re-run on a bag follows exactly the node's logic.
 
-The sample stamped t_k is processed once both its sensor reading and the rotor
-command that answers it (stamped t_k too) are in: correct the observer with the
-reading, decide, then predict with the command. Samples are processed oldest
-first; a sensor reading older than a processed sample is dropped (its command
-never came). Inputs are therefore paired by stamp, never by arrival order.
+The decision on the sample stamped t_k needs its sensor reading and the commands
+before it, not the command that answers it: the observer is corrected with the
+reading and the detector decides as soon as the reading is in (and the previous
+sample has been predicted), and the command stamped t_k, when it comes, predicts
+the observer to t_{k+1}. So the decision on t_k is out while the controller is
+still computing its answer to t_k: in a lockstep graph the detector is off the
+critical path (the controller waits for the decision on the previous sample).
+
+Inputs are paired by stamp, never by arrival order: a reading waits while an
+earlier sample awaits its command, a command waits for its reading. A command
+newer than the sample awaiting one means that sample's command was lost: it is
+predicted with the command in force (the last one applied, as a real motor
+holds it), and the readings in between are processed in turn.
 """
 
 from __future__ import annotations
@@ -109,7 +117,7 @@ def cores_from_parameters(params: Mapping[str, Any], where: str) -> tuple[Actuat
 
 
 class DetectorPipeline:
-    """Pairs sensor readings and rotor commands by stamp and runs observer + detector on each pair.
+    """Runs observer + detector on sensor readings and rotor commands paired by stamp (see the module docstring).
 
     Parameters
     ----------
@@ -121,59 +129,80 @@ class DetectorPipeline:
         self.observer = observer
         self.detector = detector
         self._applied: tuple[float, ...] | None = None  # the command the observer last predicted with
-        # Inputs waiting for their partner, by stamp. No stamp is in both (a pair is
-        # processed as soon as it is complete), so each input completes at most its own sample.
+        self._open: int | None = None  # the sample corrected and decided, awaiting its command
+        # Inputs waiting, by stamp: readings behind the open sample, commands ahead of their reading.
         self._sensors: dict[int, Sequence[float]] = {}
         self._commands: dict[int, tuple[float, ...]] = {}
-        self.last_ns = -1
+        self.last_ns = -1  # the last sample decided
+        self._predicted_ns = -1  # the last sample predicted
         self.processed = 0
 
     def add_sensor(self, stamp_ns: int, state: Sequence[float]) -> list[ProcessedSample]:
-        """Take the sensor reading (12-state) stamped `stamp_ns` [ns]; return the samples it completes.
+        """Take the sensor reading (12-state) stamped `stamp_ns` [ns]; return the samples it lets be decided.
 
         Raises
         ------
         RejectedInput
-            The stamp is not newer than the last processed sample.
+            The stamp is not newer than the last decided sample.
         """
         if stamp_ns <= self.last_ns:
             raise RejectedInput(f"sensor sample at {stamp_ns} ns is not newer than the last processed {self.last_ns} ns")
-        command = self._commands.pop(stamp_ns, None)
-        if command is None:
+        if self._open is not None:
             _put(self._sensors, stamp_ns, state)
             return []
-        return [self._process(stamp_ns, state, command)]
+        done = [self._decide(stamp_ns, state)]
+        self._predict_ready(done)
+        return done
 
     def add_command(self, stamp_ns: int, forces: Sequence[float]) -> list[ProcessedSample]:
-        """Take the rotor command f1..f4 [N] answering the sample `stamp_ns` [ns]; return the samples it completes.
+        """Take the rotor command f1..f4 [N] answering the sample `stamp_ns` [ns]; return the samples it lets be decided.
 
         Raises
         ------
         RejectedInput
-            The stamp is not newer than the last processed sample, or a force is not finite.
+            The stamp is not newer than the last predicted sample, or a force is not finite.
         """
         # A finite sum means finite forces; only a sum that overflowed needs each one checked.
-        if stamp_ns <= self.last_ns or not (math.isfinite(sum(forces)) or all(map(math.isfinite, forces))):
+        if stamp_ns <= self._predicted_ns or not (math.isfinite(sum(forces)) or all(map(math.isfinite, forces))):
             raise RejectedInput(f"rotor command at {stamp_ns} ns is stale or not finite")
-        command = tuple(forces)
-        state = self._sensors.pop(stamp_ns, None)
-        if state is None:
-            _put(self._commands, stamp_ns, command)
-            return []
-        return [self._process(stamp_ns, state, command)]
+        _put(self._commands, stamp_ns, tuple(forces))
+        done: list[ProcessedSample] = []
+        if self._open is not None and stamp_ns > self._open:
+            # The open sample's command was lost: predict it with the command in force, then
+            # decide the readings up to this command's in turn, each held the same way.
+            self._predict(self._applied)
+            for stamp in sorted(s for s in self._sensors if s < stamp_ns):
+                done.append(self._decide(stamp, self._sensors.pop(stamp)))
+                self._predict(self._commands.pop(stamp, self._applied))
+            if stamp_ns in self._sensors:
+                done.append(self._decide(stamp_ns, self._sensors.pop(stamp_ns)))
+        self._predict_ready(done)
+        return done
 
-    def _process(self, stamp: int, state: Sequence[float], command: tuple[float, ...]) -> ProcessedSample:
-        """Correct, decide and predict for the complete sample `stamp`; readings older than it are dropped."""
-        if self._sensors:
-            for older in [s for s in self._sensors if s < stamp]:
-                del self._sensors[older]  # superseded: its command never came
+    def _predict_ready(self, done: list[ProcessedSample]) -> None:
+        """While the open sample's command is in: predict with it, then decide the next waiting reading."""
+        while self._open is not None and self._open in self._commands:
+            self._predict(self._commands.pop(self._open))
+            if self._sensors:
+                stamp = min(self._sensors)
+                done.append(self._decide(stamp, self._sensors.pop(stamp)))
+
+    def _decide(self, stamp: int, state: Sequence[float]) -> ProcessedSample:
+        """Correct with the reading of sample `stamp` and decide; the sample stays open until its command."""
         estimate = self.observer.correct(state)
         decision = self.detector.update(stamp, estimate.residuals, float(state[5]), self._applied)
-        self.observer.predict(command)
-        self._applied = command
-        self.last_ns = stamp
+        self._open = self.last_ns = stamp
         self.processed += 1
+        for older in [c for c in self._commands if c < stamp]:
+            del self._commands[older]  # its reading never came
         return ProcessedSample(stamp, estimate, decision)
+
+    def _predict(self, command: tuple[float, ...] | None) -> None:
+        """Predict the open sample to the next with `command`; None (a lost first command, nothing in force yet) leaves the estimate where it is."""
+        if command is not None:
+            self.observer.predict(command)
+            self._applied = command
+        self._predicted_ns, self._open = self._open, None
 
 
 def _put(pending: dict[int, Any], stamp_ns: int, value: Any) -> None:

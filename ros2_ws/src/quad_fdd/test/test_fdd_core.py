@@ -134,7 +134,7 @@ def test_detector_rejects_bad_input_and_config():
         ObserverTuning(fault_rate=0.0)
 
 
-def test_pipeline_pairs_inputs_by_stamp_whatever_their_order():
+def test_pipeline_decides_on_the_reading_and_predicts_on_the_command_whatever_their_order():
     rng = np.random.default_rng(5)
     ms = 4_000_000
     reading = {k: rng.normal(0.0, 0.01, 12) for k in range(1, 5)}
@@ -142,36 +142,48 @@ def test_pipeline_pairs_inputs_by_stamp_whatever_their_order():
     pipeline = DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector())
     done = []
     assert pipeline.add_command(1 * ms, command[1]) == []  # waits for its reading
-    done += pipeline.add_sensor(1 * ms, reading[1])
-    assert pipeline.add_sensor(2 * ms, reading[2]) == []  # its command never comes
-    assert pipeline.add_sensor(4 * ms, reading[4]) == []
+    done += pipeline.add_sensor(1 * ms, reading[1])  # decided at once, then predicted with the waiting command
+    done += pipeline.add_sensor(2 * ms, reading[2])  # decided before its command (which never comes)
+    assert pipeline.add_sensor(4 * ms, reading[4]) == []  # wait: sample 2 awaits its command
     assert pipeline.add_sensor(3 * ms, reading[3]) == []
-    done += pipeline.add_command(3 * ms, command[3])  # supersedes the reading at 2
+    assert [s.stamp_ns for s in done] == [1 * ms, 2 * ms]
+    three_and_four = pipeline.add_command(3 * ms, command[3])  # command 2 was lost: sample 2 holds command 1
+    assert [s.stamp_ns for s in three_and_four] == [3 * ms, 4 * ms]
+    done += three_and_four
     with pytest.raises(RejectedInput, match="stale"):
         pipeline.add_command(2 * ms, command[2])
     with pytest.raises(RejectedInput, match="not newer"):
         pipeline.add_sensor(3 * ms, reading[3])
     with pytest.raises(RejectedInput, match="not finite"):
         pipeline.add_command(4 * ms, (H, float("nan"), H, H))
-    done += pipeline.add_command(4 * ms, command[4])
-    assert [s.stamp_ns for s in done] == [1 * ms, 3 * ms, 4 * ms]
-    assert pipeline.processed == 3 and pipeline.last_ns == 4 * ms
-    # The same pairs through the observer and the detector directly, in stamp order.
+    assert pipeline.add_command(4 * ms, command[4]) == []
+    assert pipeline.processed == 4 and pipeline.last_ns == 4 * ms
+    # The same through the observer and the detector directly: sample 2 predicted with command 1, held.
     observer, detector, applied = ActuatorObserver(P, NoiseSpec(), DT), FaultDetector(), None
-    for sample, k in zip(done, (1, 3, 4)):
+    for sample, k, predicted_with in zip(done, (1, 2, 3, 4), (command[1], command[1], command[3], command[4])):
         estimate = observer.correct(reading[k])
         assert sample.estimate == estimate
         assert sample.decision == detector.update(k * ms, estimate.residuals, reading[k][5], applied)
-        observer.predict(command[k])
-        applied = command[k]
+        observer.predict(predicted_with)
+        applied = predicted_with
 
 
-def test_pipeline_keeps_the_newest_unpaired_inputs():
+def test_in_lockstep_order_each_decision_comes_with_its_reading():
+    # The graph's order: reading k, then its command. The decision on k must not wait for the command.
     pipeline = DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector())
-    for k in range(1, MAX_PENDING + 3):
-        assert pipeline.add_sensor(k, np.zeros(12)) == []
-    assert pipeline.add_command(1, (H,) * 4) == [] and pipeline.add_command(2, (H,) * 4) == []  # dropped: never pair
-    assert [s.stamp_ns for s in pipeline.add_command(3, (H,) * 4)] == [3]
+    for k in range(1, 50):
+        assert [s.stamp_ns for s in pipeline.add_sensor(k, np.zeros(12))] == [k]
+        assert pipeline.add_command(k, (H,) * 4) == []
+
+
+def test_pipeline_keeps_the_newest_waiting_readings():
+    pipeline = DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector())
+    assert [s.stamp_ns for s in pipeline.add_sensor(1, np.zeros(12))] == [1]
+    for k in range(2, MAX_PENDING + 4):
+        assert pipeline.add_sensor(k, np.zeros(12)) == []  # sample 1 awaits its command
+    # Its command: the oldest readings kept (the first two were dropped) are decided as their commands come.
+    assert [s.stamp_ns for s in pipeline.add_command(1, (H,) * 4)] == [4]
+    assert [s.stamp_ns for s in pipeline.add_command(4, (H,) * 4)] == [5]
 
 
 def _published_changes(config, pulses, seconds=1.0):
