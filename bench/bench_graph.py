@@ -84,9 +84,11 @@ def multi_process(duration: float, kind: str, pin: bool = False) -> float:
     try:
         specs = nodes(duration, out, False)
         Launch(pinned(specs) if pin else specs, "quad_sim", out, timeout_s=600).run()
-        match = _COMPLETED.search((out / "logs" / "quad_sim.log").read_text())
+        log = (out / "logs" / "quad_sim.log").read_text()
+        match = _COMPLETED.search(log)
         if match is None:
-            raise RuntimeError(f"multi-process flight did not complete; see {out / 'logs'}")
+            tail = "\n".join(log.splitlines()[-8:])
+            raise RuntimeError(f"multi-process flight did not complete; the simulator's log ended:\n{tail}")
         return float(match.group(1)) / float(match.group(2))
     finally:
         if previous is None:
