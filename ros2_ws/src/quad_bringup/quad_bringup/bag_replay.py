@@ -17,17 +17,16 @@ before the first message of that timestamp. Either way a subscriber with
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
 
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability, QosReliability
 
 from quad_msgs_py import topics
-from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
 from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.topics import Durability, QosSpec, Reliability, Topic
 
@@ -36,9 +35,7 @@ NS_PER_S = 1_000_000_000
 DEFAULT_QOS = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1000)
 _CLOCK_TYPE = topics.CLOCK.type_name
 _CONTRACT = {t.name: t for t in topics.ALL_TOPICS}
-#: Exceptions rosbags raises for a missing, foreign or damaged bag (while opening or reading);
-#: damaged chunk data surfaces as whatever its decoder trips over (OverflowError, struct.error, ...).
-_BAG_ERRORS = (AnyReaderError, OSError, ValueError, KeyError, EOFError, ArithmeticError, struct.error)
+_BAG_ERRORS = BAG_READ_ERRORS
 
 
 class BagReplayError(ValueError):

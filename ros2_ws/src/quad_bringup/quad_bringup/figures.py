@@ -37,11 +37,11 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure, SubFigure
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 
 from quad_bringup.flight_log import FlightLog, FlightLogError
 from quad_msgs_py import topics
-from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
 from quad_msgs_py.conversions import MessageError, diagnostics_to_motor_conditions
 
 HEALTHY = "healthy"
@@ -91,7 +91,7 @@ def read_effectiveness(bag: str | Path) -> Effectiveness:
             for connection, stamp, raw in reader.messages(connections=wanted):
                 conditions = diagnostics_to_motor_conditions(reader.deserialize(raw, connection.msgtype))
                 rows.append((stamp / 1e9, [k for _, k, _ in conditions]))
-    except (AnyReaderError, OSError, ValueError, KeyError) as exc:
+    except BAG_READ_ERRORS as exc:
         raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}") from None
     except MessageError as exc:
         raise FlightLogError(f"{bag}: {exc}") from None

@@ -6,10 +6,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 
 from quad_msgs_py import topics
-from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
 from quad_msgs_py.conversions import MessageError, diagnostics_to_decision, joint_state_to_control_state, quaternion_to_euler
 from quad_sim.kinematics import rotation_body_to_world
 
@@ -97,7 +97,7 @@ def read_flight(bag: str | Path) -> FlightLog:
             wanted = [c for c in reader.connections if c.topic in series]
             for connection, stamp, raw in reader.messages(connections=wanted):
                 series[connection.topic].append((stamp, reader.deserialize(raw, connection.msgtype)))
-    except (AnyReaderError, OSError, ValueError, KeyError) as exc:
+    except BAG_READ_ERRORS as exc:
         hint = f" (if its recorder was killed, `quad recover {bag}` rebuilds it)" if (bag / "metadata.yaml").exists() else ""
         raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}{hint}") from None
     if not series[topics.GROUND_TRUTH.name]:

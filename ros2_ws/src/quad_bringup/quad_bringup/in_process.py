@@ -26,8 +26,7 @@ import time
 from pathlib import Path
 
 from quad_bringup.launcher import LaunchError, LaunchResult, NodeSpec, write_node_params
-from quad_msgs_py.intra_process import spin_once
-from quad_msgs_py.testing import InProcessGraph, isolated_graph
+from quad_msgs_py.testing import GraphTimeout, InProcessGraph, isolated_graph
 
 _GRACE_S = 5.0  # how long nodes that finish by themselves get after the primary
 _READY_TIMEOUT_S = 120.0
@@ -115,9 +114,8 @@ class InProcessLaunch:
             raise LaunchError(f"node '{spec.name}' refused its parameters: {exc}") from None
 
     def _spin_until(self, graph: InProcessGraph, predicate, deadline: float, what: str, fail: bool = True) -> None:
-        while not predicate() and self._stop_signal is None:
-            if time.monotonic() > deadline:
-                if fail:
-                    raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)")
-                return
-            spin_once(graph.executor, graph.bus, 0.05)
+        try:
+            graph.spin_until(lambda: predicate() or self._stop_signal is not None, max(0.0, deadline - time.monotonic()))
+        except GraphTimeout:
+            if fail:
+                raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)") from None

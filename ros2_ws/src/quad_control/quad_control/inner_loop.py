@@ -61,6 +61,7 @@ from typing import NamedTuple
 from quad_control.outer_loop import AttitudeSetpoint, lost_motor_yaw_rate_reference
 from quad_control.switched_controller import SwitchedController
 from quad_control.synthesis.design import Design
+from quad_sim.kinematics import clip
 from quad_sim.params import VehicleParams
 
 HEALTHY = "healthy"
@@ -153,8 +154,7 @@ class InnerCommand(NamedTuple):
 
 def clip_to_limits(wanted: Sequence[float], low: float, high: float) -> tuple[list[float], int]:
     """Rotor demands `wanted` [N] clipped to ``[low, high]``, and how many were clipped."""
-    # A conditional expression, not min(max()): the same result (low <= high), a fifth of the cost.
-    out = [low if w < low else (high if w > high else w) for w in map(float, wanted)]
+    out = [clip(w, low, high) for w in map(float, wanted)]
     return out, sum(map(operator.ne, wanted, out))
 
 

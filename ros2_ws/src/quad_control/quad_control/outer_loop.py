@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from quad_control.synthesis.design import StateSpace
-from quad_sim.kinematics import attitude_from_virtual_input
+from quad_sim.kinematics import attitude_from_virtual_input, clip
 from quad_sim.params import VehicleParams
 
 
@@ -88,14 +88,10 @@ class VelocityLoop:
         pi = self.pi
         e = np.asarray(v_ref, dtype=float) - np.asarray(v_measured, dtype=float)
         u_x, u_y, u_wanted = (pi.c @ self.state + pi.d @ e).tolist()
-        # Clips on Python floats, as conditional expressions (= min(max(v, low), high)): numpy's
-        # clip costs microseconds per scalar, min and max a few tenths.
-        low, high = self._uz_range
-        u_z = low if u_wanted < low else (high if u_wanted > high else u_wanted)
+        u_z = clip(u_wanted, *self._uz_range)
         phi, theta, thrust = attitude_from_virtual_input(u_x, u_y, u_z, psi, self.params.weight)
         tilt = self.max_tilt
-        limited_phi = -tilt if phi < -tilt else (tilt if phi > tilt else phi)
-        limited_theta = -tilt if theta < -tilt else (tilt if theta > tilt else theta)
+        limited_phi, limited_theta = clip(phi, -tilt, tilt), clip(theta, -tilt, tilt)
         saturated = limited_phi != phi or limited_theta != theta or u_z != u_wanted
         if saturated:
             thrust = (u_z + self.params.weight) / (math.cos(limited_phi) * math.cos(limited_theta))

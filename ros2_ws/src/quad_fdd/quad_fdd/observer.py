@@ -33,7 +33,7 @@ import numpy as np
 import scipy.linalg
 
 from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE
-from quad_sim.kinematics import wrap_angle
+from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
 from quad_sim.params import VehicleParams
 from quad_sim.rk4_kernel import make_rk4_integrator
@@ -166,7 +166,7 @@ class ActuatorObserver:
     def predict(self, command: Sequence[float]) -> None:
         """Propagate one sample ahead with the rotor command (4) [N] sent for this period."""
         low, high = self._low, self._high
-        u = [low if c < low else (high if c > high else c) for c in map(float, command)]  # = min(max(c, low), high), faster
+        u = [clip(c, low, high) for c in map(float, command)]
         # A finite sum means finite entries; only a sum that overflowed needs each entry checked.
         if len(u) != ROTOR_COUNT or not (math.isfinite(sum(u)) or all(map(math.isfinite, u))):
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")

@@ -147,12 +147,8 @@ class DetectorPipeline:
         """
         if stamp_ns <= self.last_ns:
             raise RejectedInput(f"sensor sample at {stamp_ns} ns is not newer than the last processed {self.last_ns} ns")
-        if self._open is not None:
-            _put(self._sensors, stamp_ns, state)
-            return []
-        done = [self._decide(stamp_ns, state)]
-        self._predict_ready(done)
-        return done
+        _put(self._sensors, stamp_ns, state)
+        return self._advance()
 
     def add_command(self, stamp_ns: int, forces: Sequence[float]) -> list[ProcessedSample]:
         """Take the rotor command f1..f4 [N] answering the sample `stamp_ns` [ns]; return the samples it lets be decided.
@@ -166,26 +162,24 @@ class DetectorPipeline:
         if stamp_ns <= self._predicted_ns or not (math.isfinite(sum(forces)) or all(map(math.isfinite, forces))):
             raise RejectedInput(f"rotor command at {stamp_ns} ns is stale or not finite")
         _put(self._commands, stamp_ns, tuple(forces))
-        done: list[ProcessedSample] = []
-        if self._open is not None and stamp_ns > self._open:
-            # The open sample's command was lost: predict it with the command in force, then
-            # decide the readings up to this command's in turn, each held the same way.
-            self._predict(self._applied)
-            for stamp in sorted(s for s in self._sensors if s < stamp_ns):
-                done.append(self._decide(stamp, self._sensors.pop(stamp)))
-                self._predict(self._commands.pop(stamp, self._applied))
-            if stamp_ns in self._sensors:
-                done.append(self._decide(stamp_ns, self._sensors.pop(stamp_ns)))
-        self._predict_ready(done)
-        return done
+        return self._advance()
 
-    def _predict_ready(self, done: list[ProcessedSample]) -> None:
-        """While the open sample's command is in: predict with it, then decide the next waiting reading."""
-        while self._open is not None and self._open in self._commands:
-            self._predict(self._commands.pop(self._open))
-            if self._sensors:
-                stamp = min(self._sensors)
-                done.append(self._decide(stamp, self._sensors.pop(stamp)))
+    def _advance(self) -> list[ProcessedSample]:
+        """Decide and predict as far as the waiting inputs allow; the samples decided, oldest first."""
+        done = []
+        sensors, commands = self._sensors, self._commands
+        while True:
+            if self._open is None:
+                if not sensors:
+                    return done
+                stamp = min(sensors)
+                done.append(self._decide(stamp, sensors.pop(stamp)))
+            elif self._open in commands:
+                self._predict(commands.pop(self._open))
+            elif commands and max(commands) > self._open:
+                self._predict(self._applied)  # a newer command came: the open sample's was lost
+            else:
+                return done
 
     def _decide(self, stamp: int, state: Sequence[float]) -> ProcessedSample:
         """Correct with the reading of sample `stamp` and decide; the sample stays open until its command."""
@@ -193,8 +187,9 @@ class DetectorPipeline:
         decision = self.detector.update(stamp, estimate.residuals, float(state[5]), self._applied)
         self._open = self.last_ns = stamp
         self.processed += 1
-        for older in [c for c in self._commands if c < stamp]:
-            del self._commands[older]  # its reading never came
+        if self._commands:
+            for older in [c for c in self._commands if c < stamp]:
+                del self._commands[older]  # its reading never came
         return ProcessedSample(stamp, estimate, decision)
 
     def _predict(self, command: tuple[float, ...] | None) -> None:

@@ -7,13 +7,22 @@ and PlotJuggler.
 
 from __future__ import annotations
 
+import struct
 from functools import lru_cache
 
+from rosbags.highlevel import AnyReaderError
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.rosbag2 import ReaderError
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
 from quad_msgs_py.topics import ALL_TOPICS, Durability, Reliability, Topic
+
+
+#: Exceptions rosbags raises for a missing, foreign or damaged bag, while opening or reading:
+#: damaged chunk data surfaces as a checksum mismatch (ReaderError, raised during iteration,
+#: not wrapped in AnyReaderError) or as whatever its decoder trips over (OverflowError, struct.error, ...).
+BAG_READ_ERRORS = (AnyReaderError, ReaderError, OSError, ValueError, KeyError, EOFError, ArithmeticError, struct.error)
 
 
 @lru_cache(maxsize=1)

@@ -26,7 +26,7 @@ import numpy as np
 
 from quad_sim.errors import CommandError, SingularAttitudeError
 from quad_sim.faults import MOTOR_COUNT, FaultSchedule, MotorFaultState
-from quad_sim.kinematics import wrap_angle
+from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.params import VehicleParams
 from quad_sim.rk4_kernel import make_rk4_integrator
 
@@ -101,9 +101,8 @@ def effective_inputs(
 ) -> list:
     """Rotor inputs after the thrust-limit clip and the faults, four values [N]."""
     low, high = params.min_rotor_force, params.max_rotor_force
-    # The clip is min(max(u, low), high) written as a conditional expression (same result, faster).
     return [
-        state.effectiveness * (low if u < low else (high if u > high else u)) + state.stuck_force
+        state.effectiveness * clip(u, low, high) + state.stuck_force
         for u, state in zip(commands, fault_states)
     ]
 
