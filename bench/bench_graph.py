@@ -17,8 +17,8 @@ recorder (a recorder row is added for the in-process events case): ``quad_sim``
 The real-time factor is the simulator's own: simulated seconds over wall seconds
 from its first sample to its last (``SimNode.flight_wall_s``, also printed in its
 log), so process start-up and discovery are not counted. Baseline, measured in
-the same run: the same closed loop without ROS (``quad_control.flight.fly``
-with the detector pipeline driven directly), i.e. the Python work alone.
+the same run: the same flight without ROS (:func:`quad_bringup.harness.fly`, the
+nodes' cores in one loop), i.e. the Python work alone.
 
 Per-step latencies (no ROS, best of 5 x 2000 calls): ``FlightController.step``
 (outer + inner + supervisor), the detector pipeline per sample (observer correct,
@@ -99,49 +99,21 @@ def multi_process(duration: float, kind: str, pin: bool = False) -> float:
 
 
 def without_ros(duration: float) -> float:
-    """Real-time factor of the same loop with no ROS: plant, sensors, detector pipeline, controller."""
-    import numpy as np
-
-    from quad_fdd.detector import FaultDetector
-    from quad_fdd.observer import ActuatorObserver
-    from quad_fdd.pipeline import DetectorPipeline
-    from quad_sim.dynamics import Plant
-    from quad_sim.sensors import SensorModel
+    """Real-time factor of the same flight with no ROS: the harness (quad_bringup.harness), the nodes' cores in one loop."""
+    from quad_bringup.harness import fly
 
     sc = scenario(duration)
-    ctl = controller()
-    pipeline = DetectorPipeline(ActuatorObserver(sc.sim.params, sc.sim.noise, ctl.dt), FaultDetector())
-    plant = Plant(sc.sim.params, sc.sim.faults)
-    sensors = SensorModel(sc.sim.noise, np.random.default_rng(1))
-    n = round(duration / ctl.dt)
-    faulty: tuple[int, ...] = ()
     t0 = time.perf_counter()
-    for k in range(n):
-        stamp = k * 4_000_000
-        plant.time = k * ctl.dt
-        y = sensors.measure(plant.state)
-        out = ctl.step(k * ctl.dt, y, faulty)
-        done = pipeline.add_sensor(stamp, y) + pipeline.add_command(stamp, out.forces)  # used from the next sample on, as the node does
-        faulty = done[-1].decision.faulty_motors if done else faulty
-        for _ in range(4):
-            plant.step(out.forces, ctl.dt / 4)
+    fly(sc)
     return duration / (time.perf_counter() - t0)
 
 
 def controller():
-    from quad_control.flight_controller import FlightController
-    from quad_control.inner_loop import InnerLoop
-    from quad_control.outer_loop import VelocityLoop
-    from quad_control.synthesis.cli import GAINS_DIR
-    from quad_control.synthesis.gainfile import load_gain_file
-    from quad_sim.params import VehicleParams
+    """The bench scenario's controller, built by the node's factory from the node's parameters."""
+    from quad_control.configuration import build_flight_controller, controller_config_from_parameters
 
-    params = VehicleParams()
-    inner = load_gain_file(GAINS_DIR / "ch6_ilom_inner.yaml", params)
-    outer = load_gain_file(GAINS_DIR / "ch6_outer_pi.yaml", params)
-    fallback = load_gain_file(GAINS_DIR / "ch7_switched_hinf_relaxed.yaml", params)
-    return FlightController(VelocityLoop(outer.discrete_controllers["healthy"], params), InnerLoop(inner, params), lambda t: (0.0, 0.0, 0.3),
-                            params, FlightController.certificate_of(inner), fallback, lost_motor_probe_n=0.3)
+    params = scenario(10.0).node_parameters(recording=False)["quad_control"]["ros__parameters"]
+    return build_flight_controller(controller_config_from_parameters(params))
 
 
 def best_us(fn, n: int = 2000, repeats: int = 5) -> float:

@@ -23,7 +23,7 @@ from typing import Any
 import yaml
 
 from quad_bringup.bag_replay import NS_PER_S, ReplayBag
-from quad_fdd.pipeline import DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
+from quad_fdd.pipeline import NODE_SETTINGS, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
 from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces
@@ -34,7 +34,8 @@ NODE_NAME = "quad_fdd"  # the detector node's name: the key of its parameter fil
 #: Recorded topics a re-run needs.
 REQUIRED_TOPICS = (topics.SENSORS.name, topics.ROTOR_COMMANDS.name, topics.FDD_DECISION.name)
 #: Parameters of a node's file that do not configure the detector (clock source, publishing of the evaluation stream).
-_IGNORED_PARAMETERS = frozenset({"use_sim_time", "always_publish_evaluation"})
+# The node's own settings (publishing, start-up), not the detector's: a re-run has no graph.
+_IGNORED_PARAMETERS = frozenset({"use_sim_time", *NODE_SETTINGS})
 _NODE_KEYS = (NODE_NAME, f"/{NODE_NAME}", "/**")
 
 #: (faulty motors, residuals d_1..d_4 [N]) by sample stamp [ns].

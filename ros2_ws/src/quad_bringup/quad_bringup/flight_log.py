@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import struct
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -10,8 +11,9 @@ from rosbags.highlevel import AnyReader
 
 from quad_msgs_py import topics
 from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
-from quad_msgs_py.conversions import MessageError, diagnostics_to_decision, joint_state_to_control_state, quaternion_to_euler
-from quad_sim.kinematics import rotation_body_to_world
+from quad_msgs_py.cdr import decode_decision, decode_joint_state, decode_odometry, decode_rotor_forces
+from quad_msgs_py.conversions import MessageError, diagnostics_to_motor_conditions, forces_by_rotor
+from quad_msgs_py.topics import CONTROL_STATE_FIELDS
 
 
 class FlightLogError(ValueError):
@@ -53,6 +55,9 @@ class FlightLog:
         Last diagnostics values of every node, by status name.
     source : str
         The bag it was read from.
+    rejected : dict of str to int
+        Messages left out per topic: not the contract's message (a foreign or broken
+        publisher), a second message for one stamp, or a connection of another type.
     """
 
     t: np.ndarray
@@ -72,18 +77,49 @@ class FlightLog:
     residuals: np.ndarray
     node_status: dict
     source: str
+    rejected: dict = field(default_factory=dict)
 
 
-def _state(msg) -> list[float]:
-    o, pos = msg.pose.pose.orientation, msg.pose.pose.position
-    euler = quaternion_to_euler(o.x, o.y, o.z, o.w)
-    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    v_world = rotation_body_to_world(*euler) @ np.array([lin.x, lin.y, lin.z])
-    return [*euler, ang.x, ang.y, ang.z, pos.x, pos.y, pos.z, *v_world]
+def _rows(items: list, width: int) -> np.ndarray:
+    return np.array(items, dtype=float).reshape(-1, width)
+
+
+#: Per-sample topics read with the nodes' own decoders: topic -> (decoder, what it keeps).
+_DECODERS = {
+    topics.SENSORS.name: decode_odometry,
+    topics.GROUND_TRUTH.name: decode_odometry,
+    topics.ROTOR_FORCES.name: decode_rotor_forces,
+    topics.ROTOR_COMMANDS.name: decode_rotor_forces,
+    topics.FDD_DECISION.name: decode_decision,
+}
+
+
+def _decode_residuals(raw: bytes) -> tuple[int, tuple[float, ...]]:
+    ns, names, _position, _velocity, effort = decode_joint_state(raw)
+    return ns, forces_by_rotor(names, effort)
+
+
+def _decode_control_state(raw: bytes) -> tuple[int, tuple[float, ...]]:
+    ns, names, position, _velocity, _effort = decode_joint_state(raw)
+    if tuple(names) != CONTROL_STATE_FIELDS or len(position) != len(names):
+        raise MessageError(f"control state names {names} with {len(position)} positions: expected {list(CONTROL_STATE_FIELDS)}")
+    return ns, position
+
+
+_DECODERS[topics.FDD_RESIDUALS.name] = _decode_residuals
+_DECODERS[topics.CONTROL_STATE.name] = _decode_control_state
+#: Exceptions a foreign or malformed message raises in a decoder (it is then counted, not read).
+_BAD_MESSAGE = (MessageError, ValueError, TypeError, KeyError, AttributeError, IndexError, struct.error)
 
 
 def read_flight(bag: str | Path) -> FlightLog:
     """Load a quadft bag.
+
+    Every contract topic is read with the decoders the nodes use. A message that
+    does not decode as its topic's contract message (a foreign or broken publisher),
+    a second message for a stamp already read, and every message of a connection
+    whose type is not the contract's are left out and counted in
+    :attr:`FlightLog.rejected`: they never stop the reading.
 
     Raises
     ------
@@ -91,50 +127,99 @@ def read_flight(bag: str | Path) -> FlightLog:
         Not a bag, unreadable, or without the simulator's topics.
     """
     bag = Path(bag)
-    series: dict[str, list] = {t.name: [] for t in topics.ALL_TOPICS}
+    contract = {t.name: t.type_name for t in topics.ALL_TOPICS}
+    raw: dict[str, list[tuple[int, bytes]]] = {name: [] for name in contract}
+    rejected: dict[str, int] = {}
     try:
         with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
-            wanted = [c for c in reader.connections if c.topic in series]
-            for connection, stamp, raw in reader.messages(connections=wanted):
-                series[connection.topic].append((stamp, reader.deserialize(raw, connection.msgtype)))
+            wanted = []
+            for c in reader.connections:
+                if c.topic not in contract:
+                    continue
+                if c.msgtype != contract[c.topic]:
+                    rejected[c.topic] = rejected.get(c.topic, 0) + c.msgcount
+                else:
+                    wanted.append(c)
+            for connection, stamp, data in reader.messages(connections=wanted):
+                raw[connection.topic].append((stamp, bytes(data)))
     except BAG_READ_ERRORS as exc:
         hint = f" (if its recorder was killed, `quad recover {bag}` rebuilds it)" if (bag / "metadata.yaml").exists() else ""
         raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}{hint}") from None
-    if not series[topics.GROUND_TRUTH.name]:
+    store = jazzy_typestore()
+
+    def decoded(topic: str, decode) -> dict[int, object]:
+        """Values by stamp, the first message of each stamp kept."""
+        values: dict[int, object] = {}
+        for _, data in raw[topic]:
+            try:
+                stamp, value = decode(data)
+            except _BAD_MESSAGE:
+                rejected[topic] = rejected.get(topic, 0) + 1
+                continue
+            if stamp in values:
+                rejected[topic] = rejected.get(topic, 0) + 1
+                continue
+            values[stamp] = value
+        return values
+
+    streams = {topic: decoded(topic, decode) for topic, decode in _DECODERS.items()}
+    truth = streams[topics.GROUND_TRUTH.name]
+    if not truth:
         raise FlightLogError(f"{bag}: no messages on {topics.GROUND_TRUTH.name}; not a quadft flight")
-    truth = series[topics.GROUND_TRUTH.name]
-    sensors = dict(series[topics.SENSORS.name])
-    forces = dict(series[topics.ROTOR_FORCES.name])
-    stamps = [s for s, _ in truth if s in sensors and s in forces]
-    truth_by = dict(truth)
-    node_status: dict[str, dict] = {}
-    for _, m in series[topics.DIAGNOSTICS.name]:
-        for st in m.status:
-            node_status[st.name] = {kv.key: kv.value for kv in st.values}
-    try:
-        control = [(s, joint_state_to_control_state(m)) for s, m in series[topics.CONTROL_STATE.name]]
-        decisions = [(s, diagnostics_to_decision(m)[0]) for s, m in series[topics.FDD_DECISION.name]]
-    except MessageError as exc:
-        raise FlightLogError(f"{bag}: {exc}") from None
+    sensors, forces = streams[topics.SENSORS.name], streams[topics.ROTOR_FORCES.name]
+    stamps = sorted(s for s in truth if s in sensors and s in forces)
+    node_status = _node_status(raw[topics.DIAGNOSTICS.name], store, rejected)
+    commands = sorted(streams[topics.ROTOR_COMMANDS.name].items())
+    control = sorted(streams[topics.CONTROL_STATE.name].items())
+    decisions = sorted(streams[topics.FDD_DECISION.name].items())
+    residuals = sorted(streams[topics.FDD_RESIDUALS.name].items())
     width = len(topics.CONTROL_STATE_FIELDS)
     return FlightLog(
-        t=np.array(stamps) / 1e9,
-        truth=np.array([_state(truth_by[s]) for s in stamps]),
-        measured=np.array([_state(sensors[s]) for s in stamps]),
-        rotor_forces=np.array([list(forces[s].effort) for s in stamps]),
-        command_t=np.array([s for s, _ in series[topics.ROTOR_COMMANDS.name]]) / 1e9,
-        commands=np.array([list(m.effort) for _, m in series[topics.ROTOR_COMMANDS.name]]).reshape(-1, 4),
-        fault_events=tuple(
-            (s / 1e9, tuple(st.message for st in m.status)) for s, m in series[topics.FAULT_STATE.name]
-        ),
+        t=np.array(stamps, dtype=float) / 1e9,
+        truth=_rows([truth[s] for s in stamps], 12),
+        measured=_rows([sensors[s] for s in stamps], 12),
+        rotor_forces=_rows([forces[s] for s in stamps], 4),
+        command_t=np.array([s for s, _ in commands], dtype=float) / 1e9,
+        commands=_rows([v for _, v in commands], 4),
+        fault_events=_fault_events(raw[topics.FAULT_STATE.name], store, rejected),
         sim_status=node_status.get("quad_sim", {}),
-        counts={k: len(v) for k, v in series.items()},
-        control_t=np.array([s for s, _ in control]) / 1e9,
-        control=np.array([v for _, v in control], dtype=float).reshape(-1, width),
-        decision_t=np.array([s for s, _ in decisions]) / 1e9,
+        counts={topic: len(items) for topic, items in raw.items()},
+        control_t=np.array([s for s, _ in control], dtype=float) / 1e9,
+        control=_rows([v for _, v in control], width),
+        decision_t=np.array([s for s, _ in decisions], dtype=float) / 1e9,
         decisions=np.array([[m in faulty for m in (1, 2, 3, 4)] for _, faulty in decisions], dtype=bool).reshape(-1, 4),
-        residual_t=np.array([s for s, _ in series[topics.FDD_RESIDUALS.name]]) / 1e9,
-        residuals=np.array([list(m.effort) for _, m in series[topics.FDD_RESIDUALS.name]]).reshape(-1, 4),
+        residual_t=np.array([s for s, _ in residuals], dtype=float) / 1e9,
+        residuals=_rows([v for _, v in residuals], 4),
         node_status=node_status,
         source=str(bag),
+        rejected=rejected,
     )
+
+
+def _node_status(messages: list[tuple[int, bytes]], store, rejected: dict[str, int]) -> dict[str, dict[str, str]]:
+    """The last ``/diagnostics`` values of every node, by status name."""
+    topic = topics.DIAGNOSTICS.name
+    status: dict[str, dict[str, str]] = {}
+    for _, data in messages:
+        try:
+            msg = store.deserialize_cdr(data, topics.DIAGNOSTICS.type_name)
+            for st in msg.status:
+                status[str(st.name)] = {str(kv.key): str(kv.value) for kv in st.values}
+        except _BAD_MESSAGE:
+            rejected[topic] = rejected.get(topic, 0) + 1
+    return status
+
+
+def _fault_events(messages: list[tuple[int, bytes]], store, rejected: dict[str, int]) -> tuple[tuple[float, tuple[str, ...]], ...]:
+    """(time [s], fault kind of motors 1..4) of each ``/quad/ground_truth/faults`` message."""
+    topic = topics.FAULT_STATE.name
+    events = []
+    for stamp, data in messages:
+        try:
+            msg = store.deserialize_cdr(data, topics.FAULT_STATE.type_name)
+            kinds = tuple(kind for kind, _, _ in diagnostics_to_motor_conditions(msg))
+        except _BAD_MESSAGE:
+            rejected[topic] = rejected.get(topic, 0) + 1
+            continue
+        events.append((stamp / 1e9, kinds))
+    return tuple(events)

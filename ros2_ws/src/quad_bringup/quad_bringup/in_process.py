@@ -25,7 +25,7 @@ import signal
 import time
 from pathlib import Path
 
-from quad_bringup.launcher import LaunchError, LaunchResult, NodeSpec, write_node_params
+from quad_bringup.launcher import LaunchError, LaunchResult, NodeExit, NodeSpec, write_node_params
 from quad_msgs_py.testing import GraphTimeout, InProcessGraph, isolated_graph
 
 _GRACE_S = 5.0  # how long nodes that finish by themselves get after the primary
@@ -65,10 +65,13 @@ class InProcessLaunch:
         self.timeout_s, self.executor_kind, self.intra_process = timeout_s, executor_kind, intra_process
         self.instances: dict[str, object] = {}
         self._stop_signal: int | None = None
+        self._t0 = time.monotonic()
+        self.aborted: NodeExit | None = None
+        self.timed_out = False
 
     def run(self) -> LaunchResult:
         """Create, spin and destroy the graph; SIGINT/SIGTERM stop it cleanly."""
-        t0 = time.monotonic()
+        self._t0 = t0 = time.monotonic()
         previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
         for s in previous:
             signal.signal(s, self._on_signal)
@@ -81,7 +84,11 @@ class InProcessLaunch:
             for s, handler in previous.items():
                 signal.signal(s, handler)
         codes = {name: int(getattr(node, "exit_code", 0)) for name, node in self.instances.items()}
-        return LaunchResult(codes, time.monotonic() - t0, domain_id, interrupted=self._stop_signal is not None)
+        exits = () if self.aborted is None else (self.aborted,)
+        return LaunchResult(
+            codes, time.monotonic() - t0, domain_id, interrupted=self._stop_signal is not None,
+            exits=exits, aborted=self.aborted, timed_out=self.timed_out,
+        )
 
     def _on_signal(self, signum, _frame) -> None:
         self._stop_signal = signum
@@ -94,9 +101,12 @@ class InProcessLaunch:
             self.instances[spec.name] = self._create(spec, graph.context)
             graph.add(self.instances[spec.name])
         primary = self.instances[self.primary]
-        self._spin_until(graph, lambda: getattr(primary, "finished", False), deadline, "finished")
+        if not self._spin_until(graph, lambda: getattr(primary, "finished", False), deadline, "finished", fail=False):
+            self.timed_out = True
+            return
         if self._stop_signal is None and int(getattr(primary, "exit_code", 0)) != 0:
-            raise LaunchError(f"node '{self.primary}' ended with status {primary.exit_code} (in-process run)")
+            self.aborted = NodeExit(self.primary, int(primary.exit_code), time.monotonic() - self._t0)
+            return
         finishing = [self.instances[n.name] for n in self.nodes if n.finishes_itself]
         if self._stop_signal is None and finishing:
             grace = min(deadline, time.monotonic() + _GRACE_S)
@@ -113,9 +123,12 @@ class InProcessLaunch:
         except ValueError as exc:
             raise LaunchError(f"node '{spec.name}' refused its parameters: {exc}") from None
 
-    def _spin_until(self, graph: InProcessGraph, predicate, deadline: float, what: str, fail: bool = True) -> None:
+    def _spin_until(self, graph: InProcessGraph, predicate, deadline: float, what: str, fail: bool = True) -> bool:
+        """Spin until `predicate` (or a signal); False when the deadline passed first (a LaunchError if `fail`)."""
         try:
             graph.spin_until(lambda: predicate() or self._stop_signal is not None, max(0.0, deadline - time.monotonic()))
         except GraphTimeout:
             if fail:
                 raise LaunchError(f"in-process graph not {what} within the time limit ({self.timeout_s:.0f} s wall)") from None
+            return False
+        return True

@@ -5,8 +5,16 @@ Like ``ros2 launch`` without a ROS install: each node runs as
 ``ROS_DOMAIN_ID`` and localhost-only discovery, in its own process group, its
 output captured to ``logs/<node>.log``. The run ends when the *primary* node
 (the simulator) exits; then every other node gets SIGINT, SIGTERM and, as a last
-resort, SIGKILL, so nothing is left behind. A node that dies early, or the
-primary exiting non-zero, fails the run with a message naming it.
+resort, SIGKILL, so nothing is left behind.
+
+A node that ends before the primary is noted (:class:`NodeExit`). If it is
+*essential* (every node by default), the flight cannot go on: the launch stops every
+node and reports it as aborted by that node (:attr:`LaunchResult.aborted`); a
+non-essential node's end is only noted and the flight continues (the detector of a
+flight whose controller has a detector-free fallback). The primary exiting with a
+non-zero status aborts the launch the same way. The wall-clock limit ends the
+launch as :attr:`LaunchResult.timed_out`. Only a graph that cannot start (a node
+failing before the graph is connected) raises :class:`LaunchError`.
 """
 
 from __future__ import annotations
@@ -107,6 +115,8 @@ class NodeSpec:
         CPUs the process (every thread of it) may run on; empty for any.
     batch_scheduling : bool
         Run it under ``SCHED_BATCH``: a thread it wakes does not preempt it (see :func:`pinned`).
+    essential : bool
+        Its ending before the primary aborts the flight (True), or is only noted (False).
     """
 
     name: str
@@ -116,6 +126,7 @@ class NodeSpec:
     finishes_itself: bool = False
     cpus: tuple[int, ...] = ()
     batch_scheduling: bool = False
+    essential: bool = True
 
 
 def write_node_params(run_dir: Path, node: NodeSpec) -> Path:
@@ -126,14 +137,67 @@ def write_node_params(run_dir: Path, node: NodeSpec) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class NodeExit:
+    """A node that ended before the primary.
+
+    Attributes
+    ----------
+    node : str
+    status : int
+        Its exit status; negative: killed by that signal.
+    wall_s : float
+        Wall time [s] from the launch's start.
+    """
+
+    node: str
+    status: int
+    wall_s: float
+
+    def describe(self) -> str:
+        """E.g. ``"quad_fdd exited with status -9 (SIGKILL)"``."""
+        if self.status < 0:
+            try:
+                name = signal.Signals(-self.status).name
+            except ValueError:
+                name = f"signal {-self.status}"
+            return f"{self.node} exited with status {self.status} ({name})"
+        return f"{self.node} exited with status {self.status}"
+
+
 @dataclass
 class LaunchResult:
-    """How a launch ended."""
+    """How a launch ended.
+
+    Attributes
+    ----------
+    exit_codes : dict of str to int
+        Every node's exit status after the stop.
+    wall_s : float
+        Wall time of the whole launch [s].
+    domain_id : int
+    interrupted : bool
+        SIGINT / SIGTERM stopped it.
+    exits : tuple of NodeExit
+        Nodes that ended before the primary, in order (the aborting one included).
+    aborted : NodeExit or None
+        The essential node (or the primary, with a non-zero status) whose end stopped the flight.
+    timed_out : bool
+        The wall-clock limit stopped it.
+    """
 
     exit_codes: dict[str, int]
     wall_s: float
     domain_id: int
     interrupted: bool = False
+    exits: tuple[NodeExit, ...] = ()
+    aborted: NodeExit | None = None
+    timed_out: bool = False
+
+    @property
+    def flew_to_the_end(self) -> bool:
+        """The primary ended by itself with status 0."""
+        return not (self.interrupted or self.aborted is not None or self.timed_out)
 
 
 class Launch:
@@ -149,6 +213,10 @@ class Launch:
         self.processes: dict[str, subprocess.Popen] = {}
         self._lease = None
         self._stop_signal: int | None = None
+        self._t0 = time.monotonic()
+        self.exits: list[NodeExit] = []
+        self.aborted: NodeExit | None = None
+        self.timed_out = False
 
     def start(self) -> None:
         """Lease a domain and start every node."""
@@ -182,20 +250,30 @@ class Launch:
             time.sleep(0.02)
 
     def wait(self) -> None:
-        """Block until the primary exits; raise LaunchError if another node dies first or time runs out."""
+        """Block until the primary exits, an essential node ends, time runs out or a signal arrives (see the module docstring)."""
         deadline = time.monotonic() + self.timeout_s
         primary = self.processes[self.primary]
+        specs = {n.name: n for n in self.nodes}
+        noted: set[str] = set()
         while primary.poll() is None and self._stop_signal is None:
-            finishing = {n.name for n in self.nodes if n.finishes_itself}
             for name, proc in self.processes.items():
                 ended = proc.poll()
-                if name != self.primary and ended is not None and not (name in finishing and ended == 0):
-                    raise LaunchError(self._failure(name, f"exited early with status {proc.returncode}"))
+                if name == self.primary or ended is None or name in noted:
+                    continue
+                noted.add(name)
+                if specs[name].finishes_itself and ended == 0:
+                    continue
+                self.exits.append(NodeExit(name, ended, time.monotonic() - self._t0))
+                if specs[name].essential:
+                    self.aborted = self.exits[-1]
+                    return
             if time.monotonic() > deadline:
-                raise LaunchError(f"node '{self.primary}' did not finish within {self.timeout_s:.0f} s wall (see {self._log(self.primary)})")
+                self.timed_out = True
+                return
             time.sleep(0.05)
         if self._stop_signal is None and primary.returncode != 0:
-            raise LaunchError(self._failure(self.primary, f"exited with status {primary.returncode}"))
+            self.exits.append(NodeExit(self.primary, primary.returncode, time.monotonic() - self._t0))
+            self.aborted = self.exits[-1]
 
     def stop(self) -> dict[str, int]:
         """Stop every process still running (SIGINT, SIGTERM, SIGKILL), release the domain.
@@ -204,7 +282,7 @@ class Launch:
         was interrupted or failed.
         """
         primary = self.processes.get(self.primary)
-        if self._stop_signal is None and primary is not None and primary.poll() == 0:
+        if self._stop_signal is None and self.aborted is None and not self.timed_out and primary is not None and primary.poll() == 0:
             draining = [self.processes[n.name] for n in self.nodes if n.finishes_itself and n.name in self.processes]
             deadline = time.monotonic() + _STOP_GRACE_S
             while time.monotonic() < deadline and any(p.poll() is None for p in draining):
@@ -230,7 +308,7 @@ class Launch:
 
     def run(self) -> LaunchResult:
         """start + wait + stop, turning SIGINT/SIGTERM of this process into a clean stop."""
-        t0 = time.monotonic()
+        self._t0 = t0 = time.monotonic()
         previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
         def on_signal(signum, _frame):
@@ -246,7 +324,10 @@ class Launch:
             codes = self.stop()
             for s, handler in previous.items():
                 signal.signal(s, handler)
-        return LaunchResult(codes, time.monotonic() - t0, domain, interrupted=self._stop_signal is not None)
+        return LaunchResult(
+            codes, time.monotonic() - t0, domain, interrupted=self._stop_signal is not None,
+            exits=tuple(self.exits), aborted=self.aborted, timed_out=self.timed_out,
+        )
 
     def _log(self, name: str) -> Path:
         return self.run_dir / "logs" / f"{name}.log"

@@ -17,14 +17,22 @@ import shutil
 import sys
 from pathlib import Path
 
-from quad_bringup.launcher import Launch, LaunchError, NodeSpec, pinned
-from quad_msgs_py import topics
+from quad_bringup.completeness import PUBLISHED
+from quad_bringup.launcher import Launch, LaunchError, LaunchResult, NodeSpec, pinned
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
 
 NOT_BUILT = (
     "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."
 )
+
+#: Exit statuses of ``quad run`` (documented in the README).
+EXIT_COMPLETED = 0  # flown to the end, every sample in the bag
+EXIT_FAILED = 1  # the run could not be made or checked: launch failure, samples lost, unreadable bag
+EXIT_USAGE = 2  # bad arguments or a bad scenario; nothing was started
+EXIT_VEHICLE_LOST = 3  # the simulator lost the vehicle
+EXIT_ABORTED = 5  # a node the flight needs ended, a foreign publisher stopped it, or --timeout ran out
+EXIT_INTERRUPTED = 130  # SIGINT / SIGTERM
 
 
 def scenarios_dir() -> Path:
@@ -47,23 +55,33 @@ def resolve_scenario(arg: str | None) -> Path:
     return scenarios_dir() / f"{arg}.yaml"
 
 
-def graph(scenario: Scenario, bag: Path | None) -> list[NodeSpec]:
+def graph(scenario: Scenario, bag: Path | None, run_dir: Path | None = None) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace,
-    see :data:`quad_bringup.scenario.RECORDER_LAG_S`); with `bag` None, the flight alone (benchmarks)."""
+    see :data:`quad_bringup.scenario.RECORDER_LAG_S`); with `bag` None, the flight alone (benchmarks).
+
+    The detector, when there is one, is started and connected before the simulator (its ready
+    file in `run_dir`, default the bag's directory): a detector that cannot start fails the
+    launch before t = 0. It is the one node a flight survives losing, when a fallback design
+    takes over from it (``essential`` False).
+    """
     params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=bag is not None).items()}
-    modules = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node"}
-    others = [NodeSpec(name, module, params[name]) for name, module in modules.items() if name in params]
-    flight = others + [NodeSpec("quad_sim", "quad_sim.node", params["quad_sim"])]
+    ready_dir = run_dir if run_dir is not None else (bag.parent if bag is not None else None)
+    others = []
+    for name, module in scenario.node_modules.items():
+        if name not in params or name == "quad_sim":
+            continue
+        ready = ""
+        if name == "quad_fdd" and ready_dir is not None:
+            ready = str(ready_dir / "quad_fdd.ready")
+            params[name]["ready_file"] = ready
+        essential = not (name == "quad_fdd" and params.get("quad_control", {}).get("fallback_design"))
+        others.append(NodeSpec(name, module, params[name], ready_file=ready, essential=essential))
+    flight = others + [NodeSpec("quad_sim", scenario.node_modules["quad_sim"], params["quad_sim"])]
     if bag is None:
         return flight
     # The recorder must have matched every publisher of the other nodes before the simulator
     # (which itself waits for the recorder on its own topics) produces the first sample.
-    published = {
-        "feedforward": [topics.ROTOR_COMMANDS],
-        "quad_control": [topics.ROTOR_COMMANDS, topics.CONTROL_STATE],
-        "quad_fdd": [topics.FDD_DECISION, topics.FDD_RESIDUALS],
-    }
-    expected = sorted({t.name for n in others for t in published[n.name]})
+    expected = sorted({t.name for n in others for t in PUBLISHED[n.name]})
     # No use_sim_time: the recorder stamps from the messages, and a second /clock reader
     # in its process (rclpy's time source) was seen to coincide with a lost /clock tail.
     recorder = {"output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
@@ -88,12 +106,12 @@ def main(argv: list[str] | None = None) -> int:
         scenario = load_scenario(path)
     except ScenarioError as exc:
         print(f"quad run: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     run_dir = args.out or Path.cwd() / "runs" / f"{scenario.name}-{stamp}"
     if run_dir.exists() and any(run_dir.iterdir()):
         print(f"quad run: {run_dir} exists and is not empty; choose another --out", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     bag = run_dir / "bag"
     where = "in this process" if args.in_process else "one process per node"
     print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated, {where}) -> {run_dir}")
@@ -104,54 +122,99 @@ def main(argv: list[str] | None = None) -> int:
     if args.in_process:
         from quad_bringup.in_process import InProcessLaunch
 
-        launch = InProcessLaunch(graph(scenario, bag), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        launch = InProcessLaunch(graph(scenario, bag, run_dir), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
-        nodes = graph(scenario, bag)
+        nodes = graph(scenario, bag, run_dir)
         try:
             nodes = pinned(nodes) if args.pin else nodes
         except LaunchError as exc:
             print(f"quad run: --pin: {exc}", file=sys.stderr)
-            return 2
+            return EXIT_USAGE
         launch = Launch(nodes, primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     try:
         result = launch.run()
     except LaunchError as exc:
         print(f"quad run: FAILED: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     if result.interrupted:
         print("quad run: interrupted; every node stopped", file=sys.stderr)
-        return 130
-    return _finish(scenario, run_dir, bag, result.wall_s)
+        return EXIT_INTERRUPTED
+    return _finish(scenario, run_dir, bag, result, args.timeout)
 
 
-def _finish(scenario: Scenario, run_dir: Path, bag: Path, wall_s: float) -> int:
+def _flight_end(result: LaunchResult, timeout_s: float, last_t_s: float) -> str:
+    """The outcome of a flight the launch stopped, or "" when it flew to the end."""
+    if result.aborted is not None:
+        return f"aborted: {result.aborted.describe()} at t = {last_t_s:.3f} s"
+    if result.timed_out:
+        return f"aborted: not finished within --timeout {timeout_s:g} s of wall time (flown to t = {last_t_s:.3f} s)"
+    return ""
+
+
+def _readable_bag(bag: Path, result: LaunchResult) -> Path:
+    """`bag`, or the bag rebuilt from it when the recorder was killed before closing it."""
+    from quad_bringup.recording import RecorderError, recover_bag
+
+    if not any(e.node == "recorder" for e in result.exits) or not bag.is_dir():
+        return bag
+    try:
+        return recover_bag(bag, overwrite=True)
+    except RecorderError:
+        return bag  # reading it then says what is wrong
+
+
+def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, timeout_s: float) -> int:
+    from dataclasses import replace
+
+    from quad_bringup.completeness import losses, stream_counts
     from quad_bringup.flight_log import FlightLogError, read_flight
     from quad_bringup.flight_report import flight_summary, plot_flight, write_report
     from quad_bringup.kpi import KpiError, flight_kpis
     from quad_bringup.report import certificate_for
 
+    bag = _readable_bag(bag, result)
     try:
         log = read_flight(bag)
         kpis = flight_kpis(log, certificate_for(log, run_dir))
     except (FlightLogError, KpiError) as exc:
-        print(f"quad run: FAILED: {exc}", file=sys.stderr)
-        return 1
+        end = _flight_end(result, timeout_s, 0.0)
+        print(f"quad run: FAILED: {exc}" + (f" ({end})" if end else ""), file=sys.stderr)
+        return EXIT_ABORTED if end else EXIT_FAILED
+    end = _flight_end(result, timeout_s, float(log.t[-1]))
+    if end:
+        kpis = replace(kpis, outcome=end)
+    nodes = [n.name for n in graph(scenario, None)]
+    counts = stream_counts(log, nodes, ended=[e.node for e in result.exits])
+    lost = losses(counts) if not end else ()
     summary = flight_summary(log)
-    summary["wall_s"] = wall_s
-    summary["real_time_factor"] = kpis.duration_s / wall_s if wall_s > 0 else 0.0
+    summary["wall_s"] = result.wall_s
+    summary["real_time_factor"] = kpis.duration_s / result.wall_s if result.wall_s > 0 else 0.0
+    summary["streams"] = [{"topic": c.topic, "expected": c.expected, "recorded": c.recorded, "lost": c.lost} for c in counts]
+    summary["node_exits"] = [e.describe() for e in result.exits]
     plot = run_dir / "plots" / "flight.png"
     plot_flight(log, plot, f"{scenario.name}: {scenario.description}".strip(": "))
     report_md, report_json = run_dir / "report.md", run_dir / "report.json"
     notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
+    notes += [f"node ended during the flight: {e.describe()}" for e in result.exits if result.aborted is None or e != result.aborted]
+    notes += [f"SAMPLES LOST: {c.describe()}" for c in lost]
+    notes += [f"messages left out of {topic} (foreign, malformed or duplicated): {n}" for topic, n in sorted(log.rejected.items())]
     write_report(summary, kpis, scenario.name, notes, report_md, report_json)
     print(
-        f"quad run: {kpis.outcome} after {kpis.duration_s:.2f} s simulated in {wall_s:.1f} s wall "
+        f"quad run: {kpis.outcome} after {kpis.duration_s:.2f} s simulated in {result.wall_s:.1f} s wall "
         f"({summary['real_time_factor']:.1f}x real time)"
     )
     print(f"  bag:    {bag}")
     print(f"  plots:  {plot}")
     print(f"  report: {report_md} (+ {report_json.name})")
-    return 0
+    for line in notes[1:]:
+        print(f"  {line}", file=sys.stderr)
+    if end:
+        return EXIT_ABORTED
+    if lost:
+        print(f"quad run: FAILED: {len(lost)} stream(s) lost samples (see {report_md})", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_VEHICLE_LOST if kpis.outcome == "vehicle_lost" else EXIT_COMPLETED
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,4 +1,4 @@
-"""Scenario files: one YAML describes a whole flight; it becomes each node's parameter file.
+"""Scenario files: one YAML describes a whole flight; it becomes each node's parameters.
 
 Schema (every key optional except ``name``)::
 
@@ -10,20 +10,30 @@ Schema (every key optional except ``name``)::
     control_rate_hz: 250
     physics_rate_hz: 1000
     sensor_delay_s: 0.0
-    vehicle: {mass: 0.468, ...}  # overrides of Table 4.1 (quad_sim.VehicleParams fields)
-    noise: {roll: 6.0e-5, ...}   # variances (quad_sim.sensors.NoiseSpec fields)
+    vehicle: {mass: 0.468, ...}  # the SIMULATED vehicle: overrides of Table 4.1 (quad_sim.VehicleParams fields)
+    noise: {roll: 6.0e-5, ...}   # the simulated sensors' variances (quad_sim.sensors.NoiseSpec fields)
+    model: {vehicle: {}, noise: {}}  # what the controller and the detector are designed for (default: Table 4.1, the seed's noise)
     initial_state: [12 numbers]  # [phi theta psi p q r x y z vx vy vz]
     faults: [...]                # quad_sim.faults.FaultSchedule.from_config entries
     controller: switched         # switched | healthy_only | min_switching | feedforward (open-loop hover)
     inner_design: ch6_ilom_inner # inner-loop gain file: ch6_* (switched, healthy_only) or ch7_* (min_switching)
     reinitialise: true           # bumpless re-initialisation (6.61) at each switch (chapter 6)
     switching_rule: ""           # chapter 7 and the fallback: "" (the design's own), min, relaxed, constant
-    fallback_design: ch7_switched_hinf_relaxed  # flown if the detector goes silent (switched); "" = none
-    reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s]
+    fallback_design: ch7_switched_hinf_relaxed  # flown once the detector is gone (switched); "" = none
+    gains_dir: ""                # directory of the gain files ("" = the committed ones); relative to the scenario file
+    controller_options: {}       # other quad_control parameters: outer_design, rotor_lag_compensation_s,
+                                 # yaw_rate_reference_time_constant_s, lost_motor_probe_n, detector_timeout_samples
+    reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s], times increasing
     detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
+    node_modules: {}             # run a node from another importable module: {quad_fdd|quad_control|feedforward: module}
+                                 # (your own node on the contract topics, with the node's name and parameters)
 
-Loading validates everything by building the core objects the nodes will build,
-so a bad file fails here, naming the file and the key, before any process starts.
+Loading validates everything by building, from the very parameter values the
+nodes will get, the core objects the nodes will build (the simulation, the
+detector's observer and rules, the controller with its gain files loaded and
+re-certified), so a bad file fails here, naming the file and the key, before any
+process starts. The ROS-free flight harness builds the same cores from the same
+values.
 """
 
 from __future__ import annotations
@@ -31,29 +41,38 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from quad_control.configuration import ModeSource, build_flight_controller, controller_config_from_parameters
+from quad_control.inner_loop import InnerLoop
+from quad_fdd.pipeline import cores_from_parameters
 from quad_sim.errors import ParameterError
-from quad_sim.faults import FaultSchedule
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
-from quad_sim.simulation import SimConfig, SimMode
+from quad_sim.sim_parameters import sim_config_from_parameters
+from quad_sim.simulation import SimConfig
 
 CONTROLLERS = ("switched", "healthy_only", "min_switching", "feedforward")
-#: Gain-file model of the chapter-7 designs (the min-switching controllers and the fallback).
-CH7_MODEL = "ch7_augmented_rotational"
 DEFAULT_INNER = {"switched": "ch6_ilom_inner", "healthy_only": "ch6_ilom_inner", "min_switching": "ch7_switched_hinf_min", "feedforward": ""}
-RULES = ("", "min", "relaxed", "constant")
+#: Scenario keys that are quad_control parameters of the same name.
+CONTROLLER_KEYS = ("inner_design", "reinitialise", "switching_rule", "fallback_design")
+#: quad_control parameters a scenario may set through ``controller_options``.
+CONTROLLER_OPTIONS = ("outer_design", "rotor_lag_compensation_s", "yaw_rate_reference_time_constant_s", "lost_motor_probe_n", "detector_timeout_samples")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
-    "sensor_delay_s", "vehicle", "noise", "initial_state", "faults", "controller",
-    "inner_design", "reinitialise", "switching_rule", "fallback_design", "reference", "detector",
+    "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "faults", "controller",
+    "inner_design", "reinitialise", "switching_rule", "fallback_design", "gains_dir", "controller_options",
+    "reference", "detector", "node_modules",
 }
+#: The module each node runs by default (``node_modules`` replaces them).
+NODE_MODULES = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node", "quad_sim": "quad_sim.node"}
+_MODULE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+_SIM_KEYS = ("duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz", "sensor_delay_s", "initial_state")
 
 #: How far [simulated s] a recorded lockstep flight may run ahead of its bag. The recorder's
 #: queues hold 40 s per stream (the contract's depth 10000 at 250 Hz); 2 s keeps a recorder in
@@ -73,13 +92,23 @@ class Scenario:
     ----------
     name, description : str
     sim : SimConfig
-        The simulator's whole configuration.
+        The simulator's whole configuration (the simulated vehicle and sensors).
     controller : str
-        Which command source flies the vehicle.
+        Which command source flies the vehicle (:data:`CONTROLLERS`).
     source : str
         Where it was loaded from.
     raw_faults : tuple
         The fault entries as written (passed verbatim to the sim node).
+    model_vehicle : VehicleParams
+        What the controller and the detector are designed for (Table 4.1 unless ``model.vehicle``).
+    model_noise : NoiseSpec
+        The sensor noise the detector is designed for (the seed's unless ``model.noise``).
+    controller_parameters : mapping of str to object
+        The quad_control parameters the scenario sets (empty for ``feedforward``).
+    detector : mapping of str to object
+        ``DetectorConfig`` overrides (``detector.*`` parameters of quad_fdd).
+    node_modules : mapping of str to str
+        The Python module each node of the graph runs (:data:`NODE_MODULES` unless replaced).
     """
 
     name: str
@@ -88,21 +117,37 @@ class Scenario:
     controller: str
     source: str
     raw_faults: tuple
-    inner_design: str = "ch6_ilom_inner"
-    reinitialise: bool = True
-    switching_rule: str = ""
-    fallback_design: str = "ch7_switched_hinf_relaxed"
-    reference: tuple = ((0.0, 0.0, 0.0, 0.0),)
-    detector: Mapping[str, Any] | None = None
+    model_vehicle: VehicleParams = field(default_factory=VehicleParams)
+    model_noise: NoiseSpec = field(default_factory=NoiseSpec)
+    controller_parameters: Mapping[str, Any] = field(default_factory=dict)
+    detector: Mapping[str, Any] = field(default_factory=dict)
+    node_modules: Mapping[str, str] = field(default_factory=lambda: dict(NODE_MODULES))
+
+    @property
+    def inner_design(self) -> str:
+        """The inner-loop gain file ("" for ``feedforward``)."""
+        return str(self.controller_parameters.get("inner_design", ""))
+
+    @property
+    def reinitialise(self) -> bool:
+        """Whether (6.61) re-initialises the controller state at each switch."""
+        return bool(self.controller_parameters.get("reinitialise", True))
+
+    @property
+    def reads_detector(self) -> bool:
+        """The flight has a detector node (the chapter-6 switched scheme)."""
+        return self.controller == "switched"
 
     def node_parameters(self, recording: bool) -> dict[str, dict[str, Any]]:
-        """``{node_name: {"ros__parameters": {...}}}`` for the simulator and the command source.
+        """``{node_name: {"ros__parameters": {...}}}`` for the simulator, the detector and the command source.
 
-        With `recording`, the simulator also waits for the recorder to subscribe
-        to every topic before its first sample, and never runs more than
+        With `recording`, every node waits for the recorder to match its per-sample
+        topics before its first message, and the simulator never runs more than
         :data:`RECORDER_LAG_S` ahead of the bag.
         """
         sim = self.sim
+        recorder = int(recording)
+        detector = int(self.reads_detector)
         quad_sim = {
             "mode": sim.mode.value,
             "seed": sim.seed,
@@ -112,42 +157,45 @@ class Scenario:
             "sensor_delay_s": float(sim.sensor_delay_s),
             "initial_state": [float(v) for v in sim.initial_state],
             "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True).strip(),
+            "wait_for_sensor_subscribers": 1 + detector + recorder,
             "wait_for_command_publishers": 1,
             "wait_for_all_topics": recording,
             "max_recorder_lag_s": RECORDER_LAG_S if recording else 0.0,
+            **{f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()},
+            **{f"noise.{k}": v for k, v in _fields(sim.noise).items()},
         }
-        quad_sim.update({f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()})
-        quad_sim.update({f"noise.{k}": v for k, v in asdict(sim.noise).items()})
-        vehicle = {f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()}
+        model = {f"vehicle.{k}": v for k, v in self.model_vehicle.to_mapping().items()}
         nodes = {"quad_sim": quad_sim}
         # The controller and the detector work on the stamps of the samples they answer,
         # never on their node clock, so they do not follow /clock (use_sim_time would cost
         # each of them one /clock callback per period; their log lines carry wall time).
         if self.controller == "feedforward":
-            nodes["feedforward"] = {"use_sim_time": True, "hover_force": sim.params.hover_force}
+            nodes["feedforward"] = {"use_sim_time": True, "hover_force": self.model_vehicle.hover_force}
         else:
             nodes["quad_control"] = {
                 "use_sim_time": False,
                 "always_publish_evaluation": recording,
-                "inner_design": self.inner_design,
-                "mode_source": "fdd" if self.controller == "switched" else "healthy_only",
-                "reinitialise": self.reinitialise,
-                "switching_rule": self.switching_rule,
-                "fallback_design": self.fallback_design,
-                "reference": yaml.safe_dump([list(r) for r in self.reference], default_flow_style=True).strip(),
-                **vehicle,
+                "control_rate_hz": sim.control_rate_hz,
+                "timing": sim.mode.value,
+                "wait_for_command_subscribers": 1 + detector + recorder,
+                **self.controller_parameters,
+                **model,
             }
-        if self.controller == "switched":
+        if self.reads_detector:
             nodes["quad_fdd"] = {
                 "use_sim_time": False,
                 "always_publish_evaluation": recording,
                 "control_rate_hz": sim.control_rate_hz,
-                **vehicle,
-                **{f"noise.{k}": v for k, v in asdict(sim.noise).items()},
-                **{f"detector.{k}": v for k, v in (self.detector or {}).items()},
+                "wait_for_decision_subscribers": 1 + recorder,
+                **model,
+                **{f"noise.{k}": v for k, v in _fields(self.model_noise).items()},
+                **{f"detector.{k}": v for k, v in self.detector.items()},
             }
-        quad_sim["wait_for_sensor_subscribers"] = (2 if self.controller == "switched" else 1) + int(recording)
         return {name: {"ros__parameters": p} for name, p in nodes.items()}
+
+
+def _fields(noise: NoiseSpec) -> dict[str, float]:
+    return {k: float(v) for k, v in vars(noise).items()}
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -156,23 +204,25 @@ def load_scenario(path: str | Path) -> Scenario:
     Raises
     ------
     ScenarioError
-        Unreadable YAML, unknown keys, wrong types or values out of range.
+        Unreadable file or YAML, unknown keys, wrong types or values out of range.
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario: {exc.strerror}") from None
+        raise ScenarioError(f"{path}: cannot read scenario: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
-    return scenario_from_mapping(data, str(path))
+        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+    return scenario_from_mapping(data, str(path), base_dir=path.parent)
 
 
-def scenario_from_mapping(data: Any, source: str) -> Scenario:
-    """Validate a scenario given as a mapping; `source` prefixes every error."""
+def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = None) -> Scenario:
+    """Validate a scenario given as a mapping; `source` prefixes every error, `base_dir` anchors a relative ``gains_dir``."""
     if not isinstance(data, Mapping):
         raise ScenarioError(f"{source}: expected a mapping at the top level, got {type(data).__name__}")
-    unknown = sorted(set(data) - _KEYS)
+    unknown = sorted(set(map(str, data)) - _KEYS)
     if unknown:
         raise ScenarioError(f"{source}: unknown key(s) {unknown}; expected some of {sorted(_KEYS)}")
     name = data.get("name")
@@ -185,86 +235,144 @@ def scenario_from_mapping(data: Any, source: str) -> Scenario:
             raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected {getattr(kind, '__name__', kind)}")
         return value
 
+    def mapping(key: str, where: Mapping[str, Any] = data) -> Mapping[str, Any]:
+        value = where.get(key) or {}
+        if not isinstance(value, Mapping):
+            raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected a mapping")
+        return value
+
     controller = typed("controller", str, "switched")
     if controller not in CONTROLLERS:
         raise ScenarioError(f"{source}: key 'controller' = {controller!r}: expected one of {list(CONTROLLERS)}")
-    mode_text = typed("mode", str, "lockstep")
-    try:
-        mode = SimMode(mode_text)
-    except ValueError:
-        raise ScenarioError(f"{source}: key 'mode' = {mode_text!r}: expected 'lockstep' or 'realtime'") from None
+    duration = typed("duration_s", (int, float), 10.0)
+    if not (0.0 < duration < math.inf):
+        raise ScenarioError(f"{source}: key 'duration_s' = {float(duration)!r}: expected a finite duration > 0 s")
     raw_faults = data.get("faults") or []
+    sim_values = {key: data[key] for key in _SIM_KEYS if key in data}
+    sim_values["faults"] = yaml.safe_dump(raw_faults, default_flow_style=True) if isinstance(raw_faults, list) else raw_faults
+    model = mapping("model")
+    extra = sorted(set(model) - {"vehicle", "noise"})
+    if extra:
+        raise ScenarioError(f"{source}: key 'model': unknown key(s) {extra}; expected 'vehicle' and/or 'noise'")
     try:
-        vehicle = VehicleParams.from_mapping(data.get("vehicle") or {}, source=f"{source}: key 'vehicle'")
-        noise = NoiseSpec.from_mapping(data.get("noise") or {}, source=f"{source}: key 'noise'")
-        initial = data.get("initial_state", [0.0] * 12)
-        if not isinstance(initial, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in initial):
-            raise ScenarioError(f"{source}: key 'initial_state' = {initial!r}: expected a list of 12 numbers")
-        duration = float(typed("duration_s", (int, float), 10.0))
-        if not (0.0 < duration < math.inf):
-            raise ScenarioError(f"{source}: key 'duration_s' = {duration!r}: expected a finite duration > 0 s")
-        sim = SimConfig(
-            params=vehicle,
-            faults=FaultSchedule.from_config(raw_faults, source=f"{source}: key 'faults'"),
-            noise=noise,
-            seed=typed("seed", int, 0),
-            mode=mode,
-            control_rate_hz=typed("control_rate_hz", int, 250),
-            physics_rate_hz=typed("physics_rate_hz", int, 1000),
-            sensor_delay_s=float(typed("sensor_delay_s", (int, float), 0.0)),
-            duration_s=duration,
-            initial_state=tuple(float(v) for v in initial),
-        )
+        vehicle = VehicleParams.from_mapping(mapping("vehicle"), source=f"{source}: key 'vehicle'")
+        noise = NoiseSpec.from_mapping(mapping("noise"), source=f"{source}: key 'noise'")
+        model_vehicle = VehicleParams.from_mapping(mapping("vehicle", model), source=f"{source}: key 'model.vehicle'")
+        model_noise = NoiseSpec.from_mapping(mapping("noise", model), source=f"{source}: key 'model.noise'")
+        sim_values.update({f"vehicle.{k}": v for k, v in vehicle.to_mapping().items()})
+        sim_values.update({f"noise.{k}": v for k, v in _fields(noise).items()})
+        sim = sim_config_from_parameters(_sim_parameters(sim_values, source), where=source, noun="key")
     except ScenarioError:
         raise
     except ParameterError as exc:
-        message = str(exc)
-        raise ScenarioError(message if message.startswith(source) else f"{source}: {message}") from None
-    inner_design = typed("inner_design", str, DEFAULT_INNER[controller])
-    fallback = typed("fallback_design", str, "ch7_switched_hinf_relaxed")
-    rule = typed("switching_rule", str, "")
-    if rule not in RULES:
-        raise ScenarioError(f"{source}: key 'switching_rule' = {rule!r}: expected one of {list(RULES)}")
-    if controller != "feedforward":
-        chapter7 = _is_chapter7(inner_design, source, "inner_design")
-        if chapter7 != (controller == "min_switching"):
-            want = "a chapter-7 design (ch7_*)" if controller == "min_switching" else "a chapter-6 design (ch6_*_inner)"
-            raise ScenarioError(f"{source}: key 'inner_design' = {inner_design!r}: controller {controller!r} needs {want}")
-        if fallback and not _is_chapter7(fallback, source, "fallback_design"):
-            raise ScenarioError(f"{source}: key 'fallback_design' = {fallback!r}: the fallback must be a chapter-7 design (ch7_*)")
-    reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
-    if not isinstance(reference, list) or not reference or any(
-        not isinstance(r, list) or len(r) != 4 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in r) for r in reference
-    ):
-        raise ScenarioError(f"{source}: key 'reference' = {reference!r}: expected a list of [t, vx, vy, vz] rows")
-    detector = data.get("detector") or {}
-    if not isinstance(detector, Mapping):
-        raise ScenarioError(f"{source}: key 'detector': expected a mapping of DetectorConfig fields")
-    return Scenario(
+        raise ScenarioError(_keyed(str(exc), source)) from None
+    if not isinstance(raw_faults, list):
+        raise ScenarioError(f"{source}: key 'faults' = {raw_faults!r}: expected a list of faults")
+    scenario = Scenario(
         name=name,
         description=typed("description", str, ""),
         sim=sim,
         controller=controller,
         source=source,
         raw_faults=tuple(raw_faults),
-        inner_design=inner_design,
-        reinitialise=bool(typed("reinitialise", bool, True)),
-        switching_rule=rule,
-        fallback_design=fallback,
-        reference=tuple(tuple(float(v) for v in r) for r in reference),
-        detector=dict(detector),
+        model_vehicle=model_vehicle,
+        model_noise=model_noise,
+        controller_parameters=_controller_parameters(data, controller, source, base_dir, typed, mapping),
+        detector=dict(mapping("detector")),
+        node_modules=_node_modules(mapping("node_modules"), source),
     )
+    if scenario.detector and not scenario.reads_detector:
+        raise ScenarioError(f"{source}: key 'detector': the {controller!r} controller reads no detector; remove the key")
+    _check_nodes(scenario)
+    return scenario
 
 
-def _is_chapter7(design: str, source: str, key: str) -> bool:
-    """Whether gain file `design` is a chapter-7 design (read from its ``model``); a missing file fails here."""
-    from quad_control.synthesis.cli import GAINS_DIR  # pure module: the gain-file directory
+def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:
+    """:data:`NODE_MODULES` with the scenario's replacements, each an importable module."""
+    import importlib.util
 
-    path = GAINS_DIR / f"{design}.yaml"
-    if not path.exists():
-        raise ScenarioError(f"{source}: key {key!r} = {design!r}: no gain file {path}")
+    unknown = sorted(set(given) - (set(NODE_MODULES) - {"quad_sim"}))
+    if unknown:
+        raise ScenarioError(f"{source}: key 'node_modules': unknown node(s) {unknown}; expected some of {sorted(set(NODE_MODULES) - {'quad_sim'})}")
+    for node, module in given.items():
+        if not isinstance(module, str) or not _MODULE.match(module):
+            raise ScenarioError(f"{source}: key 'node_modules.{node}' = {module!r}: expected a dotted Python module name")
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
+            raise ScenarioError(f"{source}: key 'node_modules.{node}' = {module!r}: no such importable module here")
+    return {**NODE_MODULES, **given}
+
+
+def _sim_parameters(values: dict[str, Any], source: str) -> dict[str, Any]:
+    """Scenario values as the simulator's parameters (integers where the node wants a double, as YAML writes them)."""
+    out = dict(values)
+    for key in ("duration_s", "sensor_delay_s"):
+        if isinstance(out.get(key), int) and not isinstance(out[key], bool):
+            out[key] = float(out[key])
+    if isinstance(out.get("initial_state"), list):
+        state = out["initial_state"]
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in state):
+            raise ScenarioError(f"{source}: key 'initial_state' = {state!r}: expected a list of 12 numbers")
+    return out
+
+
+def _controller_parameters(data, controller: str, source: str, base_dir: Path | None, typed, mapping) -> dict[str, Any]:
+    """The quad_control parameters the scenario's keys give (type-checked here, range-checked with the node's table)."""
+    if controller == "feedforward":
+        given = sorted(k for k in (*CONTROLLER_KEYS, "gains_dir", "controller_options", "reference") if k in data)
+        if given:
+            raise ScenarioError(f"{source}: key(s) {given}: the open-loop 'feedforward' controller takes none")
+        return {}
+    params: dict[str, Any] = {
+        "inner_design": typed("inner_design", str, DEFAULT_INNER[controller]),
+        "reinitialise": typed("reinitialise", bool, True),
+        "switching_rule": typed("switching_rule", str, ""),
+        "fallback_design": typed("fallback_design", str, "ch7_switched_hinf_relaxed") if controller == "switched" else "",
+        "mode_source": ModeSource.FDD.value if controller == "switched" else ModeSource.HEALTHY_ONLY.value,
+    }
+    gains_dir = typed("gains_dir", str, "")
+    if gains_dir:
+        path = Path(gains_dir)
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        if not path.is_dir():
+            raise ScenarioError(f"{source}: key 'gains_dir' = {gains_dir!r}: no directory {path}")
+        params["gains_dir"] = str(path.resolve())
+    options = mapping("controller_options")
+    unknown = sorted(set(options) - set(CONTROLLER_OPTIONS))
+    if unknown:
+        raise ScenarioError(f"{source}: key 'controller_options': unknown option(s) {unknown}; expected some of {list(CONTROLLER_OPTIONS)}")
+    params.update(options)
+    reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
+    if not isinstance(reference, list) or any(not isinstance(r, list) for r in reference):
+        raise ScenarioError(f"{source}: key 'reference' = {reference!r}: expected a list of [t, vx, vy, vz] rows")
+    params["reference"] = yaml.safe_dump(reference, default_flow_style=True).strip()
+    return params
+
+
+def _check_nodes(scenario: Scenario) -> None:
+    """Build every core the nodes would build from their parameters; the first refusal is the scenario's error."""
+    source = scenario.source
+    params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=False).items()}
     try:
-        model = (yaml.safe_load(path.read_text()) or {}).get("model") or {}
-    except (OSError, yaml.YAMLError, AttributeError) as exc:
-        raise ScenarioError(f"{source}: key {key!r} = {design!r}: cannot read gain file {path}: {exc}") from None
-    return isinstance(model, dict) and model.get("name") == CH7_MODEL
+        if "quad_control" in params:
+            config = controller_config_from_parameters(params["quad_control"], where=source, noun="key")
+            controller = build_flight_controller(config, where=source, noun="key")
+            chapter7 = not isinstance(controller.inner, InnerLoop)
+            if chapter7 != (scenario.controller == "min_switching"):
+                want = "a chapter-7 design (ch7_*)" if scenario.controller == "min_switching" else "a chapter-6 design (ch6_*_inner)"
+                raise ScenarioError(f"{source}: key 'inner_design' = {config.inner_design!r}: controller {scenario.controller!r} needs {want}")
+        if "quad_fdd" in params:
+            cores_from_parameters(params["quad_fdd"], source, noun="key")
+    except ScenarioError:
+        raise
+    except ParameterError as exc:
+        raise ScenarioError(_keyed(str(exc), source)) from None
+
+
+def _keyed(message: str, source: str) -> str:
+    """`message` prefixed with `source` unless it already names it."""
+    return message if message.startswith(source) else f"{source}: {message}"

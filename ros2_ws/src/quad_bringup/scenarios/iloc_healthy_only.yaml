@@ -10,7 +10,6 @@ controller: healthy_only
 inner_design: ch6_iloc_inner
 reinitialise: true
 reference: [[0, 0, 0, 0], [5, 0, 0, 0.5], [15, 0, 0, 0], [30, 0, 0, -0.5]]
-detector: {decision_delay_s: 0.5}
 faults:
   - type: loss_of_control
     motor: 3

@@ -87,7 +87,7 @@ def test_a_node_process_starts_on_its_cpus_under_its_scheduling_policy():
         assert out.stdout.strip() == expected
 
 
-def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
+def test_a_killed_node_aborts_the_run_naming_it_and_leaves_no_process(tmp_path):
     scenario = scenario_from_mapping({**SHORT, "duration_s": 200.0}, "inline")
     launch = Launch(graph(scenario, tmp_path / "bag"), primary="quad_sim", run_dir=tmp_path, timeout_s=60)
 
@@ -101,9 +101,10 @@ def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_process(tmp_path):
 
     killer = threading.Thread(target=kill_feedforward)
     killer.start()
-    with pytest.raises(LaunchError, match=r"node 'feedforward' exited early with status -9"):
-        launch.run()
+    result = launch.run()
     killer.join()
+    assert result.aborted is not None and result.aborted.describe() == "feedforward exited with status -9 (SIGKILL)"
+    assert result.exits == (result.aborted,) and not result.flew_to_the_end
     pids = [p.pid for p in launch.processes.values()]
     assert all(p.returncode is not None for p in launch.processes.values())
     assert not any(alive(pid) for pid in pids)

@@ -77,11 +77,11 @@ class Recorder(Node):
 
 
 def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
-    # Motor 3 loses half its effectiveness at 1.5 s; the detector stops at 1.0 s (removed from the executor).
+    # Motor 3 loses half its effectiveness at 1.5 s; the detector leaves the graph at 1.0 s.
     faults = "[{type: loss_of_effectiveness, motor: 3, profile: {steps: {initial: 1.0, steps: [[1.5, 0.5]]}}}]"
     with isolated_graph() as graph:
         controller = ControllerNode(context=graph.context, parameter_overrides=[
-            Parameter("inner_design", value="ch6_iloc_inner"), Parameter("decision_timeout_s", value=1.0),
+            Parameter("inner_design", value="ch6_iloc_inner"),
         ])
         fdd, probe = FddNode(context=graph.context), Recorder(graph.context)
         graph.add(controller, fdd, probe)
@@ -92,7 +92,9 @@ def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
         ])
         graph.add(sim)
         graph.spin_until(lambda: sim.sim.stamp_ns >= 1_000_000_000, timeout_s=60)
-        graph.executor.remove_node(fdd)
+        # The detector stops and its decision publisher leaves the graph, as when its process dies.
+        fdd._take = lambda *args: None
+        fdd.destroy_publisher(fdd._pub_decision)
         graph.spin_until(lambda: sim.finished, timeout_s=120)
     assert sim.sim.outcome.value == "completed"
     fallback_at = controller.core.fallback_at
@@ -100,5 +102,5 @@ def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
     states = np.array([v for _, v in sorted(probe.states)])
     assert states.shape == (1501, 10)
     assert np.all(states[:250, 8] == 0.0) and np.all(states[260:, 8] == 1.0)
-    assert any("the detector is silent; falling back to ch7_switched_hinf_relaxed" in w for w in probe.warnings)
+    assert any("is gone; falling back to ch7_switched_hinf_relaxed" in w for w in probe.warnings)
     assert set(np.unique(states[260:, 7])) <= {1.0, 2.0}

@@ -12,31 +12,23 @@ the decision and the residuals for every sample, and its health on ``/diagnostic
 from __future__ import annotations
 
 import sys
-from dataclasses import fields
+from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from quad_fdd.detector import DetectorConfig
-from quad_fdd.observer import ObserverTuning
-from quad_fdd.pipeline import SAME_AS_DECISION_DELAY, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
+from quad_fdd.pipeline import FDD_PARAMETERS, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.topics import ROTOR_NAMES
 from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces, encode_decision, encode_joint_state, peek_stamp_ns
 from quad_msgs_py.conversions import MessageError, status_message
-from quad_msgs_py.runtime import EvaluationStream, run_node
-from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
-from quad_sim.sensors import NoiseSpec
+from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
 
 NODE_NAME = "quad_fdd"
 NS_PER_S = 1_000_000_000
-
-
-def _range(low: float, high: float) -> list[FloatingPointRange]:
-    return [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
 
 
 class FddNode(Node):
@@ -44,29 +36,19 @@ class FddNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        fixed = dict(read_only=True)
-        self.declare_parameter("always_publish_evaluation", False, ParameterDescriptor(description="publish the evaluation-only stream every sample even with no subscriber yet (set when recording)", **fixed))
-        self.declare_parameter("control_rate_hz", 250, ParameterDescriptor(description="sample rate of sensors and commands [Hz]", integer_range=[IntegerRange(from_value=1, to_value=10000, step=1)], **fixed))
-        for field in fields(VehicleParams):
-            low, high = VEHICLE_PARAM_RANGES[field.name]
-            self.declare_parameter(f"vehicle.{field.name}", field.default, ParameterDescriptor(description="observer model, see quad_sim.VehicleParams", floating_point_range=_range(low, high), **fixed))
-        for field in fields(NoiseSpec):
-            self.declare_parameter(f"noise.{field.name}", field.default, ParameterDescriptor(description="sensor variance the gain is designed for", floating_point_range=_range(0.0, 1.0), **fixed))
-        for field in fields(ObserverTuning):
-            self.declare_parameter(f"observer.{field.name}", field.default, ParameterDescriptor(description="see quad_fdd.observer.ObserverTuning", floating_point_range=_range(1e-9, 1e6), **fixed))
-        defaults = parameter_defaults()
-        for field in fields(DetectorConfig):
-            name = f"detector.{field.name}"
-            text = "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if field.name == "recovery_delay_s" else "")
-            self.declare_parameter(name, defaults[name], ParameterDescriptor(description=text, **fixed))
-        values = {name: self.get_parameter(name).value for name in parameter_defaults()}
+        values = declare_parameters(self, FDD_PARAMETERS)
         self.pipeline = DetectorPipeline(*cores_from_parameters(values, f"{NODE_NAME} parameters"))
         self.rejected = 0
         self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
         self._pub_decision = intra_process.create_publisher(self, DiagnosticArray, topics.FDD_DECISION)
         self._pub_residuals = intra_process.create_publisher(self, JointState, topics.FDD_RESIDUALS)
-        self._residual_stream = EvaluationStream(self._pub_residuals, self.get_parameter("always_publish_evaluation").value)
+        always = values["always_publish_evaluation"]
+        self._residual_stream = EvaluationStream(self._pub_residuals, always)
         self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
+        self._gate = StartGate([(self._pub_decision, values["wait_for_decision_subscribers"]), (self._pub_residuals, int(always))])
+        self._held: list[tuple[bytes, object, object, str]] = []  # inputs received before the gate opened
+        self._ready_file = values["ready_file"]
+        self._gate_timer = self.create_timer(0.01, self._watch_gate, clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the observer.
         intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
         intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
@@ -82,8 +64,22 @@ class FddNode(Node):
     def _on_command(self, raw: bytes) -> None:
         self._take(raw, decode_rotor_forces, self.pipeline.add_command, "rotor command")
 
+    def _watch_gate(self) -> None:
+        """Once every decision reader is matched: say so (ready file), then take the inputs held until now."""
+        if not self._gate.is_open():
+            return
+        self._gate_timer.cancel()
+        if self._ready_file:
+            Path(self._ready_file).touch()
+        held, self._held = self._held, []
+        for item in held:
+            self._take(*item)
+
     def _take(self, raw: bytes, decode, add, what: str) -> None:
         """Decode one input, hand it to the pipeline, publish what it completes; count and report a bad one."""
+        if self._held or not self._gate.is_open():
+            self._held.append((raw, decode, add, what))
+            return
         try:
             stamp, value = decode(raw)
             self._publish(add(stamp, value))

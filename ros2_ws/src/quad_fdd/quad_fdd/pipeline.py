@@ -28,9 +28,11 @@ from typing import Any, NamedTuple
 
 from quad_fdd.detector import Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
+from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
+from quad_sim.sim_parameters import group, noise_parameters, vehicle_parameters
 
 MAX_PENDING = 1000  # samples buffered while waiting for their partner message
 SAME_AS_DECISION_DELAY = -1.0  # ROS value of detector.recovery_delay_s = None
@@ -58,54 +60,74 @@ class ProcessedSample(NamedTuple):
     decision: Decision
 
 
+def _detector_default(field) -> Any:
+    """A DetectorConfig field's default as a ROS parameter holds it (a parameter has one type: no None, no Enum)."""
+    default = field.default
+    if isinstance(default, Recovery):
+        return default.value
+    return SAME_AS_DECISION_DELAY if default is None else default
+
+
+#: The detector node's ROS parameters (node-only ones included), declared by :class:`quad_fdd.node.FddNode`
+#: and checked by the scenario loader: ``control_rate_hz`` [Hz] and the ``vehicle.*``, ``noise.*``,
+#: ``observer.*`` and ``detector.*`` fields of :class:`~quad_sim.params.VehicleParams`,
+#: :class:`~quad_sim.sensors.NoiseSpec`, :class:`~quad_fdd.observer.ObserverTuning` and
+#: :class:`~quad_fdd.detector.DetectorConfig` (``detector.recovery`` as its string value,
+#: ``detector.recovery_delay_s`` as :data:`SAME_AS_DECISION_DELAY` for None).
+FDD_PARAMETERS = parameter_table([
+    ParameterSpec("control_rate_hz", 250, "sample rate of sensors and commands [Hz]", 1, 10000),
+    ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
+    ParameterSpec("wait_for_decision_subscribers", 1, "hold the first decision until this many subscriptions match the decision topic (controller, recorder)", 0, 100),
+    ParameterSpec("ready_file", "", "file created once the decision publisher has its subscriptions (for a launcher: start the simulator after it)"),
+    *vehicle_parameters("observer model, see quad_sim.VehicleParams"),
+    *noise_parameters("sensor variance the gain is designed for, see quad_sim.sensors.NoiseSpec"),
+    *(ParameterSpec(f"observer.{f.name}", f.default, "see quad_fdd.observer.ObserverTuning", 1e-9, 1e6) for f in fields(ObserverTuning)),
+    *(
+        ParameterSpec(
+            f"detector.{f.name}", _detector_default(f),
+            "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if f.name == "recovery_delay_s" else ""),
+        )
+        for f in fields(DetectorConfig)
+    ),
+])
+
+
+#: Parameters of the node itself (publishing and start-up), not of the detector it runs.
+NODE_SETTINGS = ("always_publish_evaluation", "wait_for_decision_subscribers", "ready_file")
+
+
 def parameter_defaults() -> dict[str, Any]:
-    """Every detector-node parameter with its default, by its ROS name.
-
-    Returns
-    -------
-    dict of str to object
-        ``control_rate_hz`` [Hz] and the ``vehicle.*``, ``noise.*``,
-        ``observer.*`` and ``detector.*`` fields of
-        :class:`~quad_sim.params.VehicleParams`, :class:`~quad_sim.sensors.NoiseSpec`,
-        :class:`~quad_fdd.observer.ObserverTuning` and
-        :class:`~quad_fdd.detector.DetectorConfig`, as a ROS parameter holds them:
-        ``detector.recovery`` as its string value, ``detector.recovery_delay_s``
-        as :data:`SAME_AS_DECISION_DELAY` for None (a ROS parameter has a type).
-    """
-    defaults: dict[str, Any] = {"control_rate_hz": 250}
-    for prefix, cls in (("vehicle", VehicleParams), ("noise", NoiseSpec), ("observer", ObserverTuning), ("detector", DetectorConfig)):
-        for field in fields(cls):
-            default = field.default.value if isinstance(field.default, Recovery) else field.default
-            defaults[f"{prefix}.{field.name}"] = SAME_AS_DECISION_DELAY if default is None else default
-    return defaults
+    """The model, noise, observer and detector parameters of :data:`FDD_PARAMETERS` at their defaults, by ROS name."""
+    return {name: spec.default for name, spec in FDD_PARAMETERS.items() if name not in NODE_SETTINGS}
 
 
-def _group(params: Mapping[str, Any], prefix: str) -> dict[str, Any]:
-    return {name.split(".", 1)[1]: value for name, value in params.items() if name.startswith(prefix + ".")}
-
-
-def cores_from_parameters(params: Mapping[str, Any], where: str) -> tuple[ActuatorObserver, FaultDetector]:
+def cores_from_parameters(params: Mapping[str, Any], where: str, *, noun: str = "parameter") -> tuple[ActuatorObserver, FaultDetector]:
     """Build the observer and the detector from the node's parameters.
 
     Parameters
     ----------
     params : mapping of str to object
-        Parameter values by ROS name (see :func:`parameter_defaults`); missing
+        Parameter values by ROS name (see :data:`FDD_PARAMETERS`); missing
         names keep their defaults.
     where : str
         Where the values come from, for error messages.
+    noun : str
+        What errors call a name ("parameter"; a scenario file says "key").
 
     Raises
     ------
     quad_sim.errors.ParameterError
-        A value is of the wrong type or out of range; the message names `where`.
+        An unknown name, a value of the wrong type or out of range; the message names `where`.
     """
-    values = {**parameter_defaults(), **params}
-    vehicle = VehicleParams.from_mapping(_group(values, "vehicle"), source=f"{where} vehicle.*")
-    noise = NoiseSpec.from_mapping(_group(values, "noise"), source=f"{where} noise.*")
     try:
-        tuning = ObserverTuning(**_group(values, "observer"))
-        detector = _group(values, "detector")
+        values = check_parameters(FDD_PARAMETERS, params, where, ignore=("use_sim_time",), noun=noun)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    vehicle = VehicleParams.from_mapping(group(values, "vehicle"), source=f"{where} vehicle.*")
+    noise = NoiseSpec.from_mapping(group(values, "noise"), source=f"{where} noise.*")
+    try:
+        tuning = ObserverTuning(**group(values, "observer"))
+        detector = group(values, "detector")
         detector["recovery"] = Recovery(detector["recovery"])
         if detector["recovery_delay_s"] == SAME_AS_DECISION_DELAY:
             detector["recovery_delay_s"] = None

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
+from quad_msgs_py.parameters import ParameterSpec, Value, check_parameters
 from quad_msgs_py.throttled import Throttled
 
 EXECUTOR_ENV = "QUADFT_EXECUTOR"
@@ -32,27 +33,58 @@ def make_executor(kind: str | None = None, context=None):
     raise ValueError(f"{EXECUTOR_ENV}={kind!r}: expected one of {EXECUTORS}")
 
 
+def declare_parameters(node, table: Mapping[str, ParameterSpec], *, ignore: tuple[str, ...] = ("use_sim_time",)) -> dict[str, Value]:
+    """Declare every parameter of `table` on `node` (descriptor with description, range, read-only) and return the checked values.
+
+    rclpy enforces the ranges of scalar numbers itself (an override out of range raises
+    its ``InvalidParameterValueException``, which :func:`run_node` reports in one line);
+    :func:`quad_msgs_py.parameters.check_parameters` checks the rest (array elements, types).
+    """
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+    for spec in table.values():
+        low = -sys.float_info.max if spec.low is None else spec.low
+        high = sys.float_info.max if spec.high is None else spec.high
+        ranges = {}
+        if spec.kind is float and (spec.low is not None or spec.high is not None):
+            ranges["floating_point_range"] = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+        elif spec.kind is int and (spec.low is not None or spec.high is not None):
+            ranges["integer_range"] = [IntegerRange(from_value=int(max(low, -2**63)), to_value=int(min(high, 2**63 - 1)), step=1)]
+        default = list(spec.default) if spec.kind is tuple else spec.default
+        node.declare_parameter(spec.name, default, ParameterDescriptor(description=spec.description, read_only=spec.read_only, **ranges))
+    values = {}
+    for name, spec in table.items():
+        value = node.get_parameter(name).value
+        values[name] = list(value) if spec.kind is tuple else value
+    return check_parameters(table, values, f"{node.get_name()} parameters", ignore=ignore)
+
+
 def run_node(factory: Callable[[], object], args: list[str] | None = None, executor_kind: str | None = None) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives, clean up.
 
     `factory` builds the node after ``rclpy.init``; a node may define
     ``finished`` (bool property) to stop spinning and ``exit_code`` (int).
-    Configuration errors raised by the factory (``ValueError``) end the process
-    with status 2 and the message on stderr. `executor_kind` overrides
-    ``$QUADFT_EXECUTOR`` for this node.
+    Configuration errors (a ``ValueError`` from the factory, rclpy's parameter
+    exceptions, malformed ``--ros-args``) end the process with status 2 and one
+    line on stderr. `executor_kind` overrides ``$QUADFT_EXECUTOR`` for this node.
     """
     import rclpy
+    from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException
     from rclpy.task import Future
 
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=args)
+    except RuntimeError as exc:  # rclpy's RCLError family: malformed --ros-args, unreadable params file
+        print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
     node = None
     executor = None
     try:
         try:
             node = factory()
-        except ValueError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+        except (ValueError, ParameterException) as exc:
+            print(f"error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
             return 2
         executor = make_executor(executor_kind)
         executor.add_node(node)
@@ -100,3 +132,31 @@ class EvaluationStream:
     def wanted(self) -> bool:
         """True when this sample's message should be sent."""
         return self._always or self._subscribed.check()
+
+
+class StartGate:
+    """Holds a node's first outputs until every reader they must reach is matched.
+
+    Matching is asynchronous and happens on both sides: a subscription may already
+    see a publisher whose writer has not yet matched the reader, and a reliable
+    message published then is never delivered to it. So a node checks its own
+    *publishers*' matched subscription counts before its first message on each: once
+    every one has at least its required count the gate stays open. Only *when* the
+    first message goes out depends on this, never *what* it holds.
+
+    Parameters
+    ----------
+    requirements : sequence of (publisher, int)
+        Each publisher (anything with ``get_subscription_count()``) and how many
+        subscriptions it must have matched.
+    """
+
+    def __init__(self, requirements) -> None:
+        self._requirements = [(p, n) for p, n in requirements if n > 0]
+        self._open = not self._requirements
+
+    def is_open(self) -> bool:
+        """True once every publisher has had its subscriptions matched (then for good)."""
+        if not self._open:
+            self._open = all(p.get_subscription_count() >= n for p, n in self._requirements)
+        return self._open

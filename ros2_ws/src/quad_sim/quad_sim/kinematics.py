@@ -26,6 +26,16 @@ def rotation_body_to_world(phi: float, theta: float, psi: float) -> np.ndarray:
     )
 
 
+#: Largest |theta| [rad] of the flight envelope: near the ZYX singularity 1/cos(theta) in
+#: (4.36)/(4.38) makes the Euler rates meaningless (at 89 deg it is already 57).
+THETA_LIMIT_RAD = math.radians(89.0)
+
+
+def attitude_in_envelope(phi: float, theta: float) -> bool:
+    """True while |theta| < 89 deg and the vehicle is not inverted (cos(phi) cos(theta) > 0, seed 4.2) [rad]."""
+    return abs(theta) < THETA_LIMIT_RAD and math.cos(phi) * math.cos(theta) > 0.0
+
+
 def clip(value: float, low: float, high: float) -> float:
     """`value` limited to ``[low, high]`` (``low <= high``): ``min(max(value, low), high)``, the same float.
 

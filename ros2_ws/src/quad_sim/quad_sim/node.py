@@ -12,15 +12,12 @@ itself and its timers run on the wall clock.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
-from dataclasses import fields
 
-import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -35,23 +32,13 @@ from quad_msgs_py.conversions import (
     odometry_covariances,
     status_message,
 )
-from quad_msgs_py.runtime import EvaluationStream, run_node
+from quad_msgs_py.runtime import EvaluationStream, declare_parameters, run_node
 from quad_sim.errors import ParameterError
-from quad_sim.faults import FaultSchedule
-from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
-from quad_sim.sensors import NoiseSpec
+from quad_sim.sim_parameters import NODE_NAME, SIM_PARAMETERS, sim_config_from_parameters
 from quad_sim.simulation import NS_PER_S, Outcome, RejectReason, Sample, SimConfig, SimMode, Simulation
 
-NODE_NAME = "quad_sim"
 _START_POLL_S = 0.01  # wall-clock period of the "is the graph connected yet" check
-
-
-def _float_range(low: float, high: float) -> list[FloatingPointRange]:
-    return [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
-
-
-def _int_range(low: int, high: int) -> list[IntegerRange]:
-    return [IntegerRange(from_value=low, to_value=high, step=1)]
+_REJECTION_STATUS_PERIOD_S = 1.0  # at most one /diagnostics status per this wall time for rejected commands
 
 
 class SimNode(Node):
@@ -72,6 +59,8 @@ class SimNode(Node):
         self._zero_covariances = None  # ground truth: all-zero covariances
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
+        self._last_rejection_status = -_REJECTION_STATUS_PERIOD_S
+        self.samples_published = 0
 
         self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
         self._pub_sensors = intra_process.create_publisher(self, Odometry, topics.SENSORS)
@@ -103,55 +92,10 @@ class SimNode(Node):
     # -- parameters -------------------------------------------------------------------
 
     def _declare_parameters(self) -> None:
-        fixed = dict(read_only=True)
-        declare = self.declare_parameter
-        declare("mode", "lockstep", ParameterDescriptor(description="lockstep | realtime", **fixed))
-        declare("seed", 0, ParameterDescriptor(description="sensor-noise seed", integer_range=_int_range(0, 2**31 - 1), **fixed))
-        declare("control_rate_hz", 250, ParameterDescriptor(description="sensor/command rate [Hz]", integer_range=_int_range(1, 10000), **fixed))
-        declare("physics_rate_hz", 1000, ParameterDescriptor(description="RK4 rate [Hz], a multiple of control_rate_hz, >= 1000", integer_range=_int_range(1000, 100000), **fixed))
-        declare("duration_s", 0.0, ParameterDescriptor(description="run length [s]; 0 = until stopped", floating_point_range=_float_range(0.0, 1e6), **fixed))
-        declare("sensor_delay_s", 0.0, ParameterDescriptor(description="measurement delay [s], whole control periods", floating_point_range=_float_range(0.0, 10.0), **fixed))
-        declare("initial_state", [0.0] * 12, ParameterDescriptor(description="[phi theta psi p q r x y z vx vy vz] (rad, rad/s, m, m/s)", **fixed))
-        declare("faults", "[]", ParameterDescriptor(description="fault list as YAML text (see quad_sim.faults.FaultSchedule.from_config)", **fixed))
-        declare("wait_for_sensor_subscribers", 1, ParameterDescriptor(description="start once this many subscriptions match the sensor topic", integer_range=_int_range(0, 100), **fixed))
-        declare("wait_for_command_publishers", 1, ParameterDescriptor(description="start once this many publishers match the command topic", integer_range=_int_range(0, 100), **fixed))
-        declare("wait_for_all_topics", False, ParameterDescriptor(description="also wait until every published topic has a matched subscription (set when a recorder must see everything)", **fixed))
-        declare("max_recorder_lag_s", 0.0, ParameterDescriptor(description="lockstep: start once a recorder's progress is matched, and hold a sample while the bag is more than this far behind [simulated s] (0 = no recorder to follow)", floating_point_range=_float_range(0.0, 1000.0), **fixed))
-        declare("realtime_factor", 1.0, ParameterDescriptor(description="real-time mode: simulated seconds per wall second", floating_point_range=_float_range(0.01, 100.0)))
-        declare("stall_warning_s", 5.0, ParameterDescriptor(description="lockstep: warn when a command is awaited this long [wall s]", floating_point_range=_float_range(0.1, 3600.0)))
-        declare("linger_s", 5.0, ParameterDescriptor(description="after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", floating_point_range=_float_range(0.0, 60.0), **fixed))
-        for field in fields(VehicleParams):
-            low, high = VEHICLE_PARAM_RANGES[field.name]
-            declare(f"vehicle.{field.name}", field.default, ParameterDescriptor(description="see quad_sim.VehicleParams", floating_point_range=_float_range(low, high), **fixed))
-        for field in fields(NoiseSpec):
-            declare(f"noise.{field.name}", field.default, ParameterDescriptor(description="variance, see quad_sim.sensors.NoiseSpec", floating_point_range=_float_range(0.0, 1.0), **fixed))
+        self._values = declare_parameters(self, SIM_PARAMETERS)
 
     def _config_from_parameters(self) -> SimConfig:
-        value = lambda name: self.get_parameter(name).value  # noqa: E731
-        vehicle = VehicleParams.from_mapping({f.name: value(f"vehicle.{f.name}") for f in fields(VehicleParams)}, source=f"{NODE_NAME} parameters vehicle.*")
-        noise = NoiseSpec.from_mapping({f.name: value(f"noise.{f.name}") for f in fields(NoiseSpec)}, source=f"{NODE_NAME} parameters noise.*")
-        try:
-            fault_entries = yaml.safe_load(value("faults"))
-        except yaml.YAMLError as exc:
-            raise ParameterError(f"{NODE_NAME} parameter 'faults': not valid YAML: {exc}") from None
-        faults = FaultSchedule.from_config(fault_entries, source=f"{NODE_NAME} parameter 'faults'")
-        try:
-            mode = SimMode(value("mode"))
-        except ValueError:
-            raise ParameterError(f"{NODE_NAME} parameter 'mode' = {value('mode')!r}: expected 'lockstep' or 'realtime'") from None
-        duration = value("duration_s")
-        return SimConfig(
-            params=vehicle,
-            faults=faults,
-            noise=noise,
-            seed=value("seed"),
-            mode=mode,
-            control_rate_hz=value("control_rate_hz"),
-            physics_rate_hz=value("physics_rate_hz"),
-            sensor_delay_s=value("sensor_delay_s"),
-            duration_s=duration if duration > 0 else math.inf,
-            initial_state=tuple(float(v) for v in value("initial_state")),
-        )
+        return sim_config_from_parameters(self._values)
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         for param in params:
@@ -293,7 +237,12 @@ class SimNode(Node):
             f"({reason.value}): {detail}",
             throttle_duration_sec=1.0,
         )
-        self._publish_status()
+        # A hostile or broken publisher may send thousands per second: one status per
+        # period carries the counters, and the recorder is not swamped.
+        now = time.monotonic()
+        if now - self._last_rejection_status >= _REJECTION_STATUS_PERIOD_S:
+            self._last_rejection_status = now
+            self._publish_status()
 
     def _publish_sample(self, sample: Sample) -> None:
         # Clock, ground truth and delivered forces are for evaluation and sim-time
@@ -303,6 +252,7 @@ class SimNode(Node):
         # per-sample check, a CI run under load once recorded /clock with two gaps of
         # 50-80 samples while every other stream was complete (cause not pinned down).
         ns = sample.stamp_ns
+        self.samples_published += 1
         if self._clock_stream.wanted():
             self._pub_clock.publish(encode_clock(ns))
         self._pub_sensors.publish(encode_odometry(sample.measured, ns, self._covariances))
@@ -337,6 +287,7 @@ class SimNode(Node):
             "mode": sim.config.mode.value,
             "outcome": sim.outcome.value,
             "sim_time_s": f"{sim.stamp_ns / NS_PER_S:.6f}",
+            "samples": self.samples_published,
             "commands_accepted": sim.accepted,
             "commands_rejected": rejected,
             "wall_s": f"{self.flight_wall_s:.3f}",

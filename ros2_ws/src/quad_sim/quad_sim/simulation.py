@@ -29,6 +29,7 @@ import numpy as np
 from quad_sim.dynamics import STATE_SIZE, Plant, validate_rotor_command
 from quad_sim.errors import CommandError, ParameterError, SingularAttitudeError
 from quad_sim.faults import FaultSchedule, MotorFaultState
+from quad_sim.kinematics import attitude_in_envelope
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec, SensorModel
 
@@ -130,6 +131,11 @@ class SimConfig:
             raise ParameterError(f"SimConfig.duration_s = {self.duration_s!r}: expected > 0 s (inf for unlimited)")
         if len(self.initial_state) != STATE_SIZE or not all(math.isfinite(v) for v in self.initial_state):
             raise ParameterError(f"SimConfig.initial_state: expected {STATE_SIZE} finite values, got {self.initial_state!r}")
+        if not attitude_in_envelope(self.initial_state[0], self.initial_state[1]):
+            raise ParameterError(
+                f"SimConfig.initial_state: roll {self.initial_state[0]!r} rad, pitch {self.initial_state[1]!r} rad is outside the "
+                "flight envelope (|pitch| < 89 deg, not inverted): the vehicle would be lost at once"
+            )
         if self.initial_command is not None:
             try:
                 validate_rotor_command(self.initial_command)
