@@ -25,11 +25,10 @@ import signal
 import time
 from pathlib import Path
 
-from quad_bringup.launcher import LaunchError, LaunchResult, NodeExit, NodeSpec, write_node_params
+from quad_bringup.launcher import CONNECT_TIMEOUT_S, LaunchError, LaunchResult, NodeExit, NodeSpec, write_node_params
 from quad_msgs_py.testing import GraphTimeout, InProcessGraph, isolated_graph
 
 _GRACE_S = 5.0  # how long nodes that finish by themselves get after the primary
-_READY_TIMEOUT_S = 120.0
 
 
 def parameter_overrides(parameters: dict) -> list:
@@ -94,12 +93,13 @@ class InProcessLaunch:
         self._stop_signal = signum
 
     def _spin(self, graph: InProcessGraph) -> None:
-        deadline = time.monotonic() + self.timeout_s
         for spec in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
             if spec.name == self.primary:
-                self._spin_until(graph, lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file), min(deadline, time.monotonic() + _READY_TIMEOUT_S), "connected")
+                connected = lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file)  # noqa: E731
+                self._spin_until(graph, connected, time.monotonic() + CONNECT_TIMEOUT_S, "connected")
             self.instances[spec.name] = self._create(spec, graph.context)
             graph.add(self.instances[spec.name])
+        deadline = time.monotonic() + self.timeout_s  # --timeout bounds the flight, not the start-up
         primary = self.instances[self.primary]
         if not self._spin_until(graph, lambda: getattr(primary, "finished", False), deadline, "finished", fail=False):
             self.timed_out = True

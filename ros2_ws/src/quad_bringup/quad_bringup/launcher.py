@@ -32,6 +32,10 @@ import yaml
 from quad_msgs_py.isolation import isolated_environment, lease_domain_id
 
 _STOP_GRACE_S = 5.0  # per escalation step (SIGINT, then SIGTERM, then SIGKILL)
+# How long the nodes may take to connect before the simulator starts: each imports rclpy,
+# numpy and Numba and loads gain files (~2-5 s each here), several at once on a loaded
+# machine. It bounds the start-up only; --timeout bounds the flight.
+CONNECT_TIMEOUT_S = 120.0
 
 
 _PR_SET_PDEATHSIG = 1
@@ -238,7 +242,7 @@ class Launch:
 
     def _await_ready(self) -> None:
         """Wait for every node's ready file (a node that dies meanwhile fails the launch)."""
-        deadline = time.monotonic() + min(self.timeout_s, 120.0)
+        deadline = time.monotonic() + CONNECT_TIMEOUT_S
         pending = [n for n in self.nodes if n.ready_file]
         while pending and self._stop_signal is None:
             pending = [n for n in pending if not Path(n.ready_file).exists()]
@@ -246,7 +250,7 @@ class Launch:
                 if proc.poll() is not None:
                     raise LaunchError(self._failure(name, f"exited with status {proc.returncode} before the graph was connected"))
             if time.monotonic() > deadline:
-                raise LaunchError(f"node(s) {[n.name for n in pending]} not connected within 120 s (see their logs in {self.run_dir / 'logs'})")
+                raise LaunchError(f"node(s) {[n.name for n in pending]} not connected within {CONNECT_TIMEOUT_S:.0f} s (see their logs in {self.run_dir / 'logs'})")
             time.sleep(0.02)
 
     def wait(self) -> None:

@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="quad run", description=__doc__.splitlines()[0])
     parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
-    parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit [s] (default 600)")
+    parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit of the flight [s] from the simulator's start (default 600); a flight it stops is reported as aborted, with its report")
     placement = parser.add_mutually_exclusive_group()
     placement.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
     placement.add_argument("--pin", action="store_true", help="one process per node, placed on CPUs for lockstep (simulator and controller on one, detector on another; launcher.pinned)")
