@@ -25,6 +25,8 @@ Schema (every key optional except ``name``)::
                                  # yaw_rate_reference_time_constant_s, lost_motor_probe_n, detector_timeout_samples
     reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s], times increasing
     detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
+    ideal_detector_delay_s: 0.1  # instead of the residual detector, the seed's assumption (6.4.2): the true faulty
+                                 # motors, this late [s] (switched only; for studies of the controllers alone)
     node_modules: {}             # run a node from another importable module: {quad_fdd|quad_control|feedforward: module}
                                  # (your own node on the contract topics, with the node's name and parameters)
 
@@ -67,7 +69,7 @@ _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
     "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "faults", "controller",
     "inner_design", "reinitialise", "switching_rule", "fallback_design", "gains_dir", "controller_options",
-    "reference", "detector", "node_modules",
+    "reference", "detector", "ideal_detector_delay_s", "node_modules",
 }
 #: The module each node runs by default (``node_modules`` replaces them).
 NODE_MODULES = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node", "quad_sim": "quad_sim.node"}
@@ -107,6 +109,8 @@ class Scenario:
         The quad_control parameters the scenario sets (empty for ``feedforward``).
     detector : mapping of str to object
         ``DetectorConfig`` overrides (``detector.*`` parameters of quad_fdd).
+    ideal_detector_delay_s : float or None
+        T_D [s] of the ideal detector flown instead of the residual one (None: the residual detector).
     node_modules : mapping of str to str
         The Python module each node of the graph runs (:data:`NODE_MODULES` unless replaced).
     """
@@ -121,6 +125,7 @@ class Scenario:
     model_noise: NoiseSpec = field(default_factory=NoiseSpec)
     controller_parameters: Mapping[str, Any] = field(default_factory=dict)
     detector: Mapping[str, Any] = field(default_factory=dict)
+    ideal_detector_delay_s: float | None = None
     node_modules: Mapping[str, str] = field(default_factory=lambda: dict(NODE_MODULES))
 
     @property
@@ -191,6 +196,9 @@ class Scenario:
                 **{f"noise.{k}": v for k, v in _fields(self.model_noise).items()},
                 **{f"detector.{k}": v for k, v in self.detector.items()},
             }
+            if self.ideal_detector_delay_s is not None:
+                nodes["quad_fdd"]["ideal_decision_delay_s"] = float(self.ideal_detector_delay_s)
+                nodes["quad_fdd"]["true_faults"] = quad_sim["faults"]
         return {name: {"ros__parameters": p} for name, p in nodes.items()}
 
 
@@ -279,12 +287,23 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         model_noise=model_noise,
         controller_parameters=_controller_parameters(data, controller, source, base_dir, typed, mapping),
         detector=dict(mapping("detector")),
+        ideal_detector_delay_s=_optional_delay(data, "ideal_detector_delay_s", source),
         node_modules=_node_modules(mapping("node_modules"), source),
     )
-    if scenario.detector and not scenario.reads_detector:
-        raise ScenarioError(f"{source}: key 'detector': the {controller!r} controller reads no detector; remove the key")
+    for key in ("detector", "ideal_detector_delay_s"):
+        if data.get(key) is not None and not scenario.reads_detector:
+            raise ScenarioError(f"{source}: key '{key}': the {controller!r} controller reads no detector; remove the key")
     _check_nodes(scenario)
     return scenario
+
+
+def _optional_delay(data: Mapping[str, Any], key: str, source: str) -> float | None:
+    value = data.get(key)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0.0 <= value <= 10.0):
+        raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected a delay in [0, 10] s")
+    return float(value)
 
 
 def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:

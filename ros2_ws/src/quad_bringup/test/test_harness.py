@@ -174,3 +174,30 @@ def test_three_concurrent_flights_beside_cpu_hogs_with_a_slow_detector_record_th
     expected = harness_streams(load_scenario(path))
     for recorded in streams:
         assert_same_streams(recorded, expected)
+
+
+def test_the_ideal_detector_switches_t_d_after_each_true_change_and_the_node_runs_it_too():
+    ideal = {k: v for k, v in SCENARIO.items() if k != "detector"} | {"ideal_detector_delay_s": 0.1}
+    log = fly(scenario_from_mapping(ideal, "inline")).log
+    changes = log.decision_t[np.flatnonzero(np.diff(log.decisions[:, 2])) + 1]
+    np.testing.assert_allclose(changes, [1.6, 3.1], atol=1e-9)  # motor 3 off over [1.5, 3.0) s, T_D = 0.1 s
+    switches = log.control_t[np.flatnonzero(np.diff(log.control[:, 7])) + 1]
+    np.testing.assert_allclose(switches, [1.604, 3.104], atol=1e-9)  # the controller uses the previous sample's decision
+    params = scenario_from_mapping(ideal, "inline").node_parameters(recording=False)["quad_fdd"]["ros__parameters"]
+    assert params["ideal_decision_delay_s"] == 0.1 and "loss_of_motor" in params["true_faults"]
+
+
+def test_the_ideal_detector_needs_a_detector_flight():
+    from quad_bringup.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="key 'ideal_detector_delay_s': the 'min_switching' controller reads no detector"):
+        scenario_from_mapping({"name": "x", "controller": "min_switching", "ideal_detector_delay_s": 0.1}, "inline")
+    with pytest.raises(ScenarioError, match=r"key 'ideal_detector_delay_s' = -1: expected a delay in \[0, 10\] s"):
+        scenario_from_mapping({**SCENARIO, "ideal_detector_delay_s": -1}, "inline")
+
+
+def test_the_detector_node_runs_the_ideal_detector_as_the_harness_does(tmp_path):
+    ideal = {k: v for k, v in SCENARIO.items() if k != "detector"} | {"ideal_detector_delay_s": 0.1, "duration_s": 2.5}
+    path = write(tmp_path, ideal)
+    assert main([str(path), "--out", str(tmp_path / "run"), "--in-process"]) == 0
+    assert_same_streams(bag_streams(tmp_path / "run" / "bag"), harness_streams(load_scenario(path)))

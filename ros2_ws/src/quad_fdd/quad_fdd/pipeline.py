@@ -26,10 +26,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from typing import Any, NamedTuple
 
+import yaml
+
 from quad_fdd.detector import Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
 from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
 from quad_sim.errors import ParameterError
+from quad_sim.faults import FaultKind, FaultSchedule
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 from quad_sim.sim_parameters import group, noise_parameters, vehicle_parameters
@@ -79,6 +82,8 @@ FDD_PARAMETERS = parameter_table([
     ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
     ParameterSpec("wait_for_decision_subscribers", 1, "hold the first decision until this many subscriptions match the decision topic (controller, recorder)", 0, 100),
     ParameterSpec("ready_file", "", "file created once the decision publisher has its subscriptions (for a launcher: start the simulator after it)"),
+    ParameterSpec("ideal_decision_delay_s", -1.0, "ideal detector (the seed's assumption, 6.4.2): decide the true faulty motors this late [s]; -1 = the residual detector", -1.0, 10.0),
+    ParameterSpec("true_faults", "[]", "ideal detector only: the simulator's fault list as YAML text (quad_sim.faults.FaultSchedule.from_config)"),
     *vehicle_parameters("observer model, see quad_sim.VehicleParams"),
     *noise_parameters("sensor variance the gain is designed for, see quad_sim.sensors.NoiseSpec"),
     *(ParameterSpec(f"observer.{f.name}", f.default, "see quad_fdd.observer.ObserverTuning", 1e-9, 1e6) for f in fields(ObserverTuning)),
@@ -101,7 +106,7 @@ def parameter_defaults() -> dict[str, Any]:
     return {name: spec.default for name, spec in FDD_PARAMETERS.items() if name not in NODE_SETTINGS}
 
 
-def cores_from_parameters(params: Mapping[str, Any], where: str, *, noun: str = "parameter") -> tuple[ActuatorObserver, FaultDetector]:
+def cores_from_parameters(params: Mapping[str, Any], where: str, *, noun: str = "parameter") -> tuple[ActuatorObserver, FaultDetector | IdealDetector]:
     """Build the observer and the detector from the node's parameters.
 
     Parameters
@@ -135,7 +140,44 @@ def cores_from_parameters(params: Mapping[str, Any], where: str, *, noun: str = 
         observer = ActuatorObserver(vehicle, noise, 1.0 / values["control_rate_hz"], tuning)
     except (TypeError, ValueError, ZeroDivisionError) as exc:
         raise ParameterError(f"{where}: {exc}") from None
-    return observer, FaultDetector(config)
+    delay = values["ideal_decision_delay_s"]
+    if delay < 0.0:
+        return observer, FaultDetector(config)
+    try:
+        faults = FaultSchedule.from_config(yaml.safe_load(values["true_faults"]), source=f"{where}: {noun} 'true_faults'")
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"{where}: {noun} 'true_faults': not valid YAML: {exc}") from None
+    return observer, IdealDetector(faults, delay)
+
+
+class IdealDetector:
+    """The seed's fault detector assumption (6.4.2): the true faulty motors, ``delay_s`` late.
+
+    A drop-in for :class:`~quad_fdd.detector.FaultDetector` in :class:`DetectorPipeline`
+    (the observer still runs, so the residual stream stays the observer's): the decision
+    on the sample at t declares faulty every motor whose condition at ``t - delay_s``
+    is not healthy (loss of effectiveness, loss of control or loss of motor). For studies
+    of the controllers alone; a flight with it depends on no residual threshold.
+
+    Parameters
+    ----------
+    faults : FaultSchedule
+        The simulator's true faults.
+    delay_s : float
+        T_D [s], >= 0.
+    """
+
+    def __init__(self, faults: FaultSchedule, delay_s: float) -> None:
+        if not (math.isfinite(delay_s) and delay_s >= 0.0):
+            raise ValueError(f"IdealDetector: delay_s = {delay_s!r}: expected a delay >= 0 s")
+        self.faults, self.delay_s = faults, delay_s
+        self._delay_ns = round(delay_s * 1e9)
+
+    def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
+        """The decision on the sample stamped `stamp_ns` [ns]; the other inputs are not read."""
+        t = (stamp_ns - self._delay_ns) / 1e9
+        states = self.faults.states(t) if t >= 0.0 else ()
+        return Decision(stamp_ns, tuple(m for m, state in enumerate(states, start=1) if state.kind is not FaultKind.HEALTHY))
 
 
 class DetectorPipeline:
@@ -144,10 +186,10 @@ class DetectorPipeline:
     Parameters
     ----------
     observer : ActuatorObserver
-    detector : FaultDetector
+    detector : FaultDetector or IdealDetector
     """
 
-    def __init__(self, observer: ActuatorObserver, detector: FaultDetector) -> None:
+    def __init__(self, observer: ActuatorObserver, detector: FaultDetector | IdealDetector) -> None:
         self.observer = observer
         self.detector = detector
         self._applied: tuple[float, ...] | None = None  # the command the observer last predicted with
