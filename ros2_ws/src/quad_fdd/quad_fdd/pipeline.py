@@ -30,12 +30,10 @@ import yaml
 
 from quad_fdd.detector import Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
-from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
+from quad_msgs_py.parameters import ParameterSpec, parameter_table
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultKind, FaultSchedule
-from quad_sim.params import VehicleParams
-from quad_sim.sensors import NoiseSpec
-from quad_sim.sim_parameters import group, noise_parameters, vehicle_parameters
+from quad_sim.sim_parameters import checked_parameters, group, noise_parameters, vehicle_parameters
 
 MAX_PENDING = 1000  # samples buffered while waiting for their partner message
 SAME_AS_DECISION_DELAY = -1.0  # ROS value of detector.recovery_delay_s = None
@@ -124,12 +122,7 @@ def cores_from_parameters(params: Mapping[str, Any], where: str, *, noun: str = 
     quad_sim.errors.ParameterError
         An unknown name, a value of the wrong type or out of range; the message names `where`.
     """
-    try:
-        values = check_parameters(FDD_PARAMETERS, params, where, ignore=("use_sim_time",), noun=noun)
-    except ValueError as exc:
-        raise ParameterError(str(exc)) from None
-    vehicle = VehicleParams.from_mapping(group(values, "vehicle"), source=f"{where} vehicle.*")
-    noise = NoiseSpec.from_mapping(group(values, "noise"), source=f"{where} noise.*")
+    values, vehicle, noise = checked_parameters(FDD_PARAMETERS, params, where, noun)
     try:
         tuning = ObserverTuning(**group(values, "observer"))
         detector = group(values, "detector")

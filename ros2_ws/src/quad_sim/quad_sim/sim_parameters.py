@@ -46,6 +46,23 @@ def group(values: Mapping[str, Any], prefix: str) -> dict[str, Any]:
     return {name.split(".", 1)[1]: value for name, value in values.items() if name.startswith(prefix + ".")}
 
 
+def checked_parameters(table: Mapping[str, ParameterSpec], values: Mapping[str, Any], where: str, noun: str) -> tuple[dict[str, Any], VehicleParams, NoiseSpec]:
+    """`values` checked against a node's `table`, and the vehicle and noise their ``vehicle.*`` / ``noise.*`` give.
+
+    Raises
+    ------
+    quad_sim.errors.ParameterError
+        An unknown name, a wrong type, a value out of range; the message names `where`.
+    """
+    try:
+        checked = check_parameters(table, values, where, ignore=("use_sim_time",), noun=noun)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    vehicle = VehicleParams.from_mapping(group(checked, "vehicle"), source=f"{where} vehicle.*")
+    noise = NoiseSpec.from_mapping(group(checked, "noise"), source=f"{where} noise.*")
+    return checked, vehicle, noise
+
+
 SIM_PARAMETERS = parameter_table([
     ParameterSpec("mode", "lockstep", "lockstep | realtime"),
     ParameterSpec("seed", 0, "sensor-noise seed", 0, 2**31 - 1),
@@ -85,12 +102,7 @@ def sim_config_from_parameters(values: Mapping[str, Any], where: str = f"{NODE_N
     quad_sim.errors.ParameterError
         A value of the wrong type, out of range, or inconsistent (see :class:`SimConfig`).
     """
-    try:
-        checked = check_parameters(SIM_PARAMETERS, values, where, ignore=("use_sim_time",), noun=noun)
-    except ValueError as exc:
-        raise ParameterError(str(exc)) from None
-    vehicle = VehicleParams.from_mapping(group(checked, "vehicle"), source=f"{where} vehicle.*")
-    noise = NoiseSpec.from_mapping(group(checked, "noise"), source=f"{where} noise.*")
+    checked, vehicle, noise = checked_parameters(SIM_PARAMETERS, values, where, noun)
     try:
         entries = yaml.safe_load(checked["faults"])
     except yaml.YAMLError as exc:
