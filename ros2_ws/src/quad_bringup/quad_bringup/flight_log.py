@@ -196,6 +196,18 @@ def read_flight(bag: str | Path) -> FlightLog:
     )
 
 
+def read_statuses(bag: str | Path) -> dict[str, dict[str, str]]:
+    """The last ``/diagnostics`` values of every node in `bag`, even one with no flight in it ({} if unreadable)."""
+    messages: list[tuple[int, bytes]] = []
+    try:
+        with AnyReader([Path(bag)], default_typestore=jazzy_typestore()) as reader:
+            wanted = [c for c in reader.connections if c.topic == topics.DIAGNOSTICS.name and c.msgtype == topics.DIAGNOSTICS.type_name]
+            messages = [(stamp, bytes(data)) for _, stamp, data in reader.messages(connections=wanted)]
+    except BAG_READ_ERRORS:
+        return {}
+    return _node_status(messages, jazzy_typestore(), {})
+
+
 def _node_status(messages: list[tuple[int, bytes]], store, rejected: dict[str, int]) -> dict[str, dict[str, str]]:
     """The last ``/diagnostics`` values of every node, by status name."""
     topic = topics.DIAGNOSTICS.name

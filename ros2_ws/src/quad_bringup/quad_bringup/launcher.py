@@ -41,7 +41,7 @@ CONNECT_TIMEOUT_S = 120.0
 _PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
     """In the child before exec: get SIGTERM if the launcher dies, even by SIGKILL.
 
     Without it a launcher killed hard leaves its nodes running on a domain id that
@@ -57,13 +57,13 @@ class LaunchError(RuntimeError):
 
 
 def _start_node(node: NodeSpec):
-    """What the child runs before exec: :func:`_die_with_parent`, then the node's CPUs and scheduling policy.
+    """What the child runs before exec: :func:`die_with_parent`, then the node's CPUs and scheduling policy.
 
     Set here, before the node's first thread exists, so that Fast DDS's threads inherit them.
     """
 
     def preexec() -> None:
-        _die_with_parent()
+        die_with_parent()
         if node.cpus:
             os.sched_setaffinity(0, node.cpus)
         if node.batch_scheduling:

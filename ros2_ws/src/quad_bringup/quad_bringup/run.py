@@ -19,6 +19,7 @@ from pathlib import Path
 
 from quad_bringup.completeness import PUBLISHED
 from quad_bringup.launcher import Launch, LaunchError, LaunchResult, NodeSpec, pinned
+from quad_msgs_py import topics
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
 
@@ -76,6 +77,11 @@ def graph(scenario: Scenario, bag: Path | None, run_dir: Path | None = None) -> 
             params[name]["ready_file"] = ready
         essential = not (name == "quad_fdd" and params.get("quad_control", {}).get("fallback_design"))
         others.append(NodeSpec(name, module, params[name], ready_file=ready, essential=essential))
+    recording = bag is not None
+    trusted = trusted_publishers(params, recording)
+    params["quad_sim"]["trusted_publishers"] = trusted
+    if "quad_control" in params:
+        params["quad_control"]["trusted_publishers"] = trusted
     flight = others + [NodeSpec("quad_sim", scenario.node_modules["quad_sim"], params["quad_sim"])]
     if bag is None:
         return flight
@@ -87,6 +93,21 @@ def graph(scenario: Scenario, bag: Path | None, run_dir: Path | None = None) -> 
     recorder = {"output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
     return nodes + flight
+
+
+def trusted_publishers(params: dict, recording: bool) -> list[str]:
+    """The ``trusted_publishers`` parameter of the flight's nodes: who may publish each topic the vehicle depends on.
+
+    The sensors and ``/clock`` come from the simulator, the rotor commands from the command
+    source, the decisions from the detector, the recorder's progress from the recorder.
+    """
+    source = "/feedforward" if "feedforward" in params else "/quad_control"
+    table = {
+        topics.SENSORS.name: "/quad_sim", topics.CLOCK.name: "/quad_sim", topics.ROTOR_COMMANDS.name: source,
+        **({topics.FDD_DECISION.name: "/quad_fdd"} if "quad_fdd" in params else {}),
+        **({topics.RECORDER_PROGRESS.name: "/recorder"} if recording else {}),
+    }
+    return [f"{topic}={node}" for topic, node in table.items()]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -163,6 +184,26 @@ def _readable_bag(bag: Path, result: LaunchResult) -> Path:
         return bag  # reading it then says what is wrong
 
 
+def _nothing_flown(run_dir: Path, bag: Path, result: LaunchResult, timeout_s: float, why: str) -> int:
+    """A bag with no flight in it: the simulator's own reason if it stopped before t = 0 (a minimal report), else a failure."""
+    import json
+
+    from quad_bringup.flight_log import read_statuses
+
+    sim = read_statuses(bag).get("quad_sim", {}) if bag.is_dir() else {}
+    end = _flight_end(result, timeout_s, 0.0)
+    if sim.get("outcome") == "aborted":
+        end = f"aborted before t = 0: {sim.get('reason') or 'by the simulator'}"
+    if not end:
+        print(f"quad run: FAILED: {why}", file=sys.stderr)
+        return EXIT_FAILED
+    (run_dir / "report.md").write_text(f"# Flight report\n\n| quantity | value |\n|---|---|\n| outcome | {end} |\n")
+    (run_dir / "report.json").write_text(json.dumps({"kpis": {"outcome": end}, "node_exits": [e.describe() for e in result.exits]}, indent=2) + "\n")
+    print(f"quad run: {end}", file=sys.stderr)
+    print(f"  report: {run_dir / 'report.md'}")
+    return EXIT_ABORTED
+
+
 def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, timeout_s: float) -> int:
     from dataclasses import replace
 
@@ -177,10 +218,10 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
         log = read_flight(bag)
         kpis = flight_kpis(log, certificate_for(log, run_dir))
     except (FlightLogError, KpiError) as exc:
-        end = _flight_end(result, timeout_s, 0.0)
-        print(f"quad run: FAILED: {exc}" + (f" ({end})" if end else ""), file=sys.stderr)
-        return EXIT_ABORTED if end else EXIT_FAILED
+        return _nothing_flown(run_dir, bag, result, timeout_s, str(exc))
     end = _flight_end(result, timeout_s, float(log.t[-1]))
+    if not end and kpis.outcome == "aborted":  # the simulator stopped the flight itself and says why
+        end = f"aborted: {log.sim_status.get('reason') or 'by the simulator'} (at t = {float(log.t[-1]):.3f} s)"
     if end:
         kpis = replace(kpis, outcome=end)
     nodes = [n.name for n in graph(scenario, None)]
@@ -197,6 +238,7 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
     notes += [f"node ended during the flight: {e.describe()}" for e in result.exits if result.aborted is None or e != result.aborted]
     notes += [f"SAMPLES LOST: {c.describe()}" for c in lost]
+    notes += [f"FOREIGN PUBLISHER: {f}" for f in log.sim_status.get("foreign_publishers", "").split("; ") if f]
     notes += [f"messages left out of {topic} (foreign, malformed or duplicated): {n}" for topic, n in sorted(log.rejected.items())]
     write_report(summary, kpis, scenario.name, notes, report_md, report_json)
     print(

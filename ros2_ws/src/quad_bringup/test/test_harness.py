@@ -17,6 +17,7 @@ from rosbags.rosbag2 import Reader
 
 from quad_bringup.flight_log import read_flight
 from quad_bringup.harness import fly, wire_state
+from quad_bringup.launcher import die_with_parent
 from quad_bringup.kpi import flight_kpis
 from quad_bringup.run import main
 from quad_bringup.scenario import load_scenario, scenario_from_mapping
@@ -153,7 +154,9 @@ def test_three_concurrent_flights_beside_cpu_hogs_with_a_slow_detector_record_th
     monkeypatch.syspath_prepend(str(tmp_path))  # for load_scenario here; the runs get it through PYTHONPATH
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
     path = write(tmp_path, {**SCENARIO, "duration_s": 3.0, "node_modules": {"quad_fdd": "slow_detector_for_test"}})
-    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    # The hogs die with this process (even if a timeout kills it) and after 10 minutes in any case.
+    hog = "import time\nend = time.monotonic() + 600\nwhile time.monotonic() < end: pass"
+    hogs = [subprocess.Popen([sys.executable, "-c", hog], preexec_fn=die_with_parent) for _ in range(2)]
     try:
         runs = [
             subprocess.Popen([sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / f"run{i}")], env=env,

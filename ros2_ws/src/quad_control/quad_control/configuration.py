@@ -72,6 +72,7 @@ CONTROLLER_PARAMETERS = parameter_table([
     ParameterSpec("detector_timeout_samples", 25, "realtime timing: samples without a fresh decision before the fallback flies", 1, 100000),
     ParameterSpec("wait_for_command_subscribers", 1, "hold the first command until this many subscriptions match the command topic (simulator, detector, recorder)", 0, 100),
     ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
+    ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per input topic: with more publishers matched than listed, its messages are refused (the simulator then ends a lockstep flight)"),
     *vehicle_parameters("design model of the gain files (they must be designed for it)"),
 ])
 

@@ -41,6 +41,7 @@ from quad_control.pipeline import NS_PER_S, Answer
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import decode_decision, decode_odometry, encode_joint_state, encode_rotor_forces
 from quad_msgs_py.conversions import MessageError, status_message
+from quad_msgs_py.graph_guard import trusted_publishers
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
 
@@ -62,13 +63,17 @@ class ControllerNode(Node):
         self._state_stream = EvaluationStream(self._pub_state, values["always_publish_evaluation"])
         self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         self._gate = StartGate([(self._pub, values["wait_for_command_subscribers"])])
+        allowed = {t.topic: len(t.nodes) for t in trusted_publishers(values["trusted_publishers"], f"{NODE_NAME} parameter 'trusted_publishers'")}
+        self._refusing = ""  # why inputs are refused (a foreign publisher), once one is
+        self._last_stamp = 0  # of the last sample answered [ns]
         self._held: list[tuple[int, object]] = []  # readings received before the gate opened
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the controller.
-        intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
+        self._sub_sensors = intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
         self._sub_decisions = None
         self._detector_seen = False
         if self.pipeline.reads_decisions:
             self._sub_decisions = intra_process.create_subscription(self, DiagnosticArray, topics.FDD_DECISION, self._on_decision, raw=True)
+        self._allowed = [(sub.topic_name, allowed[sub.topic_name]) for sub in (self._sub_sensors, self._sub_decisions) if sub is not None and sub.topic_name in allowed]
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # in lockstep, simulated time stands still while we wait
         self.create_timer(_WATCH_PERIOD_S, self._watch, clock=steady)
         source = config.mode_source.value if self.core.reads_fault_mode else "state-dependent rule (no detector)"
@@ -78,7 +83,23 @@ class ControllerNode(Node):
             f"fallback {fallback or 'none'}; certificate {self.core.supervisor.certificate.describe()}"
         )
 
+    def _unknown_input(self) -> bool:
+        """True (for good) once an input topic has more publishers than the graph's own: its messages could be anyone's."""
+        if not self._refusing:
+            # The graph's count, not the subscription's matched count: the graph knows a writer
+            # before it is matched with our reader, so this sees the sender of the message at hand.
+            for topic, allowed in self._allowed:
+                count = self.count_publishers(topic)
+                if count > allowed:
+                    self._refusing = f"{topic} has {count} publishers, the graph has {allowed}"
+                    text = f"{self._refusing}: its input is refused from now on (a foreign publisher; the flight cannot go on safely)"
+                    self.get_logger().error(text)
+                    self._publish_status(self._last_stamp, DiagnosticStatus.ERROR, text)
+        return bool(self._refusing)
+
     def _on_sensors(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
         try:
             stamp, state = decode_odometry(raw)
         except MessageError as exc:
@@ -90,6 +111,8 @@ class ControllerNode(Node):
         self._send(self.pipeline.add_sensor(stamp, state))
 
     def _on_decision(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
         try:
             stamp, faulty = decode_decision(raw)
         except MessageError as exc:
@@ -112,6 +135,7 @@ class ControllerNode(Node):
 
     def _send(self, answers: list[Answer]) -> None:
         for stamp, out, fallback in answers:
+            self._last_stamp = stamp
             if fallback:
                 text = f"t = {stamp / NS_PER_S:.3f} s: {fallback}; falling back to {self.core.design_name} (chapter 7, no detector) for the rest of the flight"
                 self.get_logger().warn(text)

@@ -18,6 +18,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -25,6 +26,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from quad_msgs_py import intra_process, topics
+from quad_msgs_py.graph_guard import GraphGuard, publishers as graph_publishers, trusted_publishers
 from quad_msgs_py.cdr import decode_rotor_forces, encode_clock, encode_odometry, encode_rotor_forces, peek_stamp_ns
 from quad_msgs_py.conversions import (
     MessageError,
@@ -39,6 +41,7 @@ from quad_sim.simulation import NS_PER_S, Outcome, RejectReason, Sample, SimConf
 
 _START_POLL_S = 0.01  # wall-clock period of the "is the graph connected yet" check
 _REJECTION_STATUS_PERIOD_S = 1.0  # at most one /diagnostics status per this wall time for rejected commands
+_GUARD_PERIOD_S = 0.25  # steady time between full looks at the guarded topics' publishers
 
 
 class SimNode(Node):
@@ -78,6 +81,12 @@ class SimNode(Node):
         self._sub_progress = None
         if self._max_lag_ns:
             self._sub_progress = intra_process.create_subscription(self, Clock, topics.RECORDER_PROGRESS, self._on_recorder_progress, raw=True)
+        # Only the graph's own nodes may publish on the topics the vehicle depends on (graph_guard).
+        self._trusted = trusted_publishers(self._values["trusted_publishers"], f"{NODE_NAME} parameter 'trusted_publishers'")
+        self._guard = GraphGuard(self, self._trusted) if self._trusted else None
+        self._reported_foreign: set[tuple[str, str]] = set()
+        if self._guard is not None:
+            self.create_timer(_GUARD_PERIOD_S, self._watch_graph, clock=SteadyClock(clock_type=ClockType.STEADY_TIME))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if self.sim.config.mode is SimMode.LOCKSTEP:
             self._timer = self.create_timer(_START_POLL_S, self._lockstep_tick)
@@ -122,7 +131,13 @@ class SimNode(Node):
             and self._sub_commands.get_publisher_count() >= self.get_parameter("wait_for_command_publishers").value
             and (not self.get_parameter("wait_for_all_topics").value or all(p.get_subscription_count() for p in publishers))
             and (self._sub_progress is None or self._sub_progress.get_publisher_count() > 0)
+            and self._trusted_in_graph()
         )
+
+    def _trusted_in_graph(self) -> bool:
+        """Every trusted publisher is in the graph (so the latch at the start knows them all)."""
+        present = {(e.topic, e.node) for e in graph_publishers(self, [t.topic for t in self._trusted])}
+        return all((t.topic, node) in present for t in self._trusted for node in t.nodes)
 
     def _start(self) -> None:
         self._started = True
@@ -132,6 +147,9 @@ class SimNode(Node):
         )
         self._stall_wall_ns = time.monotonic_ns()
         self._started_wall = time.monotonic()
+        if self._guard is not None:
+            if self._foreign(self._guard.latch()):
+                return  # aborted before t = 0
         self.get_logger().info("graph connected; simulation started")
         self._publish_sample(self.sim.sample())
 
@@ -161,6 +179,8 @@ class SimNode(Node):
         self._advance()
 
     def _advance(self) -> None:
+        if self.sim.finished:  # aborted meanwhile (a foreign publisher): nothing more is flown
+            return
         outcome = self.sim.advance()
         if outcome is Outcome.VEHICLE_LOST:
             self.get_logger().error(self.sim.lost_reason)
@@ -197,7 +217,32 @@ class SimNode(Node):
 
     # -- messages ---------------------------------------------------------------------
 
+    def _watch_graph(self) -> None:
+        """Look for foreign publishers on every guarded topic (also while the flight waits for a command)."""
+        if self._started and not self.sim.finished:
+            self._foreign(self._guard.check())
+
+    def _foreign(self, found) -> bool:
+        """Report publishers not yet reported; in lockstep, any foreign publisher aborts the flight. True once aborted."""
+        new = [f for f in found if (f.topic, f.gid) not in self._reported_foreign]
+        for f in new:
+            self._reported_foreign.add((f.topic, f.gid))
+            self.get_logger().error(f"foreign publisher: {f.describe()}")
+        if not found or self.sim.config.mode is not SimMode.LOCKSTEP:
+            if new:
+                self._publish_status()
+            return False
+        self.sim.abort("foreign publisher(s) on the vehicle's topics: " + "; ".join(f.describe() for f in found))
+        self.get_logger().error(f"t = {self.sim.stamp_ns / NS_PER_S:.3f} s: {self.sim.abort_reason}; the flight is stopped (lockstep flies on known input only)")
+        self._publish_status()
+        self._finish()
+        return True
+
     def _on_command(self, raw: bytes) -> None:
+        # The graph knows a writer before it is matched with our reader, so a poll before taking the
+        # command sees its sender (a subscription's matched count can lag it: seen once in ~50 runs).
+        if self._guard is not None and self._started and self._foreign(self._guard.poll()):
+            return  # this command may be the foreign publisher's: never applied
         try:
             stamp, forces = decode_rotor_forces(raw)
         except MessageError as exc:
@@ -277,8 +322,13 @@ class SimNode(Node):
     def _publish_status(self) -> None:
         sim = self.sim
         rejected = sum(sim.rejected.values())
+        foreign = self._guard.seen if self._guard is not None else ()
         if sim.outcome is Outcome.VEHICLE_LOST:
             level, text = DiagnosticStatus.ERROR, f"vehicle lost: {sim.lost_reason}"
+        elif sim.outcome is Outcome.ABORTED:
+            level, text = DiagnosticStatus.ERROR, f"aborted: {sim.abort_reason}"
+        elif foreign:
+            level, text = DiagnosticStatus.ERROR, f"{len(foreign)} foreign publisher(s) on the vehicle's topics"
         elif rejected:
             level, text = DiagnosticStatus.WARN, f"{rejected} rotor command(s) rejected"
         else:
@@ -291,6 +341,8 @@ class SimNode(Node):
             "commands_accepted": sim.accepted,
             "commands_rejected": rejected,
             "wall_s": f"{self.flight_wall_s:.3f}",
+            "reason": sim.abort_reason or sim.lost_reason,
+            "foreign_publishers": "; ".join(f.describe() for f in foreign),
         }
         values.update({f"rejected_{r.value}": sim.rejected[r] for r in RejectReason})
         self._pub_diag.publish(status_message(NODE_NAME, level, text, values, sim.stamp_ns))

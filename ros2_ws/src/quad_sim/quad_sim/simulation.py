@@ -49,6 +49,7 @@ class Outcome(Enum):
     RUNNING = "running"
     COMPLETED = "completed"
     VEHICLE_LOST = "vehicle_lost"
+    ABORTED = "aborted"  # stopped on purpose before its end (e.g. unknown input in lockstep)
 
 
 class RejectReason(Enum):
@@ -191,6 +192,7 @@ class Simulation:
         self.stamp_ns = 0
         self.outcome = Outcome.RUNNING
         self.lost_reason = ""
+        self.abort_reason = ""
         self._command = tuple(config.initial_command or (config.params.hover_force,) * 4)
         self._last_accepted_ns = -1
         self.accepted = 0
@@ -252,6 +254,12 @@ class Simulation:
     def waiting_for_command(self) -> bool:
         """Lockstep: the current sample has not been answered yet."""
         return not self.finished and self._last_accepted_ns != self.stamp_ns
+
+    def abort(self, reason: str) -> None:
+        """End a running simulation at the current sample as :attr:`Outcome.ABORTED`, saying why."""
+        if not self.finished:
+            self.outcome = Outcome.ABORTED
+            self.abort_reason = reason
 
     def advance(self) -> Outcome:
         """Integrate one control period with the held command.
