@@ -7,8 +7,13 @@ Usage::
         graph.add(sim, probe)
         graph.spin_until(lambda: sim.finished, timeout_s=30)
 
-Each graph gets its own rclpy context on a leased ROS domain id with
-localhost-only discovery, so tests running in parallel never see each other.
+Each graph gets its own rclpy context on a leased ROS domain id, its DDS
+transport bound to loopback (:mod:`quad_msgs_py.isolation`), so tests running in
+parallel never see each other. Fast DDS reads its profile once per process, with the
+first participant (first node); a participant created earlier in the process without
+the isolation settings would leave every later one on the default transport, so the
+first :meth:`InProcessGraph.add` checks this process's UDP sockets and raises
+:class:`NotIsolatedError` if any is bound beyond loopback.
 ``isolated_graph(intra_process=True)`` installs an intra-process bus
 (:mod:`quad_msgs_py.intra_process`) on the context; create the nodes after entering
 the context. :class:`quad_bringup.in_process.InProcessLaunch` runs its graphs on it.
@@ -22,12 +27,16 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
 from quad_msgs_py.intra_process import install_bus, spin_once, uninstall_bus
-from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
+from quad_msgs_py.isolation import PROFILE_FILE, isolate, lease_domain_id, loopback_violations
 from quad_msgs_py.runtime import make_executor
 
 
 class GraphTimeout(TimeoutError):
     """A graph did not reach the awaited condition in time."""
+
+
+class NotIsolatedError(RuntimeError):
+    """This process holds UDP sockets bound beyond loopback: its DDS transport is not the isolation profile."""
 
 
 class InProcessGraph:
@@ -39,11 +48,22 @@ class InProcessGraph:
         self.executor = make_executor(executor_kind, context=context)
         self.bus = install_bus(context) if intra_process else None
         self._nodes = []
+        self._checked = False
 
     def add(self, *nodes) -> None:
+        """Spin `nodes` with the graph; the first call checks the process's sockets (see the module doc)."""
         for node in nodes:
             self.executor.add_node(node)
             self._nodes.append(node)
+        if nodes and not self._checked:  # the participant exists once a node does
+            self._checked = True
+            violations = [s for s in loopback_violations(os.getpid()) if s.protocol.startswith("udp")]  # DDS's
+            if violations:
+                raise NotIsolatedError(
+                    f"graph on domain {self.domain_id}: this process has UDP sockets bound beyond loopback "
+                    f"{[f'{s.protocol} {s.address}:{s.port}' for s in violations]}; a DDS participant was created "
+                    f"before the isolation settings (profile {PROFILE_FILE}) were in the environment"
+                )
 
     def spin_until(self, predicate: Callable[[], bool], timeout_s: float) -> None:
         """Spin until `predicate()` holds; raise :class:`GraphTimeout` after `timeout_s` wall seconds."""
@@ -66,7 +86,7 @@ def isolated_graph(executor_kind: str | None = None, intra_process: bool = False
     import rclpy
     from rclpy.context import Context
 
-    os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises
+    isolate(os.environ)  # read by rcl and Fast DDS when the context's first node creates the participant
     with lease_domain_id() as lease:
         context = Context()
         rclpy.init(context=context, domain_id=lease.domain_id)
