@@ -1,7 +1,12 @@
 # Settings of every design `quad synth` builds (order = build order). Each
 # design's build function is registered in quad_control/synthesis/registry.py;
 # its gain file is gains/<name>.yaml. Changing a value here and running
-# `./quad synth --only <name>` regenerates that file.
+# `./quad synth --only <name>` regenerates that file. `motors` asks for the design
+# for a fault of each listed motor: gains/<name>_m<k>.yaml for each k other than
+# design.faulty_motor, the image of <name> under the vehicle's symmetry taking its
+# motor to k where the linearisation shows that symmetry exact (else synthesised);
+# chapter 6 keeps the healthy controller and solves the switching certificates anew
+# (see quad_control/synthesis/symmetry.py).
 # Chapter 7 line searches use coarse grids here so the whole set builds in about a
 # minute; the modules' DEFAULT_SPECS hold the finer grids (same optimum to < 1 %).
 designs:
@@ -60,6 +65,7 @@ designs:
     notes: {hinf_norm: 'Our optimiser (stabilisation, BFGS, gradient sampling, 4 seeded starts) reaches 1.829, 0.1
         % above the full-order bound 1.8265; hinfstruct''s 1.936 was a poorer local optimum.'}
   ch6_iloc_inner:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       order: 2
@@ -116,6 +122,7 @@ designs:
       adt_alpha: 'Bisected for the (mu, beta) that minimise T_a*.', adt_beta: See average_dwell_time_s., adt_mu: See
         average_dwell_time_s.}
   ch6_ilom_inner:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       order: 3
@@ -172,6 +179,7 @@ designs:
     design: {inner_bandwidth_rad_s: 3.5, separation_ratio: 5.0, damping: 0.7}
     discretisation: {method: tustin, dt_s: 0.02, prewarp_rad_s: null}
   ch7_switched_hinf_min:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5
@@ -185,6 +193,7 @@ designs:
         needs poles near -8000 rad/s and gains ~1e4 that no inner loop can run).', gamma: Line-search optimum of
         rho over gamma; the seed's gamma = 400 was a grid choice.}
   ch7_switched_hinf_relaxed:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5
@@ -200,6 +209,7 @@ designs:
         adds a pole-radius constraint |s| < 200 rad/s (without it the optimum needs poles near -8000 rad/s and gains
         ~1e4 that no inner loop can run).', gamma: Line-search optimum; the seed fixed gamma = 100.}
   ch7_switched_h2_min:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5
@@ -213,6 +223,7 @@ designs:
         decreases, so the search ends at the grid edge gamma = 1: the seed''s gamma = 200 is not a minimiser here.',
       gamma: Grid edge (see J).}
   ch7_switched_h2_relaxed:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5
@@ -227,11 +238,13 @@ designs:
         J = 10.845 vs 10.86. As for the min-switching H2 design, J falls with gamma and the search ends at gamma
         = 1.', gamma: Grid edge (see J).}
   ch7_robust_h2_constant:
+    motors: [1, 2, 3, 4]
     design: {faulty_motor: 3, degraded_effectiveness: 0.5, h2_disturbance: column, f_reading: repeat, pole_radius: 200.0,
       weights_mode: degraded, decay_rate: 4.0}
     notes: {h2_norm: 'Reported as an H2 norm, as msfsyn''s h2opt is, with the degraded-mode H2 weights (healthy
         weights give 6.58); pole region Re < -4 1/s. 1.7 % above the seed with Clarabel''s tolerances.'}
   ch7_switched_hinf_output_feedback:
+    motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5

@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:4010a2ef0d7193d9922aad7eac401790e80a0fdce4e89062848b84fbf712545a
 name: ch5_glover_doyle
 kind: output_feedback
 description: 'seed 5.3.4: full-order Glover-Doyle (Riccati) mixed-sensitivity H-infinity controller'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: attitude_altitude
   args: {}

@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:c89156763d02961e2894755a3660c97f0c1404d9ad2db203d7ef96edec1d7bda
 name: ch5_lmi_full_order
 kind: output_feedback
 description: 'seed 5.3.3: full-order LMI mixed-sensitivity H-infinity controller (cvxpy + Clarabel)'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: attitude_altitude
   args: {}

@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:ae79bf2d0cb88c88d0f6a54175feff1d7d3431324f093aafabad80215de3c5de
 name: ch5_structured
 kind: output_feedback
 description: 'seed 5.3.1-5.3.2: fixed-order H-infinity controller by nonsmooth optimisation (role of hinfstruct / HIFOO)'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: attitude_altitude
   args: {}

@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:f40f531b6cc4eec9c8300fde201bfe5ea97db18968ccdd6d61f639cd6013250f
 name: ch6_iloc_inner
 kind: switched_output_feedback
 description: 'seed 6.3.1 case A: ILOC healthy/faulty inner-loop structured H-infinity controllers'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: iloc_rotational
   args:

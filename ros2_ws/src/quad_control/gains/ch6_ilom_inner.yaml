@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:f908425f4245421d2c8bf242c214359c94e9f50c799408901e9e318d9276f24e
 name: ch6_ilom_inner
 kind: switched_output_feedback
 description: 'seed 6.3.1 case B: ILOM healthy/faulty inner-loop structured H-infinity controllers'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ilom_rotational
   args:

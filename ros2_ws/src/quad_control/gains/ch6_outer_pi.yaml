@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:dfeb12e8ded59f9e10bb92e65c9a9b165dc7dff072cffd21be7aa2a757574743
 name: ch6_outer_pi
 kind: pi
 description: Outer translational-velocity PI loop, bandwidth-separated from the inner loop (seed 6.3.3)
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: translational
   args: {}

@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:cb8ea3b5f812bcf3b5c7799919928f97247b5fa43af03831bd94fb8de8d9226c
 name: ch7_robust_h2_constant
 kind: state_feedback
 description: 'Seed 7.5.3: constant robust H2 state feedback, poles Re < -4 1/s, LOE polytope of motor 3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_augmented_rotational
   args:

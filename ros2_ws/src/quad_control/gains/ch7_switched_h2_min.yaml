@@ -1,8 +1,9 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:0eb2e09be90088c0569276fde32222df8c59a41efed1a2d6aedbc231af7dea03
 name: ch7_switched_h2_min
 kind: switched_state_feedback
 description: 'Seed 7.5.2 / Theorem 7.4.2, min-switching (7.69): switched H2 state feedback on the LOE polytope of motor 3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_augmented_rotational
   args:

@@ -1,9 +1,10 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:374ee24db4f8a21d571ff37f82f6b1af2cc777d021ab548d0defb7c6a62095c3
 name: ch7_switched_h2_relaxed
 kind: switched_state_feedback
 description: 'Seed 7.5.2 / Theorem 7.4.3, relaxed min-switching (7.75): switched H2 state feedback on the LOE polytope of
   motor 3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_augmented_rotational
   args:

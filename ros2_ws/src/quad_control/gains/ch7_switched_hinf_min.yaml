@@ -1,9 +1,10 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:1f322a43565b77aaafefd9af2389b29c592b759ef7e61b3455adedd308d2ee68
 name: ch7_switched_hinf_min
 kind: switched_state_feedback
 description: 'Seed 7.5.1 / Theorem 7.3.2, min-switching (7.12): switched H-inf state feedback on the LOE polytope of motor
   3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_augmented_rotational
   args:

@@ -1,9 +1,10 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:80d2d7dc4f1bb6d75d94056d8e789aab24abfa2f3491765625a11edcf0f3e9bb
 name: ch7_switched_hinf_output_feedback
 kind: switched_output_feedback
 description: 'Seed 7.5.4 / Theorem 7.3.4: switched H-inf dynamic output feedback, min-switching on the controller state, LOE
   of motor 3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_rotational
   args:

@@ -1,9 +1,10 @@
-format: quadft-gains/1
+format: quadft-gains/2
+digest: sha256:4cb02100d7d04ff230d0a920651e1c5bc434df602e6828cfef2a39b60bf8fb85
 name: ch7_switched_hinf_relaxed
 kind: switched_state_feedback
 description: 'Seed 7.5.1 / Theorem 7.3.3, relaxed min-switching (7.28): switched H-inf state feedback on the LOE polytope
   of motor 3'
-generated: '2026-12-12'
+generated: '2026-12-16'
 model:
   name: ch7_augmented_rotational
   args:

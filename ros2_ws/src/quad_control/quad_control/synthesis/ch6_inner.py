@@ -131,6 +131,14 @@ def cross_closed_loops(plants: ModeSet, controllers: Mapping[str, StateSpace]) -
     return {(i, j): closed_loop_matrix(plants[i], controllers[j]) for i in plants.modes for j in controllers}
 
 
+def cross_abscissas(plants: ModeSet, controllers: Mapping[str, StateSpace]) -> dict[str, float]:
+    """``achieved`` entries ``cross/<i>_plant/<j>_controller/spectral_abscissa`` [1/s] of every A_bar_{i,j}."""
+    return {
+        f"cross/{i}_plant/{j}_controller/spectral_abscissa": float(np.linalg.eigvals(a).real.max())
+        for (i, j), a in cross_closed_loops(plants, controllers).items()
+    }
+
+
 def _design_pair(name: str, description: str, model_name: str, plants: ModeSet, spec: Mapping) -> Design:
     faulty = int(spec["faulty_motor"]) - 1
     controllers, achieved, records = {}, {}, {}
@@ -149,8 +157,7 @@ def _design_pair(name: str, description: str, model_name: str, plants: ModeSet, 
         controllers[mode] = result.controller
         achieved.update({f"{mode}/{k}": v for k, v in loop_report(model, weights, result.controller).items()})
         records[mode] = result.record()
-    for (i, j), a in cross_closed_loops(plants, controllers).items():
-        achieved[f"cross/{i}_plant/{j}_controller/spectral_abscissa"] = float(np.linalg.eigvals(a).real.max())
+    achieved.update(cross_abscissas(plants, controllers))
     achieved["order"] = float(spec["order"])
     return Design(
         name=name,

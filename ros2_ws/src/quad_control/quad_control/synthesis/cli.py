@@ -3,14 +3,23 @@
 For each design in ``designs.yaml`` (or those named with ``--only``) it builds the
 design, re-loads what it wrote through the validating loader (so a design that
 cannot pass its own certificate check fails here, not in flight), and writes a
-Markdown report of every design beside the seed's numbers. Unchanged inputs
-leave every gain file byte for byte unchanged; ``--check`` fails if any file
-would change (for CI).
+Markdown report of every design beside the seed's numbers. A design with
+``motors`` in ``designs.yaml`` also gets ``<design>_m<k>`` for each other listed
+motor k: the image of the design under the vehicle's symmetry taking its motor to
+k when that symmetry is exact for the vehicle (checked on the linearisation,
+:mod:`quad_control.synthesis.symmetry`), else synthesised for motor k. Unchanged
+inputs leave every gain file byte for byte unchanged; ``--check`` fails if any file
+would change (for CI). ``--vehicle FILE --out DIR`` designs the whole set for
+another vehicle (a YAML mapping of :class:`~quad_sim.params.VehicleParams` fields,
+at the top level or under ``vehicle``), loadable with ``gains_dir=DIR``.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
+import dataclasses
+import math
 import multiprocessing
 import os
 import sys
@@ -21,25 +30,55 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
+from quad_control.synthesis.catalogue import GAINS_DIR
 from quad_control.synthesis.design import Design
 from quad_control.synthesis.gainfile import GainFileError, load_gain_file, write_gain_file
-from quad_control.synthesis.registry import builder, load_specs
+from quad_control.synthesis.registry import builder, load_specs, spec_motors
+from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
-GAINS_DIR = PACKAGE_ROOT / "gains"
 SPECS_FILE = PACKAGE_ROOT / "designs.yaml"
+SYNTHESISED = "synthesised"
 
 
 @dataclass(frozen=True)
 class SynthOutcome:
-    """One design's run."""
+    """One gain file's run.
+
+    Attributes
+    ----------
+    name : str
+        Gain file stem (``<design>`` or ``<design>_m<k>``).
+    design : Design or None
+        As re-loaded from the file; None if it failed.
+    seconds : float
+        Wall time of building (or deriving) and writing it.
+    changed : bool
+        Whether the file's bytes changed.
+    error : str
+        Why it failed ("" if it did not).
+    motor : int or None
+        The faulty motor of a per-motor design.
+    derivation : str
+        ``"synthesised"``, or how it was derived (``"<symmetry> image of <design>"``).
+    """
 
     name: str
     design: Design | None
     seconds: float
     changed: bool
     error: str = ""
+    motor: int | None = None
+    derivation: str = SYNTHESISED
+    variant_of: str = ""
+
+    @property
+    def is_variant(self) -> bool:
+        """A per-motor ``<design>_m<k>`` file (not the design ``designs.yaml`` builds itself)."""
+        return bool(self.variant_of)
 
 
 def _order(design: Design) -> int:
@@ -48,6 +87,10 @@ def _order(design: Design) -> int:
 
 def _fmt(value) -> str:
     return f"{value:.4g}" if isinstance(value, (int, float)) else str(value)
+
+
+def _seconds(value: float) -> str:
+    return "not rebuilt" if math.isnan(value) else f"{value:.2f}"
 
 
 def _headline(design: Design) -> list[str]:
@@ -66,8 +109,14 @@ def _difference(ours, seed) -> str:
     return ""
 
 
+def _certificate_summary(design: Design) -> str:
+    scalars = [f"{k} = {_fmt(v)}" for k, v in design.certificates.items() if not hasattr(v, "shape")]
+    matrices = sum(1 for v in design.certificates.values() if hasattr(v, "shape"))
+    return ", ".join(scalars + ([f"{matrices} Lyapunov matrices"] if matrices else [])) or "closed-loop stability"
+
+
 def report_markdown(outcomes: list[SynthOutcome], notes: Mapping[str, Mapping[str, str]] | None = None) -> str:
-    """The synthesis report: a summary table, then per design what it achieved beside the seed, and why they differ.
+    """The synthesis report: a summary table, the per-motor designs, then per design what it achieved beside the seed, and why they differ.
 
     `notes` maps design -> quantity -> explanation (the ``notes`` of ``designs.yaml``).
     """
@@ -80,18 +129,17 @@ def report_markdown(outcomes: list[SynthOutcome], notes: Mapping[str, Mapping[st
         "| design | kind | order | certificates | time [s] |",
         "|---|---|---|---|---|",
     ]
-    for o in outcomes:
+    designs = [o for o in outcomes if not o.is_variant]
+    for o in designs:
         if o.design is None:
-            lines.append(f"| {o.name} | FAILED: {o.error} | | | {o.seconds:.2f} |")
+            lines.append(f"| {o.name} | FAILED: {o.error} | | | {_seconds(o.seconds)} |")
             continue
         d = o.design
-        scalars = [f"{k} = {_fmt(v)}" for k, v in d.certificates.items() if not hasattr(v, "shape")]
-        matrices = sum(1 for v in d.certificates.values() if hasattr(v, "shape"))
-        certs = ", ".join(scalars + ([f"{matrices} Lyapunov matrices"] if matrices else [])) or "closed-loop stability"
-        lines.append(f"| {d.name} | {d.kind.value} | {_order(d)} | {certs} | {o.seconds:.2f} |")
-    total = sum(o.seconds for o in outcomes)
-    lines += ["", f"Total: {total:.1f} s for {len(outcomes)} design(s).", ""]
-    for o in outcomes:
+        lines.append(f"| {d.name} | {d.kind.value} | {_order(d)} | {_certificate_summary(d)} | {_seconds(o.seconds)} |")
+    timed = [o.seconds for o in outcomes if not math.isnan(o.seconds)]
+    lines += ["", f"Total: {sum(timed):.1f} s for the {len(timed)} gain file(s) rebuilt in this run, of {len(outcomes)}.", ""]
+    lines += _per_motor_section(outcomes)
+    for o in designs:
         if o.design is None:
             continue
         d = o.design
@@ -104,34 +152,144 @@ def report_markdown(outcomes: list[SynthOutcome], notes: Mapping[str, Mapping[st
     return "\n".join(lines) + "\n"
 
 
-def _build_and_write(name: str, spec: Mapping, params: VehicleParams, out_dir: Path) -> tuple[float, bool, str]:
-    """Build one design, write its file, re-load it through the validating loader; (seconds, changed, error)."""
+def _per_motor_section(outcomes: list[SynthOutcome]) -> list[str]:
+    """One row per gain file of a per-motor design: motor, how it was obtained, its (re-verified) certificates."""
+    rows = [o for o in outcomes if o.motor is not None]
+    if not rows:
+        return []
+    lines = [
+        "## Per-motor designs",
+        "",
+        "`<design>` is built for the motor of its `designs.yaml` settings; `<design>_m<k>` is the design for a fault of motor k, "
+        "the image of a synthesised one under a symmetry of the vehicle that the linearisation confirms exact (or synthesised for k). "
+        "Chapter-7 images keep every certificate value; chapter-6 ones share the healthy controller and have the switching "
+        "certificates of their own (healthy, faulty) pair. Every file is re-certified on load against its own motor's model; "
+        "the certificates below are those re-verified values.",
+        "",
+        "| design | motor | gain file | obtained | certificates | time [s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    order = {name: k for k, name in enumerate(dict.fromkeys(o.variant_of or o.name for o in rows))}
+    for o in sorted(rows, key=lambda o: (order[o.variant_of or o.name], o.motor)):
+        base = o.variant_of or o.name
+        if o.design is None:
+            lines.append(f"| {base} | {o.motor} | {o.name} | FAILED: {o.error} | | {_seconds(o.seconds)} |")
+            continue
+        lines.append(f"| {base} | {o.motor} | {o.name} | {o.derivation} | {_certificate_summary(o.design)} | {_seconds(o.seconds)} |")
+    return lines + [""]
+
+
+@dataclass(frozen=True)
+class _FileResult:
+    """What a worker reports for one gain file (picklable; the design is re-loaded from the file afterwards)."""
+
+    name: str
+    seconds: float
+    changed: bool
+    error: str = ""
+    motor: int | None = None
+    derivation: str = SYNTHESISED
+    variant_of: str = ""
+
+
+_ERRORS = (ArithmeticError, ValueError, GainFileError)
+
+
+def _write_and_reload(design: Design, params: VehicleParams, out_dir: Path) -> bool:
+    changed = write_gain_file(design, params, out_dir / f"{design.name}.yaml")
+    load_gain_file(out_dir / f"{design.name}.yaml", params)
+    return changed
+
+
+def _build_and_write(name: str, spec: Mapping, params: VehicleParams, out_dir: Path) -> list[_FileResult]:
+    """Build one design (and its per-motor variants), write each file, re-load it through the validating loader."""
+    motors, own_motor = spec_motors(spec)
     t0 = time.perf_counter()
     try:
         design = builder(name)(params, spec)
         if design.name != name:
             raise ValueError(f"build function returned design {design.name!r}")
-        path = out_dir / f"{name}.yaml"
-        changed = write_gain_file(design, params, path)
-        load_gain_file(path, params)
-    except (ArithmeticError, ValueError, GainFileError) as exc:
-        return time.perf_counter() - t0, False, str(exc)
-    return time.perf_counter() - t0, changed, ""
+        changed = _write_and_reload(design, params, out_dir)
+    except _ERRORS as exc:
+        return [_FileResult(name, time.perf_counter() - t0, False, str(exc), own_motor)]
+    results = [_FileResult(name, time.perf_counter() - t0, changed, "", own_motor)]
+    synthesised = {own_motor: design}
+    for motor in (m for m in motors if m != own_motor):
+        t0 = time.perf_counter()
+        variant = f"{name}_m{motor}"
+        try:
+            image, derivation = _design_for_motor(name, spec, params, motor, synthesised)
+            changed = _write_and_reload(image, params, out_dir)
+        except _ERRORS as exc:
+            results.append(_FileResult(variant, time.perf_counter() - t0, False, str(exc), motor, variant_of=name))
+            continue
+        results.append(_FileResult(variant, time.perf_counter() - t0, changed, "", motor, derivation, name))
+    return results
+
+
+def _design_for_motor(name: str, spec: Mapping, params: VehicleParams, motor: int, synthesised: dict[int, Design]) -> tuple[Design, str]:
+    """``<name>_m<motor>``: the image of a synthesised design under an exact symmetry, else synthesised for `motor`.
+
+    `synthesised` (motor -> design) gains the new design when it had to be synthesised,
+    so later motors can be its images.
+    """
+    from quad_control.synthesis.symmetry import SymmetryError, derive_for_motor
+
+    variant = f"{name}_m{motor}"
+    refusals = []
+    for design in synthesised.values():
+        try:
+            image = derive_for_motor(design, motor, params, variant)
+        except SymmetryError as exc:
+            refusals.append(str(exc))
+            continue
+        return image, derivation_of(image)
+    own = copy.deepcopy(dict(spec))
+    own["design"] = {**own["design"], "faulty_motor": motor}
+    design = builder(name)(params, own)
+    design = dataclasses.replace(design, name=variant, settings={**design.settings, "no_exact_symmetry": refusals})
+    synthesised[motor] = design
+    return design, derivation_of(design)
+
+
+def derivation_of(design: Design) -> str:
+    """How a gain file's design was obtained, from its settings (``symmetry`` / ``no_exact_symmetry`` records)."""
+    record = design.settings.get("symmetry")
+    if record is not None:
+        text = f"{record['name']} image of {record['source']} (model error {record['model_error']:.1g})"
+        if record.get("shared"):
+            text += f"; {', '.join(record['shared'])} controller shared, switching certificates solved for the pair"
+        return text
+    refusals = design.settings.get("no_exact_symmetry")
+    if refusals:
+        return f"{SYNTHESISED} for motor {design.model_args['faulty_motor']} (no exact symmetry: {'; '.join(refusals)})"
+    return SYNTHESISED
+
+
+def _variant_files(names: list[str], specs: Mapping[str, Mapping]) -> list[str]:
+    """Every gain file stem `names` produce: each design, then its per-motor variants."""
+    out = []
+    for name in names:
+        motors, own = spec_motors(specs[name])
+        out += [name] + [f"{name}_m{m}" for m in motors if m != own]
+    return out
 
 
 def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, progress=print, jobs: int = 1) -> list[SynthOutcome]:
-    """Build, write and re-load each design, `jobs` at a time; returns the outcomes in `names` order.
+    """Build, write and re-load each design and its per-motor variants, `jobs` designs at a time.
 
+    Returns the outcomes in `names` order, each design followed by its variants.
     Designs are independent and deterministic, so running them in parallel
     processes gives the same files as running them one after the other.
     """
-    results: dict[str, tuple[float, bool, str]] = {}
+    results: dict[str, list[_FileResult]] = {}
 
-    def report(name: str, result: tuple[float, bool, str]) -> None:
-        results[name] = result
-        seconds, changed, error = result
+    def report(name: str, files: list[_FileResult]) -> None:
+        results[name] = files
         done = f"[{len(results)}/{len(names)}] {name}"
-        progress(f"{done} FAILED after {seconds:.1f} s: {error}" if error else f"{done} done in {seconds:.1f} s{' (file changed)' if changed else ''}")
+        for f in files:
+            what = done if f.name == name else f"      {f.name} ({f.derivation})"
+            progress(f"{what} FAILED after {f.seconds:.1f} s: {f.error}" if f.error else f"{what} done in {f.seconds:.1f} s{' (file changed)' if f.changed else ''}")
 
     progress(f"synthesising {len(names)} design(s), {jobs} at a time: {', '.join(names)}")
     jobs = min(jobs, len(names))
@@ -147,19 +305,36 @@ def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehiclePa
                 report(futures[future], future.result())
     outcomes = []
     for name in names:
-        seconds, changed, error = results[name]
-        design = None if error else load_gain_file(out_dir / f"{name}.yaml", params)
-        outcomes.append(SynthOutcome(name, design, seconds, changed, error))
+        for f in results[name]:
+            design = None if f.error else load_gain_file(out_dir / f"{f.name}.yaml", params)
+            outcomes.append(SynthOutcome(f.name, design, f.seconds, f.changed, f.error, f.motor, f.derivation, f.variant_of))
     return outcomes
+
+
+def read_vehicle(path: Path) -> VehicleParams:
+    """:class:`VehicleParams` from a YAML file: a mapping of its fields, at the top level or under ``vehicle``.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, unknown field, or a value out of range (naming the file).
+    """
+    try:
+        document = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParameterError(f"{path}: cannot read vehicle parameters: {exc}") from None
+    key = "vehicle" if isinstance(document, Mapping) and "vehicle" in document else None
+    return VehicleParams.from_yaml(path, key=key)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="quad synth", description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="+", metavar="DESIGN", help="regenerate only these designs")
-    parser.add_argument("--list", action="store_true", help="list the designs and exit")
+    parser.add_argument("--only", nargs="+", metavar="DESIGN", help="regenerate only these designs (with their per-motor variants)")
+    parser.add_argument("--list", action="store_true", help="list the designs (and the gain files each writes) and exit")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a gain file would change")
     parser.add_argument("--specs", type=Path, default=SPECS_FILE, help=f"design settings (default {SPECS_FILE})")
-    parser.add_argument("--out", type=Path, default=GAINS_DIR, help=f"gain file directory (default {GAINS_DIR})")
+    parser.add_argument("--out", type=Path, default=None, help=f"gain file directory (default {GAINS_DIR}; required with --vehicle)")
+    parser.add_argument("--vehicle", type=Path, default=None, metavar="FILE", help="design for this vehicle (YAML of VehicleParams fields) instead of the default (seed Table 4.1)")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="designs built in parallel (default: 2 or the CPU count)")
     args = parser.parse_args(argv)
     try:
@@ -168,19 +343,29 @@ def main(argv: list[str] | None = None) -> int:
         print(f"quad synth: {exc}", file=sys.stderr)
         return 2
     if args.list:
-        print("\n".join(specs))
+        for name in specs:
+            files = _variant_files([name], specs)
+            print(name if len(files) == 1 else f"{name}  (files: {', '.join(files)})")
         return 0
     names = args.only or list(specs)
     unknown = [n for n in names if n not in specs]
     if unknown:
         print(f"quad synth: unknown design(s) {unknown}; see --list", file=sys.stderr)
         return 2
-    params = VehicleParams()
+    if args.vehicle is not None and args.out is None:
+        print(f"quad synth: --vehicle needs --out DIR (the gain files in {GAINS_DIR} are for the default vehicle)", file=sys.stderr)
+        return 2
+    out_dir = GAINS_DIR if args.out is None else args.out
+    try:
+        params = VehicleParams() if args.vehicle is None else read_vehicle(args.vehicle)
+    except ParameterError as exc:
+        print(f"quad synth: --vehicle: {exc}", file=sys.stderr)
+        return 2
     progress = lambda text: print(text, file=sys.stderr, flush=True)  # noqa: E731
     if args.check:
         with tempfile.TemporaryDirectory() as tmp:
-            for name in names:
-                src = args.out / f"{name}.yaml"
+            for stem in _variant_files(names, specs):
+                src = out_dir / f"{stem}.yaml"
                 if src.exists():
                     (Path(tmp) / src.name).write_bytes(src.read_bytes())
             outcomes = synthesise(names, specs, params, Path(tmp), progress, args.jobs)
@@ -188,14 +373,30 @@ def main(argv: list[str] | None = None) -> int:
         if stale:
             print(f"quad synth --check: would change {stale}", file=sys.stderr)
             return 1
-        print(f"quad synth --check: {len(names)} gain file(s) up to date")
+        print(f"quad synth --check: {len(outcomes)} gain file(s) up to date")
         return 0
-    outcomes = synthesise(names, specs, params, args.out, progress, args.jobs)
-    report = args.out / "REPORT.md"
-    report.write_text(report_markdown(outcomes, {name: spec.get("notes", {}) for name, spec in specs.items()}))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    outcomes = synthesise(names, specs, params, out_dir, progress, args.jobs)
+    report = out_dir / "REPORT.md"
+    rebuilt = {o.name: o for o in outcomes}
+    listed = [rebuilt.get(stem) or _committed(stem, specs, params, out_dir) for stem in _variant_files(list(specs), specs)]
+    report.write_text(report_markdown([o for o in listed if o is not None], {name: spec.get("notes", {}) for name, spec in specs.items()}))
     failed = [o.name for o in outcomes if o.design is None]
-    print(f"quad synth: {len(outcomes) - len(failed)}/{len(outcomes)} design(s) in {args.out}; report {report}")
+    print(f"quad synth: {len(outcomes) - len(failed)}/{len(outcomes)} gain file(s) in {out_dir}; report {report}")
     return 1 if failed else 0
+
+
+def _committed(stem: str, specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path) -> SynthOutcome | None:
+    """The report row of a gain file this run did not rebuild (``--only``): loaded as it is; None if absent or unloadable."""
+    from quad_control.synthesis.registry import base_design
+
+    try:
+        design = load_gain_file(out_dir / f"{stem}.yaml", params)
+    except GainFileError:
+        return None
+    base, motor = base_design(stem)
+    own = spec_motors(specs[base])[1] if base in specs else None
+    return SynthOutcome(stem, design, math.nan, False, "", motor if motor is not None else own, derivation_of(design), base if motor is not None else "")
 
 
 if __name__ == "__main__":

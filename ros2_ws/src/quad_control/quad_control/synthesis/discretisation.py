@@ -7,9 +7,16 @@ file (:meth:`Discretisation.record`).
 Methods
     ``tustin``: bilinear map s = c (z - 1) / (z + 1) with c = 2 / dt, or, with a prewarp
     frequency w_p, c = w_p / tan(w_p dt / 2) so the discrete frequency response equals the
-    continuous one exactly at w_p. Implemented as the bilinear state-space formulas
-    (scipy.signal.cont2discrete 'bilinear') at the effective step 2 / c.
-    ``zoh``: exact for piecewise-constant inputs (the controller's input held over a step).
+    continuous one exactly at w_p. Implemented as the bilinear state-space formulas at the
+    effective step h = 2 / c: A_d = (I - h A/2)^-1 (I + h A/2), B_d = (I - h A/2)^-1 h B,
+    C_d = C (I - h A/2)^-1, D_d = D + C B_d / 2.
+    ``zoh``: exact for piecewise-constant inputs (the controller's input held over a step):
+    [[A_d, B_d], [0, I]] = expm([[A, B], [0, 0]] dt).
+
+Both are the formulas (and the LAPACK calls) of ``scipy.signal.cont2discrete``, bit for bit
+(the tests compare them); they are written out here because importing ``scipy.signal`` costs
+0.5-1 s, which every process loading a gain file paid for this one function
+(:func:`verify_discretisation` re-derives the discrete controllers on every load).
 
 The check (:func:`discrete_closed_loop_radius`) closes the discrete controller around the
 plant discretised by zero-order hold at the same step (the rotor commands are held
@@ -26,7 +33,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.signal import cont2discrete
+from scipy import linalg
 
 from quad_control.synthesis.design import Design, StateSpace
 from quad_control.synthesis.models import build_model, closed_loop_matrix
@@ -104,16 +111,35 @@ def discretise(controller: StateSpace, dt_s: float = 0.004, method: str = "tusti
     if controller.order == 0:
         return Discretisation(StateSpace.gain(controller.d, dt_s), method, float(dt_s), prewarp_rad_s)
     if method == "zoh":
-        a, b, c, d, _ = cont2discrete((controller.a, controller.b, controller.c, controller.d), dt_s, method="zoh")
+        a, b, c, d = _zoh(controller.a, controller.b, controller.c, controller.d, dt_s)
     else:
         step = dt_s if prewarp_rad_s is None else 2.0 * math.tan(prewarp_rad_s * dt_s / 2.0) / prewarp_rad_s
-        a, b, c, d, _ = cont2discrete((controller.a, controller.b, controller.c, controller.d), step, method="bilinear")
+        a, b, c, d = _bilinear(controller.a, controller.b, controller.c, controller.d, step)
     return Discretisation(StateSpace(a, b, c, d, dt_s), method, float(dt_s), prewarp_rad_s)
+
+
+def _zoh(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, dt_s: float) -> tuple[np.ndarray, ...]:
+    """Zero-order hold at step `dt_s` [s], as ``scipy.signal.cont2discrete(..., method="zoh")``."""
+    n, m = a.shape[0], b.shape[1]
+    block = np.vstack((np.hstack((a, b)), np.zeros((m, n + m))))
+    top = linalg.expm(dt_s * block)[:n, :]
+    return top[:, :n], top[:, n:], c, d
+
+
+def _bilinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, step_s: float) -> tuple[np.ndarray, ...]:
+    """Bilinear map at step `step_s` [s], as ``scipy.signal.cont2discrete(..., method="bilinear")`` (gbt, alpha 1/2)."""
+    alpha = 0.5
+    ima = np.eye(a.shape[0]) - alpha * step_s * a
+    ad = linalg.solve(ima, np.eye(a.shape[0]) + (1.0 - alpha) * step_s * a)
+    bd = linalg.solve(ima, step_s * b)
+    cd = linalg.solve(ima.transpose(), c.transpose()).transpose()
+    dd = d + alpha * np.dot(c, bd)
+    return ad, bd, cd, dd
 
 
 def zoh_plant(plant, dt_s: float) -> StateSpace:
     """Zero-order-hold discretisation of a plant with attributes a, b, c, d (e.g. a LinearModel)."""
-    a, b, c, d, _ = cont2discrete((np.asarray(plant.a), np.asarray(plant.b), np.asarray(plant.c), np.asarray(plant.d)), dt_s, method="zoh")
+    a, b, c, d = _zoh(*(np.asarray(m, dtype=float) for m in (plant.a, plant.b, plant.c, plant.d)), dt_s)
     return StateSpace(a, b, c, d, dt_s)
 
 
@@ -173,3 +199,50 @@ def discretise_design(design: Design, params: VehicleParams, spec: Mapping[str, 
             )
         controllers[mode], radii[f"discrete_spectral_radius/{mode}"], record = result.controller, radius, result.record()
     return dataclasses.replace(design, discrete_controllers=controllers, achieved={**design.achieved, **radii}, settings={**design.settings, "discretisation": record})
+
+
+# Stored vs re-derived discrete controllers. The same code on the same inputs gives the same
+# bits; 1e-9 of the matrix's scale leaves room for another BLAS, and is far below any edit
+# (a swapped pair of modes, a scaled gain) that changes what flies.
+REDERIVE_RTOL = 1e-9
+
+
+def verify_discretisation(design: Design) -> None:
+    """The flown discrete controllers are the recorded discretisation of the certified continuous ones.
+
+    Re-derives every mode's discrete controller from ``design.controllers[mode]`` with
+    ``settings["discretisation"]`` (method, dt_s, prewarp_rad_s) and compares each matrix
+    with the stored one: ``max |stored - derived| <= REDERIVE_RTOL * max(1, max |derived|)``.
+    A design with no discrete controllers must record no discretisation, and vice versa.
+
+    Raises
+    ------
+    ValueError
+        Naming the mode, the matrix and the difference.
+    """
+    record = design.settings.get("discretisation")
+    if not design.discrete_controllers:
+        if record is not None:
+            raise ValueError(f"settings.discretisation = {dict(record)!r} but the file has no discrete_controllers")
+        return
+    if not isinstance(record, Mapping) or not {"method", "dt_s"} <= set(record):
+        raise ValueError("discrete_controllers are stored without settings.discretisation {method, dt_s, prewarp_rad_s}: they cannot be re-derived")
+    for mode in design.modes:
+        stored = design.discrete_controllers[mode]
+        try:
+            derived = discretise(design.controllers[mode], dt_s=record["dt_s"], method=record["method"], prewarp_rad_s=record.get("prewarp_rad_s")).controller
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"settings.discretisation = {dict(record)!r}: {exc}") from None
+        if stored.dt != derived.dt:
+            raise ValueError(f"discrete_controllers.{mode}.dt = {stored.dt!r} s: settings.discretisation.dt_s is {derived.dt!r} s")
+        for key in "abcd":
+            got, want = getattr(stored, key), getattr(derived, key)
+            if got.shape != want.shape:
+                raise ValueError(f"discrete_controllers.{mode}.{key}: shape {got.shape}, the discretisation of controllers.{mode} has {want.shape}")
+            error = float(np.abs(got - want).max()) if got.size else 0.0
+            bound = REDERIVE_RTOL * max(1.0, float(np.abs(want).max()) if want.size else 0.0)
+            if not error <= bound:
+                raise ValueError(
+                    f"discrete_controllers.{mode}.{key} is not the {record['method']} discretisation of controllers.{mode} at dt = {derived.dt} s "
+                    f"(max difference {error:.3g} > {bound:.1g}): the flown controller is not the certified one"
+                )

@@ -1,8 +1,9 @@
-"""Gain files: one YAML per design, with provenance and certificates; validated on load.
+"""Gain files: one YAML per design, with provenance and certificates; sealed, and validated on load.
 
-Layout (``format: quadft-gains/1``)::
+Layout (``format: quadft-gains/2``)::
 
-    format, name, kind, description, generated (date the content last changed)
+    format, digest (sha256 of everything else), name, kind, description,
+    generated (date the content last changed)
     model:        {name, args, vehicle: {VehicleParams}, modes, matrices: {mode: {a, b, c, d}}}
     controllers:  {mode: {a, b, c, d, dt}}          continuous-time design
     discrete_controllers: {mode: {...}}            as flown at the control rate (settings.discretisation)
@@ -16,17 +17,32 @@ Floats are written with ``repr`` (shortest exact round trip), so an unchanged
 design rewrites its file byte for byte; :func:`write_gain_file` leaves a file
 untouched when only the date would change.
 
-Loading re-checks, and refuses with :class:`GainFileError` naming the file, the
-key and what was expected: structure, shapes, finiteness, symmetric positive
-definite Lyapunov matrices, that the stored model is the one the plant code
-gives for the stored vehicle and model arguments, and closed-loop stability /
-the design's certificate via its registered verifier.
+The ``digest`` is ``sha256:`` and the SHA-256 of :func:`canonical_bytes` of the
+document without it (JSON, sorted keys, no spaces, floats by ``repr``): any edit,
+truncation or removal of the digest is refused on load. It is an integrity seal,
+not a signature (anyone can re-seal an edited file), so loading also re-checks
+what an edit would break.
+
+Loading re-checks, and refuses with :class:`GainFileError` (one line) naming the
+file, the key and what was expected: the digest, structure, shapes, finiteness,
+symmetric positive definite Lyapunov matrices, that the stored model is the one
+the plant code gives for the stored vehicle and model arguments, that the
+discrete controllers are the recorded discretisation of the continuous ones
+(:func:`~quad_control.synthesis.discretisation.verify_discretisation`), that a
+per-motor variant ``<design>_m<k>`` is designed for motor k, and closed-loop
+stability / the design's certificate via its registered verifier.
+
+Files are parsed with libyaml (``yaml.CSafeLoader``, in the pinned PyYAML wheel)
+when it is available: about 8x faster than the pure-Python ``SafeLoader``,
+which it replaces transparently (``bench/bench_gain_load.py``).
 """
 
 from __future__ import annotations
 
 import datetime
+import hashlib
 import importlib.metadata
+import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -41,12 +57,54 @@ from quad_control.synthesis.models import MODELS, build_model
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 
-FORMAT = "quadft-gains/1"
+FORMAT = "quadft-gains/2"
+DIGEST_KEY = "digest"
+DIGEST_PREFIX = "sha256:"
 _MODEL_RTOL = 1e-6  # stored vs re-derived model matrices (Jacobians are accurate to ~1e-9)
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when the wheel has it (PyYAML 6.0.4 does)
 
 
 class GainFileError(ValueError):
-    """A gain file is unreadable, malformed, inconsistent with its model, or not certified."""
+    """A gain file is unreadable, malformed, inconsistent with its model, or not certified.
+
+    The message is always one line (whitespace runs, newlines included, become one space).
+    """
+
+    def __init__(self, message: str) -> None:
+        super().__init__(" ".join(str(message).split()))
+
+
+def parse_yaml(text: str) -> Any:
+    """YAML text -> builtins, with libyaml when available (same result as ``yaml.safe_load``)."""
+    return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader (CSafeLoader or SafeLoader)
+
+
+def canonical_bytes(document: Mapping) -> bytes:
+    """The serialisation the digest is taken of: `document` without its digest, as compact sorted JSON (UTF-8).
+
+    Floats are written by ``repr`` (exact), so the bytes are a function of the values
+    only, not of the YAML layout.
+    """
+    body = {k: v for k, v in document.items() if k != DIGEST_KEY}
+    return json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=True).encode("utf-8")
+
+
+def content_digest(document: Mapping) -> str:
+    """``sha256:<hex>`` of :func:`canonical_bytes`."""
+    return DIGEST_PREFIX + hashlib.sha256(canonical_bytes(document)).hexdigest()
+
+
+def sealed(document: Mapping) -> dict:
+    """`document` with its ``digest`` (placed right after ``format``), for :func:`dump`."""
+    body = {k: v for k, v in document.items() if k != DIGEST_KEY}
+    out: dict = {}
+    for key, value in body.items():
+        out[key] = value
+        if key == "format":
+            out[DIGEST_KEY] = content_digest(body)
+    if DIGEST_KEY not in out:
+        out = {DIGEST_KEY: content_digest(body), **out}
+    return out
 
 
 # --- writing ---------------------------------------------------------------------------
@@ -139,7 +197,8 @@ def design_document(design: Design, params: VehicleParams, generated: str) -> di
         "solver": dict(design.solver),
         "provenance": _versions(),
     }
-    return _plain(doc)
+    # Seal what a loader will read back (the YAML round trip of the plain document).
+    return sealed(parse_yaml(dump(_plain(doc))))
 
 
 def dump(document: dict) -> str:
@@ -158,14 +217,18 @@ def write_gain_file(design: Design, params: VehicleParams, path: str | Path, tod
     new = design_document(design, params, today)
     if path.exists():
         try:
-            old = yaml.safe_load(path.read_text())
-        except yaml.YAMLError:
+            old = parse_yaml(path.read_text())
+        except (OSError, yaml.YAMLError):
             old = None
-        if isinstance(old, dict) and {**old, "generated": today} == yaml.safe_load(dump(new)):
+        if isinstance(old, dict) and old.get(DIGEST_KEY) == content_digest(old) and _undated(old) == _undated(new):
             return False
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(dump(new))
     return True
+
+
+def _undated(document: Mapping) -> dict:
+    return {k: v for k, v in document.items() if k not in ("generated", DIGEST_KEY)}
 
 
 # --- loading ---------------------------------------------------------------------------
@@ -246,15 +309,7 @@ def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Des
     """
     path = Path(path)
     where = str(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise GainFileError(f"{where}: cannot read gain file: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise GainFileError(f"{where}: not valid YAML: {exc}") from None
-    if not isinstance(doc, Mapping) or doc.get("format") != FORMAT:
-        found = doc.get("format") if isinstance(doc, Mapping) else type(doc).__name__
-        raise GainFileError(f"{where}: key 'format' = {found!r}: expected '{FORMAT}'")
+    doc = read_gain_document(path)
     try:
         kind = DesignKind(_get(doc, "kind", where, str))
     except ValueError:
@@ -318,10 +373,56 @@ def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Des
         raise GainFileError(f"{where}: {exc}") from None
     if design.name != path.stem:
         raise GainFileError(f"{where}: name = {design.name!r} differs from the file name '{path.stem}'")
-    from quad_control.synthesis.registry import verifier_for  # the registry imports every design module
+    from quad_control.synthesis.discretisation import verify_discretisation
+    from quad_control.synthesis.registry import base_design, verifier_for
 
+    _, motor = base_design(design.name)
+    if motor is not None and args.get("faulty_motor") != motor:
+        raise GainFileError(f"{where}: model.args.faulty_motor = {args.get('faulty_motor')!r}: the per-motor design '{design.name}' is for motor {motor}")
+
+    try:
+        verify_discretisation(design)
+    except ValueError as exc:
+        raise GainFileError(f"{where}: {exc}") from None
     try:
         verifier_for(design)(design, modeset)
     except ValueError as exc:
         raise GainFileError(f"{where}: certificate check failed: {exc}") from None
     return design
+
+
+def read_gain_document(path: str | Path) -> dict:
+    """Read a gain file's YAML and check its format and digest (nothing else); the raw document.
+
+    Raises
+    ------
+    GainFileError
+        Unreadable, not YAML, not a mapping, another format, or a missing or wrong digest.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        doc = parse_yaml(path.read_text())
+    except OSError as exc:
+        raise GainFileError(f"{where}: cannot read gain file: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise GainFileError(f"{where}: not valid YAML ({problem}{at}): the file is truncated or edited; regenerate it with `quad synth`") from None
+    if not isinstance(doc, Mapping) or doc.get("format") != FORMAT:
+        found = doc.get("format") if isinstance(doc, Mapping) else type(doc).__name__
+        raise GainFileError(f"{where}: key 'format' = {found!r}: expected '{FORMAT}' (regenerate the file with `quad synth`)")
+    stored = doc.get(DIGEST_KEY)
+    if stored is None:
+        raise GainFileError(f"{where}: missing key '{DIGEST_KEY}': the file was not sealed by `quad synth` (or its digest was removed)")
+    try:
+        actual = content_digest(doc)
+    except (TypeError, ValueError) as exc:
+        raise GainFileError(f"{where}: content cannot be serialised for its digest ({exc})") from None
+    if stored != actual:
+        raise GainFileError(
+            f"{where}: key '{DIGEST_KEY}' = {str(stored)[:23]!r}... does not match the content ({actual[:23]}...): "
+            "the file was edited or truncated; regenerate it with `quad synth`"
+        )
+    return dict(doc)

@@ -27,11 +27,16 @@ from typing import Any
 
 import numpy as np
 import scipy
-from scipy.optimize import brentq, minimize_scalar
 
 from quad_control.synthesis.design import Design, DesignKind, StateSpace
-from quad_control.synthesis.models import closed_loop_matrix, translational
+from quad_control.synthesis.models import ModeSet, closed_loop_matrix, translational
+from quad_sim.linearisation import LinearModel
 from quad_sim.params import VehicleParams
+
+# Load-time check (verify_outer_pi): the stored gains against the stored figures and settings.
+# Both come from the same closed forms (the bandwidth from brentq at xtol 1e-14), so 1e-9 is
+# far above round-off and far below any edit that changes the loop.
+VERIFY_RTOL = 1e-9
 
 DEFAULT_SPECS: dict[str, dict[str, Any]] = {
     "ch6_outer_pi": {
@@ -80,7 +85,11 @@ def axis_coefficients(params: VehicleParams) -> tuple[float, float]:
     Raises ValueError unless the model (derived from the plant code) is diagonal with
     equal axes, which the per-axis PI design assumes.
     """
-    model = translational(params).models[0]
+    return model_axis_coefficients(translational(params).models[0])
+
+
+def model_axis_coefficients(model: LinearModel) -> tuple[float, float]:
+    """(a, b) of :func:`axis_coefficients` from the translational model itself (shapes (3, 3), (3, 3))."""
     a_mat, b_mat = np.asarray(model.a), np.asarray(model.b)
     a, b = -float(a_mat[0, 0]), float(b_mat[0, 0])
     if not (np.allclose(a_mat, -a * np.eye(3), atol=1e-9, rtol=1e-7) and np.allclose(b_mat, b * np.eye(3), atol=1e-9, rtol=1e-7)):
@@ -105,13 +114,12 @@ def pi_loop(a: float, b: float, natural_frequency_rad_s: float, damping: float) 
     wn, z = float(natural_frequency_rad_s), float(damping)
     if not 0 < z < 1 / math.sqrt(2):
         raise ValueError(f"outer PI damping = {damping!r}: expected 0 < zeta < 1/sqrt(2) = 0.7071 (|S| then has a finite peak)")
+    from scipy.optimize import minimize_scalar  # lazy: scipy.optimize costs ~0.5 s to import, the loader's check needs none of it
+
     c = 2 * z * wn - a
     if not c > 0:
         raise ValueError(f"outer PI: w_n = {wn:.4g} rad/s gives K_p <= 0 (need w_n > a / (2 zeta) = {a / (2 * z):.4g} rad/s)")
-    # |T|^2 = 1/2:  w^4 + ((4 zeta^2 - 2) w_n^2 - 2 c^2) w^2 - w_n^4 = 0
-    # |S|^2 = 1/2:  w^4 + (2 a^2 + (2 - 4 zeta^2) w_n^2) w^2 - w_n^4 = 0
-    bandwidth = math.sqrt(_positive_root((4 * z * z - 2) * wn * wn - 2 * c * c, -(wn**4)))
-    s_bandwidth = math.sqrt(_positive_root(2 * a * a + (2 - 4 * z * z) * wn * wn, -(wn**4)))
+    bandwidth, s_bandwidth = bandwidths(a, wn, z)
 
     def s_mag2(w: float) -> float:
         return w * w * (w * w + a * a) / ((wn * wn - w * w) ** 2 + 4 * z * z * wn * wn * w * w)
@@ -133,8 +141,21 @@ def pi_loop(a: float, b: float, natural_frequency_rad_s: float, damping: float) 
     )
 
 
+def bandwidths(a: float, natural_frequency_rad_s: float, damping: float) -> tuple[float, float]:
+    """(-3 dB frequency of T, frequency where |S| reaches -3 dB) [rad/s], closed form, for drag `a` [1/s]."""
+    wn, z = float(natural_frequency_rad_s), float(damping)
+    c = 2 * z * wn - a
+    # |T|^2 = 1/2:  w^4 + ((4 zeta^2 - 2) w_n^2 - 2 c^2) w^2 - w_n^4 = 0
+    # |S|^2 = 1/2:  w^4 + (2 a^2 + (2 - 4 zeta^2) w_n^2) w^2 - w_n^4 = 0
+    bandwidth = math.sqrt(_positive_root((4 * z * z - 2) * wn * wn - 2 * c * c, -(wn**4)))
+    s_bandwidth = math.sqrt(_positive_root(2 * a * a + (2 - 4 * z * z) * wn * wn, -(wn**4)))
+    return bandwidth, s_bandwidth
+
+
 def pi_for_bandwidth(a: float, b: float, bandwidth_rad_s: float, damping: float) -> PiLoop:
     """The PI loop whose T has its -3 dB frequency at `bandwidth_rad_s` [rad/s] (w_n by root finding)."""
+    from scipy.optimize import brentq  # lazy, see pi_loop
+
     if not bandwidth_rad_s > 0:
         raise ValueError(f"outer PI bandwidth = {bandwidth_rad_s!r} rad/s: expected > 0")
     w_low = a / (2 * damping) * (1 + 1e-9) + 1e-12
@@ -210,6 +231,56 @@ def design_outer_pi(params: VehicleParams, spec: Mapping[str, Any] | None = None
         settings={"inner_bandwidth_rad_s": inner, "separation_ratio": ratio, "damping": damping, "bandwidth_definition": "-3 dB frequency of T = L / (1 + L)"},
         solver={"method": "analytic pole placement; w_n by scipy.optimize.brentq", "scipy_version": scipy.__version__},
     )
+
+
+def verify_outer_pi(design: Design, modeset: ModeSet) -> None:
+    """Load-time check of the outer PI (the registry's verifier signature); numpy and closed forms only.
+
+    Beyond closed-loop stability (continuous and discrete, :func:`registry.verify_modes_stable`),
+    which any positive PI gains on the drag-damped axis (6.15) pass, the stored loop must be
+    the one its figures and settings describe: the controller is exactly
+    :func:`pi_controller` of the stored ``achieved`` K_p, K_i; the damping they give on the
+    stored model, ``zeta = (b K_p + a) / (2 w_n)`` with ``w_n^2 = b K_i``, is the setting's;
+    and the -3 dB bandwidth of T is ``inner_bandwidth_rad_s / separation_ratio`` (the
+    bandwidth separation of seed 6.3.3) and the stored ``bandwidth_rad_s``.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity, the stored and the recomputed value.
+    """
+    from quad_control.synthesis.registry import verify_modes_stable
+
+    if design.kind is not DesignKind.PI or tuple(design.modes) != ("healthy",):
+        raise ValueError(f"design {design.name}: expected a PI design with one mode 'healthy', got {design.kind.value} {list(design.modes)}")
+    verify_modes_stable(design, modeset)
+    a, b = model_axis_coefficients(modeset.models[0])
+    try:
+        kp, ki = float(design.achieved["kp"]), float(design.achieved["ki"])
+        inner, ratio, damping = (float(design.settings[k]) for k in ("inner_bandwidth_rad_s", "separation_ratio", "damping"))
+        stored_bandwidth, stored_ratio = float(design.achieved["bandwidth_rad_s"]), float(design.achieved["separation_ratio"])
+    except KeyError as exc:
+        raise ValueError(f"design {design.name}: missing {exc.args[0]!r} (achieved kp, ki, bandwidth_rad_s, separation_ratio; settings inner_bandwidth_rad_s, separation_ratio, damping)") from None
+    if not (kp > 0 and ki > 0):
+        raise ValueError(f"design {design.name}: achieved kp = {kp!r}, ki = {ki!r}: expected positive PI gains")
+    expected = pi_controller(kp, ki)
+    stored = design.controllers["healthy"]
+    for key in "abcd":
+        got, want = getattr(stored, key), getattr(expected, key)
+        if got.shape != want.shape or not np.allclose(got, want, rtol=VERIFY_RTOL, atol=0.0):
+            raise ValueError(f"controllers.healthy.{key} = {got.tolist()}: not the PI of achieved kp = {kp:.6g}, ki = {ki:.6g} ({want.tolist()})")
+    wn = math.sqrt(b * ki)
+    zeta = (b * kp + a) / (2.0 * wn)
+    _require_close(zeta, damping, "closed-loop damping (b kp + a) / (2 w_n) of the stored gains", "settings.damping")
+    bandwidth, _ = bandwidths(a, wn, zeta)
+    _require_close(bandwidth, inner / ratio, "-3 dB bandwidth of T with the stored gains", "settings.inner_bandwidth_rad_s / settings.separation_ratio")
+    _require_close(bandwidth, stored_bandwidth, "-3 dB bandwidth of T with the stored gains", "achieved.bandwidth_rad_s")
+    _require_close(inner / bandwidth, stored_ratio, "inner / outer bandwidth with the stored gains", "achieved.separation_ratio")
+
+
+def _require_close(recomputed: float, stored: float, what: str, key: str) -> None:
+    if not math.isclose(recomputed, stored, rel_tol=VERIFY_RTOL, abs_tol=0.0):
+        raise ValueError(f"{key} = {stored:.10g} but the {what} is {recomputed:.10g} (rtol {VERIFY_RTOL:g})")
 
 
 def _positive_root(p: float, q: float) -> float:

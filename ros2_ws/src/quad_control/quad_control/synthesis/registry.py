@@ -61,6 +61,18 @@ def builder(name: str) -> Callable[..., Design]:
     return _resolve(DESIGNS[name].build)
 
 
+def base_design(name: str) -> tuple[str, int | None]:
+    """(registered design, motor) of a gain-file name: ``ch6_ilom_inner_m1`` -> ("ch6_ilom_inner", 1).
+
+    A per-motor variant is ``<design>_m<k>`` (k = 1..4) of a registered design; any other
+    name is returned as is with motor None.
+    """
+    head, sep, tail = name.rpartition("_m")
+    if sep and tail in ("1", "2", "3", "4") and head in DESIGNS:
+        return head, int(tail)
+    return name, None
+
+
 def verify_modes_stable(design: Design, modeset: ModeSet) -> None:
     """Default check: each mode's controller stabilises that mode's model (continuous and, if stored, discrete).
 
@@ -85,14 +97,13 @@ def verify_modes_stable(design: Design, modeset: ModeSet) -> None:
 
 
 def _verify_discrete(mode: str, plant, controller, kind: DesignKind) -> None:
-    from scipy.signal import cont2discrete
+    from quad_control.synthesis.discretisation import zoh_plant
 
     if controller.dt is None:
         raise ValueError(f"discrete_controllers.{mode}: discrete controller without a sample time")
-    ad, bd, cd, _, _ = cont2discrete((plant.a, plant.b, plant.c, plant.d), controller.dt, method="zoh")
-    discrete_plant = type(plant)(ad, bd, cd, plant.d, plant.states, plant.inputs, plant.outputs, plant.trim)
+    discrete_plant = zoh_plant(plant, controller.dt)
     if kind in (DesignKind.STATE_FEEDBACK, DesignKind.SWITCHED_STATE_FEEDBACK):
-        closed = ad + bd @ controller.d
+        closed = discrete_plant.a + discrete_plant.b @ controller.d
     else:
         closed = closed_loop_matrix(discrete_plant, controller)
     radius = float(np.abs(np.linalg.eigvals(closed)).max())
@@ -105,9 +116,10 @@ def verifier_for(design: Design) -> Callable[[Design, ModeSet], None]:
 
     Switched state feedback has no per-mode default (its modes need not be
     stable alone; the min-switching certificate is what counts): such a design
-    must be registered with its own verifier.
+    must be registered with its own verifier. A per-motor variant ``<design>_m<k>``
+    is checked by its design's verifier (on its own motor's model).
     """
-    entry = DESIGNS.get(design.name)
+    entry = DESIGNS.get(base_design(design.name)[0])
     if entry is not None and entry.verify is not None:
         return _resolve(entry.verify)
     if design.kind is DesignKind.SWITCHED_STATE_FEEDBACK:
@@ -116,7 +128,12 @@ def verifier_for(design: Design) -> Callable[[Design, ModeSet], None]:
 
 
 def load_specs(path) -> dict[str, Mapping]:
-    """``designs.yaml``: ``{design name: spec mapping}`` in file order; every name must be registered."""
+    """``designs.yaml``: ``{design name: spec mapping}`` in file order; every name must be registered.
+
+    A spec's optional ``motors`` (e.g. ``[1, 2, 3, 4]``) asks for the design for a fault of
+    each listed motor: ``<name>`` is built for ``design.faulty_motor``, which must be listed,
+    and ``<name>_m<k>`` for each other k (see :func:`spec_motors`).
+    """
     import yaml
 
     with open(path) as handle:
@@ -126,10 +143,29 @@ def load_specs(path) -> dict[str, Mapping]:
     unknown = sorted(set(doc["designs"]) - set(DESIGNS))
     if unknown:
         raise ValueError(f"{path}: unknown design(s) {unknown}; registered: {sorted(DESIGNS)}")
-    return {name: dict(spec or {}) for name, spec in doc["designs"].items()}
+    specs = {name: dict(spec or {}) for name, spec in doc["designs"].items()}
+    for name, spec in specs.items():
+        try:
+            spec_motors(spec)
+        except ValueError as exc:
+            raise ValueError(f"{path}: design '{name}': {exc}") from None
+    return specs
 
 
-register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi"))
+def spec_motors(spec: Mapping) -> tuple[tuple[int, ...], int | None]:
+    """(motors, the synthesised design's motor) of a ``designs.yaml`` spec; ((), None) for a design without ``motors``."""
+    if "motors" not in spec:
+        return (), None
+    motors = spec["motors"]
+    if not isinstance(motors, list) or not motors or any(isinstance(m, bool) or m not in (1, 2, 3, 4) for m in motors) or len(set(motors)) != len(motors):
+        raise ValueError(f"key 'motors' = {motors!r}: expected a list of distinct motors among 1, 2, 3, 4")
+    base = (spec.get("design") or {}).get("faulty_motor")
+    if base not in motors:
+        raise ValueError(f"key 'motors' = {motors!r} must include design.faulty_motor = {base!r}, the motor the design itself is built for")
+    return tuple(motors), int(base)
+
+
+register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi", "quad_control.synthesis.outer_pi:verify_outer_pi"))
 for _name in ("ch5_glover_doyle", "ch5_lmi_full_order", "ch5_structured"):
     register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}"))
 for _name in ("ch6_iloc_inner", "ch6_ilom_inner"):
