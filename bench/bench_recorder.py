@@ -1,4 +1,4 @@
-"""Benchmark: recorder throughput (messages/s, MB/s) against rosbags' own writer loop, same run.
+"""Benchmark: recorder throughput (messages/s, MB/s) and bag size, against rosbags' own writer loop and the previous recorder, same run.
 
 Run:  .venv/bin/python bench/bench_recorder.py [--periods 3000] [--repeats 5] [--storages mcap sqlite3] [--executor single]
 
@@ -10,11 +10,18 @@ temporary directory (the same file system for all rows):
 
 1. **baseline**: a bare rosbags ``Writer`` loop (``Writer.write`` per message,
    then ``close``), connections added up front as the recorder adds them: the
-   floor of any recorder built on rosbags.
-2. **BagRecorder.write**: the recorder's core on the same messages, which also
-   reads each message's stamp and commits every ``flush_bytes`` (512 KiB: MCAP
-   chunk written out, or sqlite3 transaction committed), then ``close``.
-3. **RecorderNode**: the node receiving the same bytes from a publisher node in
+   floor of any recorder built on rosbags (MCAP: uncompressed 1 MiB chunks, CRCs 0).
+2. **previous**: the recorder's core as it was before its own MCAP writer, on
+   rosbags' ``Writer``: each message's stamp read, a commit every 512 KiB through
+   rosbags' private storage internals (``McapWriter.close_chunk`` + ``bio.flush``,
+   ``Sqlite3Writer.conn.commit``), then ``close``. Reproduced here for the
+   comparison only (:func:`run_previous`).
+3. **BagRecorder.write** (``zstd``, ``lz4``, ``none`` for MCAP): the recorder's
+   core now, writing MCAP through the ``mcap`` package with chunk compression
+   and every CRC (chunks, data section, summary), sqlite3 through ``sqlite3``;
+   stamps read, a commit every ``flush_bytes`` (512 KiB: MCAP chunk written out,
+   or sqlite3 transaction committed), then ``close``.
+4. **RecorderNode**: the node (default compression, zstd for MCAP) receiving the same bytes from a publisher node in
    one process (``quad_msgs_py.testing.isolated_graph``, single-threaded
    executor as the recorder runs in production, ``--executor events`` to compare): the publisher sends bursts of
    50 periods (500 messages, well inside every topic's 1000-deep history), the
@@ -24,10 +31,13 @@ temporary directory (the same file system for all rows):
    publishing side.
 
 The timed span of each row is the first write to the end of ``close`` (bag
-creation and connection set-up excluded). Rows 1-2: best of ``--repeats`` (5),
-run in turn; row 3: best of ``repeats // 2``. Also: the cost of one periodic
-``BagRecorder.flush`` (commit + ``metadata.yaml`` rewrite) with a message
-pending, which the node does every ``flush_period_s`` (0.5 s).
+creation and connection set-up excluded). Rows 1-3: best of ``--repeats`` (5),
+run in turn; row 4: best of ``repeats // 2``. Bag size: the bag directory after
+``close``. The messages are synthetic (``sample_messages``: small integers and
+quarter steps, very regular), so they compress far better than a flight's noisy
+floats: ``quad run``'s own bag is the measure of that (bench/README.md). Also:
+the cost of one periodic ``BagRecorder.flush`` (commit + ``metadata.yaml``
+rewrite) with a message pending, which the node does every ``flush_period_s`` (0.5 s).
 """
 
 from __future__ import annotations
@@ -35,6 +45,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import shutil
 import statistics
 import sys
 import tempfile
@@ -44,7 +55,9 @@ from pathlib import Path
 
 from rosbags.rosbag2 import Writer
 
-from quad_bringup.recording import STORAGES, BagRecorder
+from rosbags.rosbag2 import StoragePlugin
+
+from quad_bringup.recording import COMPRESSIONS, DEFAULT_FLUSH_BYTES, STORAGES, BagRecorder, stamp_ns_of
 from quad_msgs_py import topics
 from quad_msgs_py.sample_messages import flight_sequence
 from quad_msgs_py.bag import jazzy_typestore, offered_qos
@@ -52,6 +65,7 @@ from quad_msgs_py.bag import jazzy_typestore, offered_qos
 STORE = jazzy_typestore()
 PERIOD_NS = 4_000_000
 BURST_PERIODS = 50
+PLUGINS = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
 
 def flight_messages(periods: int) -> list[tuple[str, int, bytes]]:
@@ -59,17 +73,22 @@ def flight_messages(periods: int) -> list[tuple[str, int, bytes]]:
     return flight_sequence(periods, PERIOD_NS)
 
 
-# -- the three writers ----------------------------------------------------------------
+# -- the writers ----------------------------------------------------------------------
 
 
-def run_baseline(messages, path: Path, storage: str) -> float:
-    """Wall seconds of a bare rosbags Writer loop + close."""
-    writer = Writer(path, version=9, storage_plugin=STORAGES[storage])
+def _rosbags_writer(path: Path, storage: str):
+    writer = Writer(path, version=9, storage_plugin=PLUGINS[storage])
     writer.open()
     conns = {
         t.name: writer.add_connection(t.name, t.type_name, typestore=STORE, offered_qos_profiles=[offered_qos(t)])
         for t in topics.ALL_TOPICS
     }
+    return writer, conns
+
+
+def run_baseline(messages, path: Path, storage: str) -> float:
+    """Wall seconds of a bare rosbags Writer loop + close."""
+    writer, conns = _rosbags_writer(path, storage)
     t0 = time.perf_counter()
     for topic, stamp, raw in messages:
         writer.write(conns[topic], stamp, raw)
@@ -77,14 +96,41 @@ def run_baseline(messages, path: Path, storage: str) -> float:
     return time.perf_counter() - t0
 
 
-def run_core(messages, path: Path, storage: str) -> float:
-    """Wall seconds of BagRecorder.write per message + close."""
-    bag = BagRecorder(path, storage)
+def run_previous(messages, path: Path, storage: str) -> float:
+    """Wall seconds of the previous BagRecorder's write path (rosbags Writer, commits through its internals) + close."""
+    writer, conns = _rosbags_writer(path, storage)
+    if storage == "sqlite3":
+        writer.storage.conn.commit()  # the connections' rows, as the previous recorder committed them at open
+        writer.storage.conn.execute("PRAGMA synchronous = OFF")
+    pending = 0
     t0 = time.perf_counter()
     for topic, _, raw in messages:
-        bag.write(topic, raw)
-    bag.close()
+        writer.write(conns[topic], stamp_ns_of(raw), raw)
+        pending += len(raw) + 31
+        if pending >= DEFAULT_FLUSH_BYTES:
+            if storage == "mcap":
+                writer.storage.close_chunk()
+                writer.storage.bio.flush()
+            else:
+                writer.storage.conn.commit()
+            pending = 0
+    writer.close()
     return time.perf_counter() - t0
+
+
+def core(compression: str | None):
+    """The row of BagRecorder.write per message + close, with `compression` (None: the storage's default)."""
+
+    def run_core(messages, path: Path, storage: str) -> float:
+        bag = BagRecorder(path, storage, compression=compression)
+        t0 = time.perf_counter()
+        for topic, _, raw in messages:
+            bag.write(topic, raw)
+        bag.close()
+        return time.perf_counter() - t0
+
+    run_core.__name__ = f"core_{compression}"
+    return run_core
 
 
 def run_node(messages, path: Path, storage: str, executor: str) -> float:
@@ -106,7 +152,7 @@ def run_node(messages, path: Path, storage: str, executor: str) -> float:
         graph.add(recorder, node)
         pubs = {n: node.create_publisher(_message_class(t.type_name), n, topics.rclpy_qos(t)) for n, t in by_name.items()}
         graph.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), timeout_s=30)
-        written = lambda: sum(recorder.bag.counts.values())  # noqa: E731
+        written = lambda: sum(n for t, n in recorder.bag.counts.items() if t in pubs)  # noqa: E731  (not /rosout)
         t0 = time.perf_counter()
         for start in range(0, len(messages), burst):
             for topic, _, raw in messages[start : start + burst]:
@@ -133,13 +179,20 @@ def flush_cost_ms(messages, path: Path, storage: str, n: int = 40) -> float:
     return statistics.median(costs) * 1e3
 
 
-def interleaved(fns, messages, storage: str, repeats: int, scratch: Path) -> list[list[float]]:
-    """Wall seconds of each of `fns`, run in turn `repeats` times (so slow drift of the machine hits all alike)."""
-    out = [[] for _ in fns]
+def bag_bytes(path: Path) -> int:
+    return sum(f.stat().st_size for f in path.iterdir())
+
+
+def interleaved(fns, messages, storage: str, repeats: int, scratch: Path) -> tuple[list[list[float]], list[int]]:
+    """Wall seconds of each of `fns`, run in turn `repeats` times (so slow drift of the machine hits all alike); bag sizes [bytes]."""
+    out, sizes = [[] for _ in fns], [0] * len(fns)
     for r in range(repeats):
-        for times, fn in zip(out, fns):
-            times.append(fn(messages, scratch / f"{fn.__name__}-{storage}-{r}", storage))
-    return out
+        for i, fn in enumerate(fns):
+            path = scratch / f"{fn.__name__}-{storage}-{r}"
+            out[i].append(fn(messages, path, storage))
+            sizes[i] = bag_bytes(path)
+            shutil.rmtree(path)
+    return out, sizes
 
 
 def main() -> int:
@@ -158,31 +211,40 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="bench-recorder-") as tmp:
         scratch = Path(tmp)
         for storage in args.storages:
-            baseline, core = interleaved((run_baseline, run_core), messages, storage, args.repeats, scratch)
-            node = [
-                run_node(messages, scratch / f"node-{storage}-{r}", storage, args.executor) for r in range(max(1, args.repeats // 2))
-            ]
+            rows = [("baseline", "rosbags Writer loop", run_baseline), ("previous", "previous BagRecorder", run_previous)]
+            compressions = COMPRESSIONS if storage == "mcap" else (None,)
+            rows += [(f"core-{c or 'none'}", f"BagRecorder {c or 'none'}", core(c)) for c in compressions]
+            times, sizes = interleaved([fn for *_, fn in rows], messages, storage, args.repeats, scratch)
+            table = {key: {"label": label, "wall_s": t, "bytes": size} for (key, label, _), t, size in zip(rows, times, sizes)}
+            node_paths = [scratch / f"node-{storage}-{r}" for r in range(max(1, args.repeats // 2))]
+            node = [run_node(messages, path, storage, args.executor) for path in node_paths]
+            table["node"] = {"label": "RecorderNode (DDS)", "wall_s": node, "bytes": bag_bytes(node_paths[-1])}
             flush = flush_cost_ms(messages, scratch / f"flush-{storage}", storage)
-            results["rows"][storage] = {"baseline": baseline, "core": core, "node": node, "flush_ms": flush}
+            results["rows"][storage] = {"table": table, "flush_ms": flush}
 
-    print(f"bench_recorder: Python {platform.python_version()}, rosbags {version('rosbags')}, node row on the {args.executor} executor")
+    print(f"bench_recorder: Python {platform.python_version()}, rosbags {version('rosbags')}, mcap {version('mcap')}, "
+          f"node row on the {args.executor} executor")
     print(
         f"  {n} messages ({args.periods} periods x {len(topics.ALL_TOPICS)} contract topics), {mb:.2f} MB of CDR "
         f"({mb * 1e6 / n:.0f} B mean); best of {args.repeats} (node: {max(1, args.repeats // 2)}); bags in {tempfile.gettempdir()}"
     )
     print()
-    print(f"  {'storage':<8} {'writer':<22} {'msgs/s':>10} {'MB/s':>8} {'µs/msg':>8} {'(median)':>9} {'ratio to baseline':>18}")
+    print(f"  {'storage':<8} {'writer':<22} {'msgs/s':>8} {'MB/s':>6} {'µs/msg':>7} {'(median)':>9} {'speed/base':>10} "
+          f"{'speed/prev':>10} {'bag MB':>7} {'size/prev':>9}")
     for storage, rows in results["rows"].items():
-        base = min(rows["baseline"])
-        for key, label in (("baseline", "rosbags Writer loop"), ("core", "BagRecorder.write"), ("node", "RecorderNode (DDS)")):
-            wall = min(rows[key])
+        table = rows["table"]
+        base, prev = min(table["baseline"]["wall_s"]), min(table["previous"]["wall_s"])
+        for row in table.values():
+            wall = min(row["wall_s"])
             print(
-                f"  {storage:<8} {label:<22} {n / wall:>10.0f} {mb / wall:>8.1f} {wall / n * 1e6:>8.1f} "
-                f"{statistics.median(rows[key]) / n * 1e6:>9.1f} {base / wall:>18.2f}"
+                f"  {storage:<8} {row['label']:<22} {n / wall:>8.0f} {mb / wall:>6.1f} {wall / n * 1e6:>7.1f} "
+                f"{statistics.median(row['wall_s']) / n * 1e6:>9.1f} {base / wall:>10.2f} {prev / wall:>10.2f} "
+                f"{row['bytes'] / 1e6:>7.2f} {row['bytes'] / table['previous']['bytes']:>9.3f}"
             )
         print(f"  {storage:<8} periodic flush (commit + metadata.yaml), one message pending: {rows['flush_ms']:.2f} ms")
     print()
-    print("  ratio = baseline wall time / row wall time (1.00 = as fast as rosbags' own loop; 0.5 = half as fast)")
+    print("  speed/base, speed/prev = wall time of the rosbags loop / of the previous recorder, over the row's (1.00 = as fast)")
+    print("  size/prev = the row's bag over the previous recorder's (uncompressed MCAP chunks; sqlite3 is never compressed)")
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
     return 0

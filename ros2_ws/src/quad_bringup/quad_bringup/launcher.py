@@ -283,7 +283,10 @@ class Launch:
         """Stop every process still running (SIGINT, SIGTERM, SIGKILL), release the domain.
 
         Nodes that finish by themselves get a grace time first, unless the launch
-        was interrupted or failed.
+        was interrupted or failed. A node whose ``closing_file`` parameter names a
+        file that exists (the recorder, while it closes its bag) is never signalled
+        then: each step first waits for that file to go, up to a generous bound
+        (then it says so and goes on).
         """
         primary = self.processes.get(self.primary)
         if self._stop_signal is None and self.aborted is None and not self.timed_out and primary is not None and primary.poll() == 0:
@@ -291,7 +294,28 @@ class Launch:
             deadline = time.monotonic() + _STOP_GRACE_S
             while time.monotonic() < deadline and any(p.poll() is None for p in draining):
                 time.sleep(0.02)
+        # -- closing nodes (recorder): bounded wait before any signal; a close takes well under a
+        # second, the bound is for a recorder stuck in it (a full disk), which SIGKILL then ends.
+        close_wait_s = 120.0
+        closing_files = {
+            n.name: Path(n.parameters["closing_file"]) for n in self.nodes
+            if n.parameters.get("closing_file") and n.name in self.processes
+        }
+
+        def closing() -> list[str]:
+            return [name for name, f in closing_files.items() if self.processes[name].poll() is None and f.exists()]
+
+        def await_closes() -> None:
+            deadline = time.monotonic() + close_wait_s
+            while closing() and time.monotonic() < deadline:
+                time.sleep(0.02)
+            for name in closing():
+                marker = closing_files.pop(name)  # waited for once: from now on it is stopped like the others
+                print(f"launcher: node '{name}' still closing after {close_wait_s:.0f} s ({marker} exists); "
+                      f"stopping it anyway (see {self._log(name)})", file=sys.stderr)
+        # -- end of the closing-node wait
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            await_closes()
             running = [p for p in self.processes.values() if p.poll() is None]
             if not running:
                 break

@@ -4,10 +4,21 @@
 :data:`quad_msgs_py.topics.ALL_TOPICS` (and any ``extra_topics``) with
 ``raw=True`` and hands the CDR bytes unchanged to the ROS-free
 :class:`~quad_bringup.recording.BagRecorder` (MCAP by default, sqlite3 on
-request): no deserialisation on the hot path. Each contract message is written
-at its own stamp (``header.stamp``, or the clock value for ``/clock``): every
-contract message begins with one, so the bag's time axis is simulated time and
-two runs of one scenario give identical bags.
+request; chunks compressed with ``compression``, zstd by default): no
+deserialisation on the hot path. Each contract message is written at its own
+stamp (``header.stamp``, or the clock value for ``/clock``): every contract
+message begins with one, so the bag's time axis is simulated time and two runs
+of one scenario give the same flight streams.
+
+It also records ``/rosout`` (``rcl_interfaces/msg/Log``, every node's log,
+subscribed transient-local as rcl offers it, so lines logged before the
+recorder matched are kept too). A log's own stamp is the logging node's wall
+clock, so it is written at the newest simulated stamp the recorder has written
+when the line arrives (0 before the first): the bag's time axis stays simulated
+time, and each line sits where the bag was when it came, at or a little before
+the flight time it was logged at (the bag follows the simulator by up to its
+``max_recorder_lag_s``, 2 simulated s; quadft's nodes name the simulated time in
+their lines). The message itself keeps its wall-clock stamp.
 
 Run alone, ``python -m quad_bringup.recorder --ros-args -p output:=BAG``
 records until SIGINT or SIGTERM, then closes the bag properly. Under the
@@ -16,6 +27,13 @@ and the streams have gone quiet. The bag is committed every ``flush_period_s``
 wall seconds, so a hard kill loses at most the messages of the last period
 (see :mod:`quad_bringup.recording`; :func:`~quad_bringup.recording.recover_bag`
 makes a killed MCAP bag readable).
+
+Signals: SIGINT and SIGTERM both ask it to stop (neither raises
+KeyboardInterrupt in it: rclpy's handler shuts the context down and the spin
+ends), and while it closes the bag both are held until the bag is complete. A
+``closing_file`` exists while the bag is being closed, so that a launcher can
+wait for the close instead of signalling (or killing) a recorder in the middle
+of it.
 
 Every 20 ms of wall time it publishes how far the bag has got
 (:data:`quad_msgs_py.topics.RECORDER_PROGRESS`: the stamp of the last sensor
@@ -27,8 +45,10 @@ another process and the bag lost its tail.
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -37,7 +57,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from quad_bringup.recording import BagRecorder, RecorderError, recover_bag, stamp_ns_of
+from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, STORAGES, BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.runtime import run_node
@@ -49,6 +69,14 @@ _QUIET_S = 0.5  # wall time without a message after the simulator's end before c
 _GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
 _PROGRESS_PERIOD_S = 0.02  # wall time between progress messages: a simulator held by max_recorder_lag_s waits at most this long past the catch-up
 _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
+
+#: Every node's log (rcl publishes it: reliable, transient local, keep last 1000, lifespan 10 s; the
+#: bag's offered QoS is this profile's, which has no lifespan).
+ROSOUT = topics.Topic(
+    "/rosout", "rcl_interfaces/msg/Log", topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.TRANSIENT_LOCAL, 1000),
+    "every node (rcl)", "on each log line", "-",
+    "stamp = the logging node's wall clock; written at the newest simulated stamp in the bag when it arrives",
+)
 
 
 def extra_topic(spec: str) -> topics.Topic:
@@ -72,7 +100,15 @@ class RecorderNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         fixed = {"read_only": True}
         self.declare_parameter("output", "", ParameterDescriptor(description="bag directory to create", **fixed))
-        self.declare_parameter("storage", "mcap", ParameterDescriptor(description="mcap | sqlite3", **fixed))
+        self.declare_parameter("storage", "mcap", ParameterDescriptor(description=" | ".join(STORAGES), **fixed))
+        self.declare_parameter(
+            "compression", "",
+            ParameterDescriptor(
+                description=f"MCAP chunk compression, {' | '.join(COMPRESSIONS)} (empty: {DEFAULT_COMPRESSION['mcap']} for mcap; "
+                "sqlite3 bags are stored uncompressed)", **fixed,
+            ),
+        )
+        self.declare_parameter("closing_file", "", ParameterDescriptor(description="file that exists while the bag is being closed (for a launcher: do not signal the recorder then)", **fixed))
         self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", **fixed))
         self.declare_parameter("expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", **fixed))
         self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", **fixed))
@@ -88,7 +124,7 @@ class RecorderNode(Node):
         if not output:
             raise RecorderError(f"{NODE_NAME}: parameter 'output' (bag directory) is required")
         extras = [extra_topic(s) for s in self.get_parameter("extra_topics").value if s]
-        recorded = [*topics.ALL_TOPICS, *extras]
+        recorded = [*topics.ALL_TOPICS, ROSOUT, *extras]
         names = [t.name for t in recorded]
         doubled = sorted({n for n in names if names.count(n) > 1})
         if doubled:
@@ -98,11 +134,16 @@ class RecorderNode(Node):
         if unknown:
             raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not recorded topics")
         classes = {t.name: _message_class(t.type_name) for t in recorded}
-        self.bag = BagRecorder(output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=recorded)
+        self.bag = BagRecorder(
+            output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=recorded,
+            compression=self.get_parameter("compression").value or None,
+        )
+        self._closing_file = self.get_parameter("closing_file").value
+        self._newest_ns = 0  # the newest simulated stamp written: where /rosout lines go
         contract = {t.name for t in topics.ALL_TOPICS}
         self._recorded = {}
         for topic in recorded:
-            write = self._write if topic.name in contract else self._write_on_arrival
+            write = self._write if topic.name in contract else self._write_log if topic is ROSOUT else self._write_on_arrival
             self._recorded[topic.name] = intra_process.create_subscription(
                 self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True
             )
@@ -126,17 +167,24 @@ class RecorderNode(Node):
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:
             self._ready_timer = self.create_timer(0.02, self._check_ready, clock=steady)
-        self.get_logger().info(f"recording {len(recorded)} topics to {output} ({self.bag.storage})")
+        self.get_logger().info(f"recording {len(recorded)} topics to {output} ({self.bag.storage}, compression {self.bag.compression})")
 
     def _write(self, topic: str, raw: bytes) -> None:
         try:
             stamp = self.bag.write(topic, raw)
             if topic in self._last_stamp:
                 self._last_stamp[topic] = stamp
+            if stamp > self._newest_ns:
+                self._newest_ns = stamp
         except RecorderError as exc:  # not from a contract publisher: keep it, at its arrival time
             self.get_logger().warning(f"{topic}: {exc}; written at its arrival time", throttle_duration_sec=5.0)
             self.bag.write(topic, raw, self.get_clock().now().nanoseconds)
         self._last_write = time.monotonic()
+
+    def _write_log(self, topic: str, raw: bytes) -> None:
+        # Not counted as stream activity (_last_write): a node logging on after the flight
+        # must not keep the recorder from closing.
+        self.bag.write(topic, raw, self._newest_ns)
 
     def _publish_progress(self) -> None:
         # The sensor stream stands for all: the wait-set executor takes one message per
@@ -185,9 +233,30 @@ class RecorderNode(Node):
             self.get_logger().info(f"all {len(self._expected)} expected topics matched; ready")
 
     def destroy_node(self) -> None:
-        self.bag.close()
-        self.get_logger().info(f"closed {self.bag.path}: {sum(self.bag.counts.values())} messages")
-        super().destroy_node()
+        try:
+            with _existing(self._closing_file):
+                self.bag.close()
+            held = self.bag.held_signals
+            names = ", ".join(f"{signal.Signals(s).name} x{held.count(s)}" for s in dict.fromkeys(held))
+            self.get_logger().info(
+                f"closed {self.bag.path}: {sum(self.bag.counts.values())} messages" + (f" (held during the close: {names})" if held else "")
+            )
+        finally:
+            super().destroy_node()
+
+
+@contextmanager
+def _existing(path: str):
+    """The file `path` (if any) exists for the duration of the block."""
+    if not path:
+        yield
+        return
+    marker = Path(path)
+    marker.touch()
+    try:
+        yield
+    finally:
+        marker.unlink(missing_ok=True)
 
 
 def _message_class(type_name: str):
@@ -201,8 +270,20 @@ def _message_class(type_name: str):
 NODE_CLASS = RecorderNode
 
 
+def _stop_requested(_signum, _frame) -> None:
+    """SIGINT / SIGTERM in the recorder process: nothing to do here, and no KeyboardInterrupt.
+
+    rclpy's own handler, which calls this one, shuts the context down, which ends
+    the spin; then the bag is closed. A KeyboardInterrupt instead would surface
+    wherever the main thread is, possibly between the end of the spin and the close
+    (the bag is then never closed) or inside it.
+    """
+
+
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``python -m quad_bringup.recorder``)."""
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _stop_requested)  # before rclpy.init, which chains its handlers to these
     # The wait-set executor, not the events executor: under load the events executor
     # was seen to leave samples in a reader's cache undispatched (a bag of a 1 s
     # flight stopped at 0.4 s while the writer had every sample acknowledged). The

@@ -1,23 +1,34 @@
-"""Bag recording core (no ROS): rosbag2 bags through rosbags, flushed as they grow, recoverable after a hard kill.
+"""Bag recording core (no ROS): rosbag2 Jazzy bags, committed as they grow, recoverable after a hard kill.
 
-:class:`BagRecorder` writes serialized CDR messages to a rosbag2 bag (metadata
-version 9, as ROS 2 Jazzy writes it; MCAP by default, sqlite3 on request) with
-one connection per topic, its type, message definition, type hash and offered
-QoS. :func:`recover_bag` rebuilds a complete bag from what a killed recorder
-left on disk. ``quad recover BAG`` (``python -m quad_bringup.recording BAG``) runs it.
+:class:`BagRecorder` writes serialized CDR messages to a rosbag2 bag as ROS 2
+Jazzy writes it (``metadata.yaml`` version 9, one connection per topic with its
+type, message definition, RIHS01 type hash and offered QoS): MCAP by default,
+sqlite3 on request. :func:`recover_bag` rebuilds a complete bag from what a
+killed recorder left on disk. ``quad recover BAG`` (``python -m
+quad_bringup.recording BAG``) runs it.
+
+Storage
+-------
+MCAP files are written with the ``mcap`` package (foxglove's reference Python
+writer): ``ros2`` profile, ``ros2msg`` schemas, ``cdr`` channels whose metadata
+carry ``offered_qos_profiles`` and ``topic_type_hash`` (as rosbag2's MCAP plugin
+writes them), chunks compressed with zstd (default), lz4 or not at all, and
+every CRC on: each chunk's (of its uncompressed records), the data section's
+(in the Data End record) and the summary's (in the footer). A ``rosbag2``
+metadata record holds the bag's metadata, as rosbag2 writes it. sqlite3 bags
+(rosbag2 schema 4, with message definitions) are written through Python's own
+``sqlite3`` module and are not compressed.
 
 Durability
 ----------
-rosbags' writers keep data in memory until ``close``: the MCAP writer holds the
-current chunk (up to 1 MiB) in memory and writes the summary, the footer and
-``metadata.yaml`` only on close; the sqlite3 writer keeps one transaction open
-for the whole bag. So :meth:`BagRecorder.flush` *commits*: it ends the MCAP
-chunk and hands it to the kernel (write + flush, no fsync), or commits the
-sqlite3 transaction, and rewrites ``metadata.yaml`` (atomically, marked
-``custom_data: {quadft_recording: in_progress}``). A commit also happens by
-itself once ``flush_bytes`` of messages are pending, which keeps MCAP chunks
-under rosbags' own 1 MiB limit and sqlite3 transactions under SQLite's default
-2 MB page cache (beyond which SQLite writes uncommitted pages into the file).
+Messages are buffered in memory until a *commit*: :meth:`BagRecorder.flush`
+ends the MCAP chunk and hands it to the kernel (``mcap.writer.Writer.flush``:
+write + flush, no fsync), or commits the sqlite3 transaction, and rewrites
+``metadata.yaml`` (atomically, marked ``custom_data: {quadft_recording:
+in_progress}``). A commit also happens by itself once ``flush_bytes`` of
+messages are pending, which bounds the chunk (and the memory it takes) and
+keeps sqlite3 transactions under SQLite's default 2 MB page cache (beyond which
+SQLite writes uncommitted pages into the file).
 
 A hard kill (SIGKILL, OOM) therefore loses the messages written since the last
 commit: less than ``flush_bytes`` of them, and no more than one flush period of
@@ -28,17 +39,27 @@ plus whatever the process had received but not yet written. What it leaves behin
   data by one flush period; the messages are exact). Killed in the middle of a
   commit, the database has a hot journal that only a writing SQLite connection
   rolls back; :func:`recover_bag` does that.
-- MCAP: complete chunks but no summary and no footer, which rosbags' reader
-  refuses (it needs the footer); :func:`recover_bag` scans the complete
-  chunks and writes a fresh, indexed bag.
+- MCAP: complete chunks but no summary and no footer, which readers refuse;
+  :func:`recover_bag` reads the complete chunks (checking their CRCs) and
+  writes a fresh, indexed bag.
 
 Nothing here calls fsync (sqlite3 runs with ``synchronous = OFF``, its journal
 on disk): the committed data survive the recorder's death, not an OS crash or a
 power loss.
 
-The commits reach into rosbags' storage writers (``McapWriter.chunk`` /
-``close_chunk`` / ``bio``, ``Sqlite3Writer.conn``), which rosbags does not
-expose otherwise; requirements pin rosbags 0.11.9.
+Signals
+-------
+:meth:`BagRecorder.close` holds SIGINT and SIGTERM while it writes the summary,
+the footer and the final ``metadata.yaml`` (:func:`signals_held`): a signal
+then is delivered once the bag is complete, so it can never leave a bag
+half-closed (a KeyboardInterrupt raised inside the close did, twice in nine
+loaded runs).
+
+Memory
+------
+What stays in memory as a bag grows: the current chunk (at most
+``flush_bytes``), and one index entry per chunk for the summary (a few hundred
+bytes per chunk, i.e. per commit); nothing per message.
 """
 
 from __future__ import annotations
@@ -46,31 +67,47 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import signal
 import sqlite3
 import struct
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator, Sequence
-from io import BytesIO
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from importlib.metadata import version
 from pathlib import Path
-from typing import BinaryIO, NamedTuple
+from typing import NamedTuple, Protocol
 
 import yaml
+import zstandard
+from mcap.exceptions import InvalidMagic, McapError
+from mcap.records import Channel, DataEnd, Footer, Message, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos
-from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer
-from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
-from rosbags.rosbag2.storage_mcap import decompress
+from rosbags.rosbag2 import Reader
 
 from quad_msgs_py.bag import jazzy_typestore, offered_qos
 from quad_msgs_py.cdr import peek_stamp_ns
 from quad_msgs_py.topics import ALL_TOPICS, Topic
 
-STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+STORAGES = ("mcap", "sqlite3")
 SUFFIXES = {"mcap": ".mcap", "sqlite3": ".db3"}
+COMPRESSIONS = ("zstd", "lz4", "none")
+#: Chunk compression when none is asked for: zstd for MCAP; sqlite3 bags are not compressed.
+DEFAULT_COMPRESSION = {"mcap": "zstd", "sqlite3": "none"}
 STATE_KEY = "quadft_recording"  # custom_data key: in_progress | complete | recovered
 DEFAULT_FLUSH_BYTES = 512 * 1024
+METADATA_VERSION = 9  # rosbag2 Jazzy
+ROS_DISTRO = "jazzy"
 _RECORD_OVERHEAD = 31  # bytes of an MCAP message record besides the message: opcode, length, ids, two times
+_NO_AUTOMATIC_CHUNKS = 2**62  # the mcap writer's chunk size: chunks end on our commits only
+_MCAP_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 _BAG_FILES = ("metadata.yaml", "metadata.yaml.tmp", "*.mcap", "*.db3", "*.db3-journal")
+_HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class RecorderError(ValueError):
@@ -85,6 +122,213 @@ def stamp_ns_of(raw: bytes) -> int:
     return stamp
 
 
+@contextmanager
+def signals_held() -> Iterator[list[int]]:
+    """Hold SIGINT and SIGTERM for the duration of the block, then deliver them.
+
+    Yields the list of the signals held so far. On leaving, the handlers that
+    were in place are put back (at the Python level: a C-level handler installed
+    behind Python's back, such as rclpy's, is replaced by the Python handler it
+    chains to) and each held signal is raised once, in order, so the program
+    sees it after the block: a KeyboardInterrupt, a launcher's stop request.
+    Off the main thread nothing is held: Python runs its signal handlers in the
+    main thread only, so none raises inside the block there (a signal left to
+    its default action, SIGTERM without a handler, still ends the process).
+    """
+    held: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield held
+        return
+    previous = {s: signal.signal(s, lambda signum, _frame: held.append(signum)) for s in _HELD_SIGNALS}
+    try:
+        yield held
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        for s in dict.fromkeys(held):
+            signal.raise_signal(s)
+
+
+# -- what a bag holds per topic --------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Connection:
+    """One topic of a bag as rosbag2 describes it.
+
+    Attributes
+    ----------
+    topic : str
+        Topic name.
+    msgtype : str
+        ROS 2 interface name, e.g. ``nav_msgs/msg/Odometry``.
+    msgdef : str
+        Its message definition with every dependency (``ros2msg`` text).
+    digest : str
+        RIHS01 type description hash.
+    qos : str
+        Offered QoS profiles, as rosbag2 Jazzy serialises them (metadata version 9: a YAML list).
+    """
+
+    topic: str
+    msgtype: str
+    msgdef: str
+    digest: str
+    qos: str
+
+    @classmethod
+    def of(cls, topic: Topic) -> Connection:
+        """The connection of `topic` (a type of the Jazzy type store), its QoS as offered."""
+        store = jazzy_typestore()
+        msgdef, _ = store.generate_msgdef(topic.type_name, ros_version=2)
+        return cls(topic.name, topic.type_name, msgdef, store.hash_rihs01(topic.type_name), _qos_yaml([offered_qos(topic)]))
+
+
+def _qos_yaml(profiles: Sequence[Qos]) -> str:
+    """QoS profiles as rosbag2 Jazzy writes ``offered_qos_profiles`` (metadata version 9: a YAML list, enum names)."""
+    duration = lambda t: {"sec": t.sec, "nsec": t.nsec}  # noqa: E731
+    listed = [
+        {
+            "history": q.history.name.lower(),
+            "depth": q.depth,
+            "reliability": q.reliability.name.lower(),
+            "durability": q.durability.name.lower(),
+            "deadline": duration(q.deadline),
+            "lifespan": duration(q.lifespan),
+            "liveliness": q.liveliness.name.lower(),
+            "liveliness_lease_duration": duration(q.liveliness_lease_duration),
+            "avoid_ros_namespace_conventions": q.avoid_ros_namespace_conventions,
+        }
+        for q in profiles
+    ]
+    return yaml.dump(listed, Dumper=_Dumper, sort_keys=False).strip()
+
+
+_Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+# -- the two storage files -------------------------------------------------------------
+
+
+class _StorageFile(Protocol):
+    """The data file of a bag: connections, messages, commits, close."""
+
+    path: Path
+
+    def add(self, connection: Connection) -> int: ...
+    def write(self, cid: int, stamp_ns: int, raw: bytes) -> None: ...
+    def commit(self) -> None: ...
+    def close(self, metadata: str) -> None: ...
+    def abort(self) -> None: ...
+
+
+class _McapFile:
+    """An MCAP file (ros2 profile) written with the ``mcap`` package; chunks end on :meth:`commit` only."""
+
+    def __init__(self, path: Path, compression: str) -> None:
+        self.path = path
+        self._file = path.open("xb")
+        self._writer = McapWriter(
+            self._file, chunk_size=_NO_AUTOMATIC_CHUNKS, compression=_MCAP_COMPRESSION[compression],
+            enable_crcs=True, enable_data_crcs=True,
+        )
+        self._writer.start(profile="ros2", library=f"quadft recorder, mcap-python {version('mcap')}")
+        self._schemas: dict[str, int] = {}
+
+    def add(self, connection: Connection) -> int:
+        schema = self._schemas.get(connection.msgtype)
+        if schema is None:
+            schema = self._schemas[connection.msgtype] = self._writer.register_schema(
+                connection.msgtype, "ros2msg", connection.msgdef.encode()
+            )
+        metadata = {"offered_qos_profiles": connection.qos, "topic_type_hash": connection.digest}
+        return self._writer.register_channel(connection.topic, "cdr", schema, metadata)
+
+    def write(self, cid: int, stamp_ns: int, raw: bytes) -> None:
+        self._writer.add_message(cid, log_time=stamp_ns, data=raw, publish_time=stamp_ns)
+
+    def commit(self) -> None:
+        self._writer.flush()  # ends the chunk, writes it and its message indexes, flushes the file
+
+    def close(self, metadata: str) -> None:
+        self._writer.flush()
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": metadata})
+        self._writer.finish()
+        self._file.close()
+
+    def abort(self) -> None:
+        self._file.close()
+
+
+class _Sqlite3File:
+    """A rosbag2 sqlite3 database (schema version 4, with message definitions), one transaction per commit."""
+
+    _SCHEMA = """
+    CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);
+    CREATE TABLE metadata(id INTEGER PRIMARY KEY, metadata_version INTEGER NOT NULL, metadata TEXT NOT NULL);
+    CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, serialization_format TEXT NOT NULL,
+                        offered_qos_profiles TEXT NOT NULL, type_description_hash TEXT NOT NULL);
+    CREATE TABLE message_definitions(id INTEGER PRIMARY KEY, topic_type TEXT NOT NULL, encoding TEXT NOT NULL,
+                                     encoded_message_definition TEXT NOT NULL, type_description_hash TEXT NOT NULL);
+    CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, data BLOB NOT NULL);
+    CREATE INDEX timestamp_idx ON messages (timestamp ASC);
+    """
+
+    def __init__(self, path: Path, compression: str) -> None:
+        self.path = path
+        self._conn = sqlite3.connect(path)
+        # Commits hand the pages to the kernel without fsync, as MCAP chunks are: that
+        # survives the death of the process (the journal is written before the pages),
+        # not an OS crash. SQLite's default (FULL) would fsync twice per commit.
+        self._conn.execute("PRAGMA synchronous = OFF")
+        self._conn.executescript(self._SCHEMA)
+        self._conn.execute("INSERT INTO schema (schema_version, ros_distro) VALUES (4, ?)", (ROS_DISTRO,))
+        self._types: set[str] = set()
+        self._topics = 0
+
+    def add(self, connection: Connection) -> int:
+        if connection.msgtype not in self._types:
+            self._types.add(connection.msgtype)
+            self._conn.execute(
+                "INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, type_description_hash)"
+                " VALUES (?, 'ros2msg', ?, ?)",
+                (connection.msgtype, connection.msgdef, connection.digest),
+            )
+        self._topics += 1
+        self._conn.execute(
+            "INSERT INTO topics VALUES (?, ?, ?, 'cdr', ?, ?)",
+            (self._topics, connection.topic, connection.msgtype, connection.qos, connection.digest),
+        )
+        return self._topics
+
+    def write(self, cid: int, stamp_ns: int, raw: bytes) -> None:
+        self._conn.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)", (cid, stamp_ns, raw))
+
+    def commit(self) -> None:
+        self._conn.commit()
+
+    def close(self, metadata: str) -> None:
+        self._conn.execute("INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)", (METADATA_VERSION, metadata))
+        self._conn.commit()
+        self._conn.close()
+
+    def abort(self) -> None:
+        self._conn.close()
+
+
+def _compression_for(path: Path, storage: str, compression: str | None) -> str:
+    """The compression to write `storage` with (None: its default); a RecorderError for what does not fit."""
+    if storage not in STORAGES:
+        raise RecorderError(f"{path}: storage {storage!r}: expected one of {list(STORAGES)}")
+    chosen = DEFAULT_COMPRESSION[storage] if compression is None else compression
+    if chosen not in COMPRESSIONS:
+        raise RecorderError(f"{path}: compression {chosen!r}: expected one of {list(COMPRESSIONS)}")
+    if storage == "sqlite3" and chosen != "none":
+        raise RecorderError(f"{path}: compression {chosen!r}: sqlite3 bags are stored uncompressed (use 'none', or storage mcap)")
+    return chosen
+
+
 def _remove_bag(path: Path) -> None:
     """Delete the bag directory `path`, refusing anything that holds more than bag files."""
     if not path.is_dir():
@@ -97,24 +341,100 @@ def _remove_bag(path: Path) -> None:
 
 
 def _prepare_target(path: Path, overwrite: bool) -> None:
-    """Make room for a new bag at `path`: refuse an existing one unless `overwrite`; create the parent."""
+    """Make room for a new bag at `path`: refuse an existing one unless `overwrite`."""
     if path.exists():
         if not overwrite:
             raise RecorderError(f"{path}: a bag already exists there (set overwrite to replace it)")
         _remove_bag(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise RecorderError(f"{path}: cannot create the bag: {exc}") from None
 
 
-def _open_writer(path: Path, storage: str) -> Writer:
-    writer = Writer(path, version=9, storage_plugin=STORAGES[storage])
-    try:
-        writer.open()
-    except OSError as exc:
-        raise RecorderError(f"{path}: cannot create the bag: {exc}") from None
-    return writer
+# -- a bag being written ---------------------------------------------------------------
+
+
+class _BagWriter:
+    """A bag being written: its directory, data file, connections, counts and time span, and ``metadata.yaml``."""
+
+    def __init__(self, path: Path, storage: str, compression: str) -> None:
+        self.path, self.storage = path, storage
+        try:
+            path.mkdir(parents=True)
+            data = path / f"{path.name}{SUFFIXES[storage]}"
+            self.file: _StorageFile = _McapFile(data, compression) if storage == "mcap" else _Sqlite3File(data, compression)
+        except (OSError, sqlite3.Error) as exc:
+            raise RecorderError(f"{path}: cannot create the bag: {exc}") from None
+        self.connections: list[Connection] = []
+        self.counts: list[int] = []
+        self.start_ns, self.end_ns = 2**63 - 1, 0  # as rosbag2 has them for a bag without messages
+        self._ids: list[int] = []
+        self._qos: list[list] = []
+
+    def add(self, connection: Connection) -> int:
+        """Add a connection; returns its index for :meth:`write`."""
+        self._ids.append(self.file.add(connection))
+        self.connections.append(connection)
+        self.counts.append(0)
+        self._qos.append(yaml.load(connection.qos, Loader=_Loader) or [])
+        return len(self.connections) - 1
+
+    def write(self, index: int, stamp_ns: int, raw: bytes) -> None:
+        self.file.write(self._ids[index], stamp_ns, raw)
+        self.counts[index] += 1
+        if stamp_ns < self.start_ns:
+            self.start_ns = stamp_ns
+        if stamp_ns > self.end_ns:
+            self.end_ns = stamp_ns
+
+    def info(self, state: str) -> dict:
+        """The ``rosbag2_bagfile_information`` of the bag so far (what ``ros2 bag info`` reads)."""
+        count = sum(self.counts)
+        duration = max(0, self.end_ns - self.start_ns)
+        name = self.file.path.name
+        return {
+            "version": METADATA_VERSION,
+            "storage_identifier": self.storage,
+            "relative_file_paths": [name],
+            "duration": {"nanoseconds": duration},
+            "starting_time": {"nanoseconds_since_epoch": self.start_ns},
+            "message_count": count,
+            "topics_with_message_count": [
+                {
+                    "topic_metadata": {
+                        "name": c.topic,
+                        "type": c.msgtype,
+                        "serialization_format": "cdr",
+                        "offered_qos_profiles": qos,
+                        "type_description_hash": c.digest,
+                    },
+                    "message_count": n,
+                }
+                for c, qos, n in zip(self.connections, self._qos, self.counts)
+            ],
+            "compression_format": "",  # MCAP chunk compression is the storage's own, not rosbag2's file/message mode
+            "compression_mode": "",
+            "files": [
+                {
+                    "path": name,
+                    "starting_time": {"nanoseconds_since_epoch": self.start_ns},
+                    "duration": {"nanoseconds": duration},
+                    "message_count": count,
+                }
+            ],
+            "custom_data": {STATE_KEY: state},
+            "ros_distro": ROS_DISTRO,
+        }
+
+    def write_metadata(self, state: str, info: dict | None = None) -> None:
+        """Rewrite ``metadata.yaml`` atomically (with `info`, else the bag's :meth:`info` now)."""
+        text = yaml.dump({"rosbag2_bagfile_information": info or self.info(state)}, Dumper=_Dumper, sort_keys=False)
+        tmp = self.path / "metadata.yaml.tmp"
+        tmp.write_text(text, "utf8")
+        os.replace(tmp, self.path / "metadata.yaml")
+
+    def close(self, state: str) -> None:
+        """Finish the data file (summary and footer, the bag's metadata in it too), then ``metadata.yaml``."""
+        info = self.info(state)
+        self.file.close(yaml.dump(info, Dumper=_Dumper, sort_keys=False))
+        self.write_metadata(state, info)
 
 
 class BagRecorder:
@@ -135,6 +455,9 @@ class BagRecorder:
     flush_bytes : int
         Commit once this many bytes of messages (with their MCAP record
         headers) are pending [bytes].
+    compression : str, optional
+        MCAP chunk compression: ``"zstd"``, ``"lz4"`` or ``"none"`` (default:
+        :data:`DEFAULT_COMPRESSION` of the storage; sqlite3 takes ``"none"`` only).
 
     Attributes
     ----------
@@ -142,6 +465,8 @@ class BagRecorder:
         Messages written per topic.
     pending : int
         Messages written since the last commit (what a hard kill would lose now).
+    held_signals : tuple of int
+        SIGINT / SIGTERM that arrived during :meth:`close` (held, then delivered).
     """
 
     def __init__(
@@ -152,11 +477,11 @@ class BagRecorder:
         *,
         topics: Sequence[Topic] = ALL_TOPICS,
         flush_bytes: int = DEFAULT_FLUSH_BYTES,
+        compression: str | None = None,
     ) -> None:
         self.path = Path(path)
         self.storage = storage
-        if storage not in STORAGES:
-            raise RecorderError(f"recorder storage {storage!r}: expected one of {sorted(STORAGES)}")
+        self.compression = _compression_for(self.path, storage, compression)
         store = jazzy_typestore()
         unknown = sorted(t.type_name for t in topics if t.type_name not in store.fielddefs)
         if unknown:
@@ -164,24 +489,17 @@ class BagRecorder:
         if flush_bytes <= 0:
             raise RecorderError(f"{self.path}: flush_bytes = {flush_bytes}: expected > 0")
         _prepare_target(self.path, overwrite)
-        self._writer = _open_writer(self.path, storage)
-        self._connections = {
-            t.name: self._writer.add_connection(t.name, t.type_name, typestore=store, offered_qos_profiles=[offered_qos(t)])
-            for t in topics
-        }
+        self._bag = _BagWriter(self.path, storage, self.compression)
+        self._index = {t.name: self._bag.add(Connection.of(t)) for t in topics}
         self.counts = {t.name: 0 for t in topics}
         self.flush_bytes = flush_bytes
         self.pending = 0
+        self.held_signals: tuple[int, ...] = ()
         self._pending_bytes = 0
         self._unlisted = 0  # messages not yet counted in metadata.yaml
         self._open = True
         self._commit()
-        if storage == "sqlite3":
-            # Commits hand the pages to the kernel without fsync, as MCAP chunks are: that
-            # survives the death of the process (the journal is written before the pages),
-            # not an OS crash. rosbags' default (FULL) would fsync twice per commit.
-            self._writer.storage.conn.execute("PRAGMA synchronous = OFF")
-        self._write_metadata("in_progress")
+        self._bag.write_metadata("in_progress")
 
     def write(self, topic: str, raw: bytes, stamp_ns: int | None = None) -> int:
         """Append one serialized message of `topic`; returns its bag time [ns].
@@ -196,7 +514,7 @@ class BagRecorder:
             Bag time [ns]; by default the message's own leading stamp (simulated time).
         """
         stamp = stamp_ns_of(raw) if stamp_ns is None else stamp_ns
-        self._writer.write(self._connections[topic], stamp, raw)
+        self._bag.write(self._index[topic], stamp, raw)
         self.counts[topic] += 1
         self.pending += 1
         self._unlisted += 1
@@ -209,87 +527,32 @@ class BagRecorder:
         """Commit the pending messages and rewrite ``metadata.yaml``; a no-op when nothing is new."""
         if self._open and self._unlisted:
             self._commit()
-            self._write_metadata("in_progress")
+            self._bag.write_metadata("in_progress")
             self._unlisted = 0
 
     def close(self) -> None:
-        """Finish the bag (index, summary, final ``metadata.yaml``); idempotent."""
-        if self._open:
-            self._open = False
-            self._writer.set_custom_data(STATE_KEY, "complete")
-            self._writer.close()
-            self.pending = 0
+        """Finish the bag (index, summary, final ``metadata.yaml``); idempotent.
+
+        SIGINT and SIGTERM arriving meanwhile are held until the bag is complete
+        (:func:`signals_held`), and listed in :attr:`held_signals`.
+        """
+        if not self._open:
+            return
+        with signals_held() as held:
+            try:
+                self._bag.close("complete")
+            finally:
+                self._open = False
+                self.pending = 0
+                self.held_signals = tuple(held)
 
     def _commit(self) -> None:
-        storage = self._writer.storage
-        if self.storage == "mcap":
-            if storage.chunk.msgs:  # the schemas and channels stay with the first messages
-                storage.close_chunk()
-            storage.bio.flush()
-        else:
-            storage.conn.commit()
+        self._bag.file.commit()
         self.pending = 0
         self._pending_bytes = 0
 
-    def _write_metadata(self, state: str) -> None:
-        """``metadata.yaml`` as rosbags' ``Writer.close`` writes it, for the messages so far."""
-        w = self._writer
-        count = sum(w.counts.values())
-        duration = max(0, w.max_timestamp - w.min_timestamp)
-        name = w.storage.path.name
-        info = {
-            "version": w.version,
-            "storage_identifier": self.storage,
-            "relative_file_paths": [name],
-            "duration": {"nanoseconds": duration},
-            "starting_time": {"nanoseconds_since_epoch": w.min_timestamp},
-            "message_count": count,
-            "topics_with_message_count": [
-                {
-                    "topic_metadata": {
-                        "name": c.topic,
-                        "type": c.msgtype,
-                        "serialization_format": c.ext.serialization_format,
-                        "offered_qos_profiles": dump_qos_v9(c.ext.offered_qos_profiles),
-                        "type_description_hash": c.digest,
-                    },
-                    "message_count": w.counts[c.id],
-                }
-                for c in w.connections
-            ],
-            "compression_format": "",
-            "compression_mode": "",
-            "files": [
-                {
-                    "path": name,
-                    "starting_time": {"nanoseconds_since_epoch": w.min_timestamp},
-                    "duration": {"nanoseconds": duration},
-                    "message_count": count,
-                }
-            ],
-            "custom_data": {STATE_KEY: state},
-            "ros_distro": "rosbags",
-        }
-        tmp = self.path / "metadata.yaml.tmp"
-        tmp.write_text(yaml.dump({"rosbag2_bagfile_information": info}, Dumper=_Dumper, sort_keys=False), "utf8")
-        os.replace(tmp, self.path / "metadata.yaml")
-
-
-_Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-
 
 # -- recovery -------------------------------------------------------------------------
-
-
-class _Channel(NamedTuple):
-    """A topic found in a damaged bag (`cid`: its id there)."""
-
-    cid: int
-    topic: str
-    msgtype: str
-    msgdef: str
-    qos: list[Qos]
-    digest: str
 
 
 def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: bool = False) -> Path:
@@ -298,9 +561,9 @@ def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: b
     Every message that reached the disk intact is copied, in order, to a fresh
     bag of the same storage with a proper index and ``metadata.yaml``
     (``custom_data: {quadft_recording: recovered}``): for MCAP the complete
-    chunks (a chunk cut short by the kill is dropped), for sqlite3 the committed
-    transactions (a hot journal is rolled back on a copy). The input is never
-    modified.
+    chunks whose CRC holds (a chunk cut short or damaged ends the data; the
+    copy is zstd-compressed), for sqlite3 the committed transactions (a hot
+    journal is rolled back on a copy). The input is never modified.
 
     Parameters
     ----------
@@ -327,29 +590,24 @@ def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: b
         raise RecorderError(f"{src}: cannot recover a bag onto itself; choose another output")
     storage, data_file, hashes = _inspect(src)
     _prepare_target(out, overwrite)
-    writer = _open_writer(out, storage)
+    bag = None
     try:
         with tempfile.TemporaryDirectory(prefix="quadft-recover-") as scratch:
             items = _salvage_mcap(data_file) if storage == "mcap" else _salvage_sqlite3(data_file, Path(scratch))
-            _copy(items, writer, hashes)
-        writer.set_custom_data(STATE_KEY, "recovered")
-        writer.close()
+            bag = _BagWriter(out, storage, DEFAULT_COMPRESSION[storage])
+            index: dict[int, int] = {}
+            for item in items:
+                if isinstance(item, _Found):
+                    index[item.cid] = bag.add(_with_hash(item.connection, hashes))
+                elif item[0] in index:  # a message of a known channel
+                    bag.write(index[item[0]], item[1], item[2])
+        bag.close("recovered")
     except BaseException:
-        writer.abort()
+        if bag is not None:
+            bag.file.abort()
         shutil.rmtree(out, ignore_errors=True)
         raise
     return out
-
-
-def _copy(items: _Salvage, writer: Writer, hashes: dict[tuple[str, str], str]) -> None:
-    """Write the salvaged channels and messages (those of a known channel) to `writer`."""
-    connections = {}
-    for item in items:
-        if isinstance(item, _Channel):
-            connections[item.cid] = _add_connection(writer, item, hashes)
-        elif item[0] in connections:
-            cid, stamp, data = item
-            writer.write(connections[cid], stamp, data)
 
 
 def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
@@ -374,122 +632,82 @@ def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
     return storage, files[0], hashes
 
 
-def _add_connection(writer: Writer, channel: _Channel, hashes: dict[tuple[str, str], str]):
-    digest = channel.digest or hashes.get((channel.topic, channel.msgtype), "")
+def _with_hash(connection: Connection, hashes: dict[tuple[str, str], str]) -> Connection:
+    """`connection` with a type hash: its own, else ``metadata.yaml``'s, else the Jazzy type store's."""
+    if connection.digest:
+        return connection
+    digest = hashes.get((connection.topic, connection.msgtype), "")
     if not digest:
         store = jazzy_typestore()
-        if channel.msgtype not in store.fielddefs:
-            raise RecorderError(f"{writer.path}: no type hash for {channel.topic} ({channel.msgtype}), not a Jazzy type")
-        digest = store.hash_rihs01(channel.msgtype)
-    return writer.add_connection(
-        channel.topic, channel.msgtype, msgdef=channel.msgdef, rihs01=digest, offered_qos_profiles=channel.qos
-    )
+        if connection.msgtype not in store.fielddefs:
+            raise RecorderError(f"no type hash for {connection.topic} ({connection.msgtype}), not a Jazzy type")
+        digest = store.hash_rihs01(connection.msgtype)
+    return replace(connection, digest=digest)
 
 
-_Salvage = Iterator["_Channel | tuple[int, int, bytes]"]
+class _Found(NamedTuple):
+    """A connection found in a damaged bag (`cid`: its id there)."""
+
+    cid: int
+    connection: Connection
+
+
+#: Connections and messages (connection id, stamp [ns], data) of a damaged bag, in file order.
+_Salvage = Iterator["_Found | tuple[int, int, bytes]"]
 
 
 def _salvage_sqlite3(db3: Path, scratch: Path) -> _Salvage:
-    """Channels, then the committed messages (channel id, stamp [ns], data), of a sqlite3 bag file."""
+    """The connections, then the committed messages in the order they were written, of a rosbag2 sqlite3 file."""
     copy = scratch / db3.name
     shutil.copyfile(db3, copy)
     journal = db3.with_name(db3.name + "-journal")
     if journal.exists():
         shutil.copyfile(journal, copy.with_name(copy.name + "-journal"))
     try:
-        conn = sqlite3.connect(copy)  # a writing connection rolls a hot journal back on first read
-        conn.execute("SELECT count(*) FROM messages").fetchone()
-        conn.close()
-        reader = Reader(copy)
-        reader.open()
-    except (sqlite3.Error, ReaderError) as exc:
+        conn = sqlite3.connect(copy)  # a writing connection rolls a hot journal back on its first read
+        try:
+            definitions = dict(conn.execute("SELECT topic_type, encoded_message_definition FROM message_definitions"))
+            found = [
+                _Found(cid, Connection(name, msgtype, definitions.get(msgtype, ""), digest, qos))
+                for cid, name, msgtype, qos, digest in conn.execute(
+                    "SELECT id, name, type, offered_qos_profiles, type_description_hash FROM topics ORDER BY id"
+                )
+            ]
+            yield from found
+            yield from conn.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY id")
+        finally:
+            conn.close()
+    except sqlite3.Error as exc:
         raise RecorderError(f"{db3}: not a readable sqlite3 bag: {exc}") from None
-    try:
-        for c in reader.connections:
-            yield _Channel(c.id, c.topic, c.msgtype, c.msgdef.data, c.ext.offered_qos_profiles, c.digest)
-        for connection, stamp, data in reader.messages():
-            yield connection.id, stamp, data
-    finally:
-        reader.close()
 
 
-_MAGIC = b"\x89MCAP0\r\n"
-_OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 0x02, 0x03, 0x04, 0x05, 0x06, 0x0F
+#: What reading an MCAP file raises where it was cut short or damaged: the mcap reader's own
+#: errors, the decompressors' (lz4 raises RuntimeError) and a record's fields read past its end.
+_MCAP_DAMAGE = (McapError, zstandard.ZstdError, RuntimeError, EOFError, ValueError, KeyError, OverflowError, struct.error)
 
 
 def _salvage_mcap(path: Path) -> _Salvage:
-    """Channels and messages (channel id, stamp [ns], data) of the complete records of an MCAP file, in file order."""
+    """The channels and the messages of the complete, CRC-checked records of an MCAP file, in file order."""
+    schemas: dict[int, Schema] = {}
     with path.open("rb") as f:
-        if f.read(len(_MAGIC)) != _MAGIC:
-            raise RecorderError(f"{path}: not an MCAP file (bad magic)")
-        schemas: dict[int, tuple[str, str]] = {}
-        for op, body in _records(f):
-            if op in (_OP_FOOTER, _OP_DATA_END):
-                return
-            if op != _OP_CHUNK:
-                yield from _parse(op, body, schemas)
-                continue
-            try:
-                inner = _chunk_records(body)
-            except (ReaderError, ValueError, struct.error):
-                return  # a chunk damaged by the kill: the data ends here
-            for inner_op, inner_body in inner:
-                yield from _parse(inner_op, inner_body, schemas)
-
-
-def _records(f: BinaryIO) -> Iterator[tuple[int, bytes]]:
-    """(opcode, body) of each complete record read from `f`; stops at the first one cut short."""
-    while len(head := f.read(9)) == 9:
-        op, length = head[0], int.from_bytes(head[1:], "little")
-        body = f.read(length)
-        if len(body) != length:
-            return
-        yield op, body
-
-
-def _chunk_records(body: bytes) -> list[tuple[int, bytes]]:
-    """The records inside one chunk record (decompressed; sizes and CRC checked)."""
-    _start, _end, size, crc = struct.unpack_from("<QQQI", body, 0)
-    bio = BytesIO(body)
-    bio.seek(28)
-    compression = _read_string(bio)
-    (compressed_size,) = struct.unpack("<Q", bio.read(8))
-    payload = bio.read(compressed_size)
-    if len(payload) != compressed_size:
-        raise ValueError("chunk cut short")
-    records = list(_records(BytesIO(decompress(payload, compression, size, crc))))
-    if sum(9 + len(b) for _, b in records) != size:
-        raise ValueError("chunk ends in a partial record")
-    return records
-
-
-def _read_string(bio: BytesIO) -> str:
-    (n,) = struct.unpack("<I", bio.read(4))
-    return bio.read(n).decode()
-
-
-def _parse(op: int, body: bytes, schemas: dict[int, tuple[str, str]]) -> Iterator:
-    """A channel or a message from one record (schemas are collected in `schemas`; other records skipped)."""
-    if op == _OP_SCHEMA:
-        (sid,) = struct.unpack_from("<H", body, 0)
-        bio = BytesIO(body[2:])
-        name, _encoding = _read_string(bio), _read_string(bio)
-        schemas[sid] = (name, _read_string(bio))
-    elif op == _OP_CHANNEL:
-        cid, sid = struct.unpack_from("<HH", body, 0)
-        bio = BytesIO(body[4:])
-        topic, _encoding = _read_string(bio), _read_string(bio)
-        (size,) = struct.unpack("<I", bio.read(4))
-        meta = BytesIO(bio.read(size))
-        pairs = {}
-        while meta.tell() < size:
-            key = _read_string(meta)
-            pairs[key] = _read_string(meta)
-        msgtype, msgdef = schemas[sid]
-        yield _Channel(cid, topic, msgtype, msgdef, parse_qos(pairs.get("offered_qos_profiles", "")), "")
-    elif op == _OP_MESSAGE:
-        cid, _sequence, log_time, _publish_time = struct.unpack_from("<HIQQ", body, 0)
-        yield cid, log_time, body[22:]
+        try:
+            for record in StreamReader(f, validate_crcs=True).records:
+                if isinstance(record, (DataEnd, Footer)):
+                    return  # the summary repeats what came before
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel) and record.schema_id in schemas:
+                    schema = schemas[record.schema_id]
+                    yield _Found(record.id, Connection(
+                        record.topic, schema.name, schema.data.decode(), record.metadata.get("topic_type_hash", ""),
+                        record.metadata.get("offered_qos_profiles", "[]"),
+                    ))
+                elif isinstance(record, Message):
+                    yield record.channel_id, record.log_time, record.data
+        except InvalidMagic:
+            raise RecorderError(f"{path}: not an MCAP file (bad magic)") from None
+        except _MCAP_DAMAGE:
+            return  # a record cut short or damaged by the kill: the data end here
 
 
 def main(argv: list[str] | None = None) -> int:

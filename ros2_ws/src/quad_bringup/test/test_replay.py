@@ -78,7 +78,7 @@ class RawCollector(Node):
     def _take(self, topic, raw):
         self.received[topic].append(bytes(raw))
         self.count += 1
-        if self._recorder is not None:
+        if self._recorder is not None and topic in self._recorder.counts:  # the contract's topics (not /rosout)
             self._recorder.write(topic, raw)
 
 
@@ -132,8 +132,9 @@ def test_rate_factor_schedules_wall_time():
 
 def test_two_replays_record_the_same_bag_as_the_source(bag, tmp_path):
     # Determinism over ROS: each replay is re-recorded by the recorder core into a new
-    # bag; per topic, both copies hold the source's messages, byte for byte, in order.
-    reference = bag_messages(bag)
+    # bag; per contract topic, both copies hold the source's messages, byte for byte, in order.
+    everything = bag_messages(bag)
+    reference = {t: m for t, m in everything.items() if t != "/rosout"}
     copies = []
     for name in ("first", "second"):
         recorder = BagRecorder(tmp_path / name)
@@ -141,7 +142,7 @@ def test_two_replays_record_the_same_bag_as_the_source(bag, tmp_path):
             collector, result, _ = replay_into(ReplayBag(bag), recorder=recorder)
         finally:
             recorder.close()
-        assert result.messages == sum(len(v) for v in reference.values())
+        assert result.messages == sum(len(v) for v in everything.values())
         copies.append(bag_messages(tmp_path / name))
     assert copies[0] == copies[1] == reference
 

@@ -8,6 +8,7 @@ and PlotJuggler.
 from __future__ import annotations
 
 import struct
+import sys
 from functools import lru_cache
 
 from rosbags.highlevel import AnyReaderError
@@ -18,11 +19,17 @@ from rosbags.typesys.store import Typestore
 
 from quad_msgs_py.topics import ALL_TOPICS, Durability, Reliability, Topic
 
+if sys.version_info >= (3, 14):
+    from compression.zstd import ZstdError  # what rosbags decompresses zstd chunks with
+else:
+    from backports.zstd import ZstdError
+
 
 #: Exceptions rosbags raises for a missing, foreign or damaged bag, while opening or reading:
 #: damaged chunk data surfaces as a checksum mismatch (ReaderError, raised during iteration,
-#: not wrapped in AnyReaderError) or as whatever its decoder trips over (OverflowError, struct.error, ...).
-BAG_READ_ERRORS = (AnyReaderError, ReaderError, OSError, ValueError, KeyError, EOFError, ArithmeticError, struct.error)
+#: not wrapped in AnyReaderError) or as whatever its decoder trips over (OverflowError, struct.error, ...);
+#: damaged compressed chunks as the decompressor's error (zstd: ZstdError; lz4: RuntimeError).
+BAG_READ_ERRORS = (AnyReaderError, ReaderError, OSError, ValueError, KeyError, EOFError, ArithmeticError, struct.error, ZstdError, RuntimeError)
 
 
 @lru_cache(maxsize=1)

@@ -88,10 +88,13 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
             return 2
         executor = make_executor(executor_kind)
         executor.add_node(node)
-        never = Future()  # spin in the executor's own loop (cheaper per message than spin_once), looking up every 0.1 s
+        # Spin in the executor's own loop (cheaper per message than spin_once), looking up every
+        # 0.1 s, on a fresh never-done future each time: rclpy 7.1.6's SingleThreadedExecutor adds a
+        # done-callback to the future on every turn, so one future for the whole run grew by
+        # ~140 B per message taken (the recorder: +61 MiB per 100 simulated s).
         while rclpy.ok() and not getattr(node, "finished", False):
             try:
-                executor.spin_until_future_complete(never, timeout_sec=0.1)
+                executor.spin_until_future_complete(Future(), timeout_sec=0.1)
             except Exception:
                 if rclpy.ok():
                     raise
