@@ -14,6 +14,14 @@ and dispatches to its handler:
 ``quad test [PYTEST ARGS...]``
     Run the test suite with pytest, using the repository's ``pytest.ini``.
     Everything after ``test`` is passed on to pytest (e.g. ``-k``, ``-x``).
+
+Bad input (a missing, unreadable or invalid file, a bad option value, an output
+directory that cannot be used) ends every command with status 2 and one line on
+stderr naming the file and the key (argparse's usage errors: the usage, then that
+line), before anything is started. Each command documents its other statuses
+(``--help``). An unexpected exception is a bug, not bad input: it ends the command
+with :data:`EXIT_INTERNAL` and one line saying so; ``QUADFT_TRACEBACK=1`` shows the
+traceback instead.
 """
 
 from __future__ import annotations
@@ -28,6 +36,12 @@ from typing import Callable, Sequence
 
 #: pytest's exit code when it collected no tests.
 PYTEST_NO_TESTS_COLLECTED = 5
+#: Exit status of bad input: nothing was started.
+EXIT_USAGE = 2
+#: Exit status of a command that met an unexpected exception (sysexits' EX_SOFTWARE): a bug to report.
+EXIT_INTERNAL = 70
+#: Set to a non-empty value, an unexpected exception shows its traceback instead of one line.
+TRACEBACK_ENV = 'QUADFT_TRACEBACK'
 
 
 def repo_root() -> Path:
@@ -55,6 +69,68 @@ def repo_root() -> Path:
     raise SystemExit('quad: cannot find the quadft repository root; set QUADFT_ROOT')
 
 
+def output_dir_problem(path: Path, *, must_be_empty: bool = False) -> str | None:
+    """Why `path` cannot be used (or made) as an output directory, or None; nothing is created.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The directory a command will write into (created with its parents if missing).
+    must_be_empty : bool
+        Refuse an existing directory that holds anything (a run directory is never mixed with another).
+    """
+    try:
+        if path.exists():
+            if not path.is_dir():
+                return f'{path}: exists and is not a directory'
+            if must_be_empty and any(path.iterdir()):
+                return f'{path}: exists and is not empty; choose another --out'
+            if not os.access(path, os.W_OK | os.X_OK):
+                return f'{path}: not writable'
+            return None
+        existing = next(p for p in path.absolute().parents if p.exists())
+    except OSError as exc:
+        return f'{path}: cannot be used as an output directory: {exc.strerror or exc}'
+    if not existing.is_dir():
+        return f'{path}: cannot be created: {existing} is not a directory'
+    if not os.access(existing, os.W_OK | os.X_OK):
+        return f'{path}: cannot be created: {existing} is not writable'
+    return None
+
+
+def _exit_status(code: object) -> int:
+    """The exit status a ``SystemExit(code)`` stands for (argparse: 0 after --help, 2 after a usage error)."""
+    if code is None:
+        return 0
+    if isinstance(code, int):
+        return code
+    print(code, file=sys.stderr)
+    return 1
+
+
+def _guarded(prog: str, command: Callable[[Sequence[str]], int]) -> Callable[[Sequence[str]], int]:
+    """`command` ending with a status, never a traceback: see the module docstring."""
+
+    def run(argv: Sequence[str]) -> int:
+        try:
+            rc = command(argv)
+        except SystemExit as exc:
+            return _exit_status(exc.code)
+        except KeyboardInterrupt:
+            return 130
+        except Exception as exc:  # noqa: BLE001 - the last resort of the command line, see the module docstring
+            if os.environ.get(TRACEBACK_ENV):
+                raise
+            what = ' '.join(str(exc).split())[:300]
+            print(f'quad {prog}: internal error: {type(exc).__name__}: {what} '
+                  f'(a bug, please report it; {TRACEBACK_ENV}=1 shows the traceback)', file=sys.stderr)
+            return EXIT_INTERNAL
+        return 0 if rc is None else int(rc)
+
+    run.__doc__ = command.__doc__
+    return run
+
+
 def _module_main(module: str, prog: str) -> Callable[[Sequence[str]], int]:
     """A subcommand that hands its arguments to ``module.main`` (imported lazily: it pulls in rclpy)."""
 
@@ -70,7 +146,7 @@ def _module_main(module: str, prog: str) -> Callable[[Sequence[str]], int]:
         return 0 if rc is None else int(rc)
 
     command.__doc__ = f'Run ``{module}.main`` with the arguments after ``{prog}``.'
-    return command
+    return _guarded(prog, command)
 
 
 #: pytest options whose next argument is a value, never a test path.
@@ -134,8 +210,9 @@ COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     'plot': (_module_main('quad_bringup.plot', 'plot'), 'seed-style figures of one or more bags, overlaid'),
     'report': (_module_main('quad_bringup.report', 'report'), 'KPI table of one or more bags (markdown and JSON)'),
     'recover': (_module_main('quad_bringup.recording', 'recover'), 'rebuild a readable bag from one whose recorder was killed'),
-    'test': (_cmd_test, 'run the test suite with pytest (extra args go to pytest)'),
-    'synth': (_cmd_synth, 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
+    'campaign': (_module_main('quad_bringup.campaign.cli', 'campaign'), 'fly a campaign spec on a Dask cluster; campaign report DIR, campaign reflight DIR ROW'),
+    'test': (_guarded('test', _cmd_test), 'run the test suite with pytest (extra args go to pytest)'),
+    'synth': (_guarded('synth', _cmd_synth), 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
 
 
@@ -150,9 +227,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='quad',
         description='quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).',
+        epilog=f'Exit status {EXIT_USAGE}: bad input (one line naming the file and key), nothing started; '
+               f'{EXIT_INTERNAL}: an unexpected error (a bug). Each command lists its others in its --help.',
     )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    for name in ('run', 'replay', 'plot', 'report', 'recover'):
+    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign'):
         passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
                                      description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
         passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')
@@ -180,20 +259,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        Process exit code.
+        Process exit code (argparse's help and usage errors included: never raises SystemExit).
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
-    if argv and argv[0] in COMMANDS:
-        name, rest = argv[0], argv[1:]
-        # `quad test -h` shows our help; every other argument is passed through
-        # verbatim (argparse would mangle pytest options such as `-k EXPR`).
-        if name == 'test' and rest in (['-h'], ['--help']):
-            parser.parse_args(argv)
-        return COMMANDS[name][0](rest)
-    parser.parse_args(argv)  # prints help / usage error and exits
-    parser.error('no command given')  # not reached: a command is required
-    return 2
+    try:
+        if argv and argv[0] in COMMANDS:
+            name, rest = argv[0], argv[1:]
+            # `quad test -h` shows our help; every other argument is passed through
+            # verbatim (argparse would mangle pytest options such as `-k EXPR`).
+            if name == 'test' and rest in (['-h'], ['--help']):
+                parser.parse_args(argv)
+            return COMMANDS[name][0](rest)
+        parser.parse_args(argv)  # prints help / usage error and exits
+        parser.error('no command given')  # not reached: a command is required
+    except SystemExit as exc:
+        return _exit_status(exc.code)
+    return EXIT_USAGE
 
 
 if __name__ == '__main__':
