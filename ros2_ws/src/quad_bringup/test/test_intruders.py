@@ -20,6 +20,7 @@ import yaml
 
 from quad_bringup import in_process, launcher
 from quad_bringup.flight_log import read_flight
+from quad_bringup.launcher import die_with_parent
 from quad_bringup.run import EXIT_ABORTED, main
 from quad_msgs_py import topics
 from quad_msgs_py.graph_guard import UNIDENTIFIED_NODES
@@ -29,7 +30,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.multiprocess, pytest.mark.slow]
 
 SCENARIO = {
     "name": "intruded",
-    "duration_s": 60.0,  # long: the intruder ends it long before
+    "duration_s": 120.0,  # long: the intruder ends it long before (an intruder takes 0.3-15 s to come up here)
     "seed": 2,
     "controller": "switched",
     "inner_design": "ch6_ilom_inner",
@@ -65,8 +66,9 @@ def intrude(tmp_path, topic: str, name: str):
     procs: list[subprocess.Popen] = []
 
     def start(domain_id: int) -> None:
-        procs.append(subprocess.Popen([sys.executable, str(script), topic, name], env=isolated_environment(domain_id),
+        procs.append(subprocess.Popen([sys.executable, str(script), topic, name], env=isolated_environment(domain_id), preexec_fn=die_with_parent,
                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
+        procs[-1].stdout.readline()  # "intruding": its publisher exists
 
     return start, procs
 

@@ -224,6 +224,8 @@ class SimNode(Node):
 
     def _foreign(self, found) -> bool:
         """Report publishers not yet reported; in lockstep, any foreign publisher aborts the flight. True once aborted."""
+        if self.sim.finished:
+            return self.sim.outcome is Outcome.ABORTED
         new = [f for f in found if (f.topic, f.gid) not in self._reported_foreign]
         for f in new:
             self._reported_foreign.add((f.topic, f.gid))
