@@ -1,6 +1,6 @@
 """Benchmark: one plant step (one RK4 step at 1 kHz) of quad_sim vs numpy and RotorPy baselines.
 
-Run:  .venv/bin/python bench/bench_plant.py [--steps N] [--repeats R] [--no-rotorpy]
+Run:  .venv/bin/python bench/bench_plant.py [--steps N] [--repeats R] [--no-rotorpy] [--baseline-rev REV]
 
 Measures, best of R repeats of N steps each (median and min over the repeats):
 
@@ -11,11 +11,16 @@ Measures, best of R repeats of N steps each (median and min over the repeats):
 - quadft kernel: the compiled RK4 step ``make_rk4_integrator(params)(x, u, 1e-3)``
   alone (what ``Plant.step`` integrates with), to show how much of
   ``Plant.step`` is API overhead;
+- the force-lag baseline: ``Plant.step`` and the kernel with the compiled kernel of
+  ``--baseline-rev`` (default: the last revision whose rotors lagged in force,
+  f' = (u - f) / tau), read from git into a temporary module: what the seed's
+  rotor-speed lag (f = s^2, one square root per call and s |s| per stage) costs;
 - quadft readable core: ``rk4_step(make_full_derivative(params), x, u, 1e-3)``
   in plain Python floats, the kernel's bit-for-bit reference, i.e. what the
   compiling buys;
-- numpy baseline: the same 16-state derivative and RK4 written here with numpy
-  arrays (vectorised), plus the same clip; checked against quadft to ~1e-12;
+- numpy baseline: the same 16-state derivative (rotor-speed lag) and RK4 written
+  here with numpy arrays (vectorised), plus the same clip; checked against quadft
+  to ~1e-12;
 - RotorPy 3.0.0 ``Multirotor.step`` (hummingbird, cmd_motor_speeds, dt 1e-3,
   its default solve_ivp RK45 integrator) in ``bench/.venv-rotorpy`` as a
   subprocess (see setup_rotorpy_venv.sh); skipped with a message when absent.
@@ -28,11 +33,13 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib.util
 import json
 import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -53,16 +60,20 @@ DT = 1e-3
 N_COMMAND_SETS = 16  # power of two: cycled with i & (N - 1)
 ROTORPY_PYTHON = BENCH / ".venv-rotorpy" / "bin" / "python"
 ROTORPY_INSTALL = "bash bench/setup_rotorpy_venv.sh  (creates bench/.venv-rotorpy with rotorpy==3.0.0)"
+#: Last revision whose plant lagged the rotor force (f' = (u - f) / tau) instead of the speed.
+FORCE_LAG_REV = "eeaa6dc"
+KERNEL_PATH = "ros2_ws/src/quad_sim/quad_sim/rk4_kernel.py"
 
 
 # -- numpy baseline -------------------------------------------------------------------
 
 
 class NumpyPlant:
-    """The quad_sim plant (eqs. 4.36-4.44 + rotor lag, RK4) written the "obvious" numpy way.
+    """The quad_sim plant (eqs. 4.36-4.44 + rotor-speed lag, RK4) written the "obvious" numpy way.
 
-    State is a float64 array of 16: [phi theta psi p q r x y z vx vy vz f1 f2 f3 f4].
-    Healthy motors only (no fault inputs), like the quadft benchmark.
+    State is a float64 array of 16: [phi theta psi p q r x y z vx vy vz s1 s2 s3 s4], s the
+    scaled rotor speeds (f = s^2, s' = (sqrt(u) - s) / tau). Healthy motors only (no fault
+    inputs), like the quadft benchmark.
     """
 
     def __init__(self, params: VehicleParams) -> None:
@@ -79,12 +90,17 @@ class NumpyPlant:
 
     def reset(self, forces: float) -> None:
         self.x = np.zeros(16)
-        self.x[12:] = forces
+        self.x[12:] = np.sqrt(forces)
+
+    @property
+    def forces(self) -> np.ndarray:
+        return self.x[12:] * np.abs(self.x[12:])
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         p = self.p
         phi, theta, psi = x[0:3]
-        omega, v, f = x[3:6], x[9:12], x[12:16]
+        omega, v, s = x[3:6], x[9:12], x[12:16]
+        f = s * np.abs(s)
         sf, cf = np.sin(phi), np.cos(phi)
         st, ct = np.sin(theta), np.cos(theta)
         sp, cp = np.sin(psi), np.cos(psi)
@@ -93,8 +109,8 @@ class NumpyPlant:
         omega_dot = (self.mix @ f - p.rotational_drag * omega) / self.inertia - self.gyro * cross
         z_body = np.array([cf * cp * st + sf * sp, cf * st * sp - cp * sf, ct * cf])  # third column of R
         v_dot = (np.sum(f) * z_body - p.translational_drag * v) / p.mass + self.gravity
-        f_dot = (u - f) / p.rotor_time_constant
-        return np.concatenate((euler_rates @ omega, omega_dot, v, v_dot, f_dot))
+        s_dot = (np.sqrt(u) - s) / p.rotor_time_constant
+        return np.concatenate((euler_rates @ omega, omega_dot, v, v_dot, s_dot))
 
     def step(self, commands, dt: float) -> np.ndarray:
         u = np.clip(np.asarray(commands, dtype=float), self.low, self.high)
@@ -151,6 +167,21 @@ def run_rotorpy(steps: int, repeats: int) -> dict | str:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def load_force_lag_kernel(rev: str, workdir: Path):
+    """The compiled-kernel module of revision `rev` (git), or a sentence saying why not."""
+    try:
+        source = subprocess.run(["git", "-C", str(BENCH.parent), "show", f"{rev}:{KERNEL_PATH}"],
+                                capture_output=True, text=True, timeout=60, check=True).stdout
+    except (OSError, subprocess.SubprocessError) as exc:
+        return f"force-lag baseline not available: cannot read {KERNEL_PATH} at {rev} from git ({exc})"
+    path = workdir / "rk4_kernel_force_lag.py"
+    path.write_text(source)
+    spec = importlib.util.spec_from_file_location("rk4_kernel_force_lag", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)  # compiles its kernel (~2 s; cached in workdir)
+    return module
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--steps", type=int, default=20000, help="plant steps per repeat (quadft, numpy)")
@@ -158,6 +189,7 @@ def main() -> int:
     ap.add_argument("--rotorpy-steps", type=int, default=2000, help="steps per repeat for RotorPy (slower)")
     ap.add_argument("--rotorpy-repeats", type=int, default=5)
     ap.add_argument("--no-rotorpy", action="store_true", help="skip the RotorPy subprocess")
+    ap.add_argument("--baseline-rev", default=FORCE_LAG_REV, help=f"git revision of the force-lag kernel baseline (default {FORCE_LAG_REV}); 'none' skips it")
     ap.add_argument("--json", type=Path, help="also write the results here")
     args = ap.parse_args()
 
@@ -175,7 +207,7 @@ def main() -> int:
     for i in range(2000):
         a = plant.step(commands[i % N_COMMAND_SETS], DT)
         b = ref.step(commands_np[i % N_COMMAND_SETS], DT)
-    max_dev = float(np.max(np.abs(np.r_[a - b, plant.rotor_forces - ref.x[12:]])))
+    max_dev = float(np.max(np.abs(np.r_[a - b, plant.rotor_forces - ref.forces])))
 
     # 1. quadft Plant.step (public API).
     plant = Plant(params)
@@ -212,6 +244,27 @@ def main() -> int:
 
     kernel = summary(time_loop(kernel_step, core_reset, commands, args.steps, args.repeats))
 
+    # 2c. the force-lag baseline: the same Plant.step and kernel loop with the kernel of --baseline-rev.
+    workdir = tempfile.TemporaryDirectory(prefix="bench_plant_")
+    old = "force-lag baseline skipped (--baseline-rev none)" if args.baseline_rev == "none" else load_force_lag_kernel(args.baseline_rev, Path(workdir.name))
+    if isinstance(old, str):
+        force_lag = force_lag_kernel = None
+    else:
+        oplant = Plant(params)
+        oplant._integrate = old.make_rk4_integrator(params)
+
+        def old_reset():  # hover; the last four states of the old kernel are forces, not speeds
+            oplant.reset()
+            oplant._x = [0.0] * 12 + [hover] * 4
+
+        force_lag = summary(time_loop(lambda c: oplant.step(c, DT), old_reset, commands, args.steps, args.repeats))
+        old_integrate = old.make_rk4_integrator(params)
+
+        def old_kernel_step(c):
+            core_state["x"] = old_integrate(core_state["x"], c, DT)
+
+        force_lag_kernel = summary(time_loop(old_kernel_step, core_reset, commands, args.steps, args.repeats))
+
     # 3. numpy baseline.
     nplant = NumpyPlant(params)
     numpy_res = summary(time_loop(lambda c: nplant.step(c, DT), lambda: nplant.reset(hover), commands_np, args.steps, args.repeats))
@@ -229,6 +282,10 @@ def main() -> int:
         ("quadft Plant.step (public API)", quadft),
         ("quadft Plant.step, 2 faults configured", faulted),
         ("quadft kernel (compiled RK4 step)", kernel),
+        *(() if force_lag is None else (
+            (f"Plant.step, force-lag kernel of {args.baseline_rev}", force_lag),
+            (f"force-lag kernel of {args.baseline_rev}", force_lag_kernel),
+        )),
         ("quadft readable rk4_step + full_derivative", core),
         ("numpy baseline (vectorised, this file)", numpy_res),
     ]
@@ -241,6 +298,10 @@ def main() -> int:
     print(f"  target  quadft Plant.step <= 30 µs           : {q:.2f} µs -> {'MET' if q <= 30 else 'NOT MET'}")
     print(f"  Plant.step / kernel                          : {q / kernel['min']:.2f}  (API overhead per call {q - kernel['min']:.2f} µs)")
     print(f"  readable rk4_step / kernel                   : {core['min'] / kernel['min']:.1f}  (what compiling buys)")
+    if force_lag is None:
+        print(f"  {old}")
+    else:
+        print(f"  speed lag / force lag, Plant.step            : {q / force_lag['min']:.2f}  (kernel alone {kernel['min'] / force_lag_kernel['min']:.2f})")
     print(f"  ratio   numpy_us / quadft_us                 : {numpy_res['min'] / q:.2f}")
     print(f"  ratio   numpy_us / quadft_readable_us        : {numpy_res['min'] / core['min']:.2f}")
     if isinstance(rotorpy, dict):
@@ -257,7 +318,8 @@ def main() -> int:
     elif rotorpy is not None:
         print(f"  {rotorpy}")
     if args.json:
-        args.json.write_text(json.dumps({"quadft": quadft, "faulted": faulted, "kernel": kernel, "core": core, "numpy": numpy_res, "rotorpy": rotorpy, "max_dev": max_dev}, indent=2))
+        args.json.write_text(json.dumps({"quadft": quadft, "faulted": faulted, "kernel": kernel, "core": core, "numpy": numpy_res, "rotorpy": rotorpy,
+                                         "force_lag": force_lag, "force_lag_kernel": force_lag_kernel, "max_dev": max_dev}, indent=2))
     return 0
 
 

@@ -33,9 +33,13 @@ necessary for ILOM (``test/test_flight_ch6.py`` re-checks each claim):
    drives both lifting rotors to 5 N for ~0.35 s: +3 m/s heave and 37 deg of tilt at
    each fault onset. Without compensation 1 as well the vehicle is lost ~10 s after
    the onset; with the filter alone it keeps a 10-17 deg wobble. The filter
-   time constant 0.25 s is the best of a sweep over the seed's ILOM flight (RMS heave
-   error 0.20, 0.14, 0.20, 0.57 m/s for 0.15, 0.25, 0.3, 0.5 s): slower filters hold
-   back the natural spin-up, which costs lift.
+   time constant 0.15 s is the best of a sweep over the seed's ILOM flight with the
+   seed's rotor-speed lag (RMS heave error 0.147, 0.136, 0.136, 0.182, 0.261, 0.353,
+   0.748 m/s for 0.1, 0.12, 0.15, 0.2, 0.25, 0.3, 0.5 s): slower filters hold back the
+   natural spin-up, which costs lift, and more so now that the lifting rotors speed up
+   along f = s^2 while the one turned off loses its force as e^(-2t/tau). (With a
+   first-order force lag the best had been 0.25 s: 0.20, 0.14, 0.20, 0.57 m/s for
+   0.15, 0.25, 0.3, 0.5 s.)
 
 What is *not* compensated, and why: the faulty ILOM controller uses f1 both ways
 about its trim of 0 N; the clipped negative half makes its f1 output settle near
@@ -61,6 +65,7 @@ from typing import NamedTuple
 from quad_control.outer_loop import AttitudeSetpoint, lost_motor_yaw_rate_reference
 from quad_control.switched_controller import SwitchedController
 from quad_control.synthesis.design import Design
+from quad_sim.dynamics import forces_from_speeds, speeds_from_forces
 from quad_sim.kinematics import clip
 from quad_sim.params import VehicleParams
 
@@ -112,7 +117,7 @@ class InnerLoopOptions:
 
     reinitialise: bool = True
     rotor_lag_compensation_s: float | None = 0.05
-    yaw_rate_reference_time_constant_s: float | None = 0.25
+    yaw_rate_reference_time_constant_s: float | None = 0.15
     heading: float = 0.0
 
     def __post_init__(self) -> None:
@@ -159,19 +164,22 @@ def clip_to_limits(wanted: Sequence[float], low: float, high: float) -> tuple[li
 
 
 class RotorLagCompensator:
-    """Model-based inversion of the rotor lag ``f' = (u - f) / tau``, with the rotor limits.
+    """Model-based inversion of the plant's rotor lag, with the rotor limits.
 
     The inner-loop controllers were designed for rotors that deliver the demanded
-    force at once; the plant's rotors lag by ``tau`` (0.2 s, Table 4.1). This keeps
-    an estimate ``f_hat`` of the delivered forces — the exact zero-order-hold
-    response of the lag to what was really sent (after clipping) — and sends::
+    force at once; the plant's rotors lag by ``tau`` (0.2 s, Table 4.1) in speed:
+    ``s' = (sqrt(u) - s) / tau``, ``f = s^2`` (:mod:`quad_sim.dynamics`). This keeps
+    an estimate ``s_hat`` of the rotor speeds — the exact zero-order-hold response
+    of the lag to what was really sent (after clipping) — and sends::
 
-        u = f_hat + g (f_want - f_hat),   g = (1 - exp(-dt / tau_c)) / (1 - exp(-dt / tau))
+        u = s_u^2,  s_u = s_hat + g (sqrt(f_want) - s_hat),  g = (1 - exp(-dt / tau_c)) / (1 - exp(-dt / tau))
 
-    so that, off the limits, the delivered force follows ``f_want`` with time
-    constant ``tau_c`` instead of ``tau``. On the limits ``f_hat`` still tracks the
-    clipped command, so nothing winds up. ``tau_c = tau`` is the identity.
-    A lost or stuck motor's estimate is wrong, but its command has no effect either.
+    so that, off the limits, the rotor speed follows ``sqrt(f_want)`` with time
+    constant ``tau_c`` instead of ``tau``, and the delivered force, linearised about
+    any operating point, follows ``f_want`` with ``tau_c``. On the limits ``s_hat``
+    still tracks the clipped command, so nothing winds up. ``tau_c = tau`` is the
+    identity. A lost or stuck motor's estimate is wrong, but its command has no
+    effect either.
 
     Parameters
     ----------
@@ -182,7 +190,7 @@ class RotorLagCompensator:
     dt : float
         Control period [s].
     initial_forces : sequence of 4 float
-        Delivered forces at the start [N].
+        Delivered forces at the start [N], >= 0.
     """
 
     def __init__(self, params: VehicleParams, target_time_constant: float, dt: float, initial_forces: Sequence[float]) -> None:
@@ -194,15 +202,23 @@ class RotorLagCompensator:
         self._decay = math.exp(-dt / tau)
         self._gain = (1.0 - math.exp(-dt / target_time_constant)) / (1.0 - self._decay)
         self._low, self._high = params.min_rotor_force, params.max_rotor_force
-        self.estimate = [float(f) for f in initial_forces]
-        if len(self.estimate) != 4:
-            raise ValueError(f"RotorLagCompensator: expected 4 initial forces, got {len(self.estimate)}")
+        forces = [float(f) for f in initial_forces]
+        if len(forces) != 4 or not min(forces) >= 0.0:
+            raise ValueError(f"RotorLagCompensator: expected 4 initial forces >= 0 N, got {forces}")
+        self._speeds = speeds_from_forces(forces)
+
+    @property
+    def estimate(self) -> list[float]:
+        """Estimated delivered forces f1..f4 [N]."""
+        return forces_from_speeds(self._speeds)
 
     def command(self, wanted: Sequence[float]) -> tuple[list[float], int]:
         """Rotor demands [N] (clipped) for the wanted delivered forces, and how many were clipped; advances the estimate."""
         gain, decay = self._gain, self._decay
-        out, clipped = clip_to_limits([f + gain * (w - f) for f, w in zip(self.estimate, wanted)], self._low, self._high)
-        self.estimate = [u + (f - u) * decay for f, u in zip(self.estimate, out)]
+        targets = speeds_from_forces([float(w) for w in wanted])
+        out, clipped = clip_to_limits(forces_from_speeds([s + gain * (w - s) for s, w in zip(self._speeds, targets)]), self._low, self._high)
+        sent = speeds_from_forces(out)
+        self._speeds = [u + (s - u) * decay for s, u in zip(self._speeds, sent)]
         return out, clipped
 
 

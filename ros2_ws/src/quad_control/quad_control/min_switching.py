@@ -36,7 +36,7 @@ discretisation): the gains are static, so they are used as designed; the integra
 forward Euler, ``z[k+1] = z[k] + dt e[k]`` with ``u[k]`` using ``z[k]`` -- the exact
 zero-order-hold discretisation of ``z' = e`` for the held sample e[k]. The yaw error
 is wrapped to [-pi, pi]. The integrators are not frozen at the rotor limits (the
-design has no saturation; in the 7.6 flights the switched designs send ~99 % of
+design has no saturation; in the 7.6 flights the switched designs send 93-100 % of
 their rotor commands inside the limits).
 
 Trim and rotors. ``trim = u_f / 4`` per rotor (u_f from the outer loop); the design
@@ -45,13 +45,18 @@ design model. :func:`frozen_loop_radius` closes each gain around each vertex *wi
 the lag at the control rate (zero-order hold, the forward-Euler integrators, the
 compensator if any). By default (``rotor_lag_compensation_s="auto"``) the loop uses
 the chapter-6 :class:`~quad_control.inner_loop.RotorLagCompensator` (target 0.05 s)
-only when some frozen loop is unstable without it. Measured on the committed files
-(``test/test_flight_ch7.py``): the switched H-inf gains tolerate the 0.2 s lag (and,
-under the seed's sensor noise, fly *better* without the compensator, whose gain of
-~3.9 on the demand change amplifies the noise into the rotor limits: the relaxed
-H-inf loop is lost at 3.7 s with it); the switched H2 gains need it; the constant
-robust H2 gain is unstable on both vertices without it and still on the degraded
-one at 0.05 s (radius 1.0089; 0.02 s would be stable).
+when it lowers the worst frozen-loop radius (the slowest mode then decays faster).
+Measured on the committed files (``test/test_flight_ch7.py``): the switched H-inf
+gains tolerate the 0.2 s lag (worst radius 0.9991) but decay faster compensated
+(0.9904); the switched H2 gains need it (1.0042 without); the constant robust H2
+gain is unstable on both vertices without it and still on the degraded one at
+0.05 s (radius 1.0089; 0.02 s would be stable). So every committed design is
+compensated. The flights agree: uncompensated, the barely damped H-inf loops keep
+the rotors dithering, and a rotor whose speed lags (f = s^2, seed 4.2) delivers the
+square of its mean speed, less than its mean demand: ~0.15-0.2 N of lift lost and
+0.47 m/s of heave error at the end of a level, against 0.16 m/s compensated. (On a
+first-order force lag the compensator's gain of ~3.9 had instead amplified the
+seed's sensor noise into the rotor limits until the relaxed H-inf loop was lost.)
 """
 
 from __future__ import annotations
@@ -78,7 +83,7 @@ AUGMENTED_MODEL = "ch7_augmented_rotational"
 STATE_SIZE = 9
 #: Inner-loop period [s] (DESIGN.md: a few hundred Hz; the chapter-6 gain files' 250 Hz).
 DEFAULT_DT_S = 0.004
-#: ``rotor_lag_compensation_s`` value that compensates only designs whose frozen loops need it.
+#: ``rotor_lag_compensation_s`` value that compensates a design when that lowers its worst frozen-loop radius.
 AUTO = "auto"
 #: Target rotor time constant [s] used by :data:`AUTO` (the chapter-6 choice, :class:`~quad_control.inner_loop.InnerLoopOptions`).
 AUTO_COMPENSATION_S = 0.05
@@ -107,8 +112,8 @@ class MinSwitchingOptions:
     rotor_lag_compensation_s : float, None or "auto"
         Target rotor time constant ``tau_c`` [s] of the
         :class:`~quad_control.inner_loop.RotorLagCompensator`, in ``(0, tau]``; None
-        sends the demands as they are; ``"auto"`` uses :data:`AUTO_COMPENSATION_S` only
-        if a frozen loop (:func:`frozen_loop_radius`) is unstable without compensation.
+        sends the demands as they are; ``"auto"`` uses :data:`AUTO_COMPENSATION_S` if that
+        lowers the largest radius of the frozen loops (:func:`frozen_loop_radius`).
     heading : float
         Yaw reference ``psi_d`` [rad].
     error_coordinates : bool
@@ -320,8 +325,11 @@ class MinSwitchingInnerLoop:
         lag = options.rotor_lag_compensation_s
         if lag == AUTO:
             vertices = build_model(design.model, params, **dict(design.model_args)).models
-            radius = max(frozen_loop_radius(k, v, params, self.dt) for k in self.gains for v in vertices)
-            lag = AUTO_COMPENSATION_S if radius >= 1.0 else None
+
+            def worst(compensation: float | None) -> float:
+                return max(frozen_loop_radius(k, v, params, self.dt, compensation) for k in self.gains for v in vertices)
+
+            lag = AUTO_COMPENSATION_S if worst(AUTO_COMPENSATION_S) < worst(None) else None
         #: Target rotor time constant [s] in use (None: uncompensated).
         self.rotor_lag_compensation_s = lag
         forces = [params.hover_force] * 4 if initial_forces is None else [float(f) for f in initial_forces]

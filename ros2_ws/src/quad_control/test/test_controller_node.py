@@ -45,7 +45,10 @@ def fly(mode_source, duration=9.0):
 
 
 def test_switched_scheme_with_the_detector_recovers_from_a_lost_motor():
-    sim, controller, truth = fly("fdd")
+    # 10 s: the return is seen ~0.26 s after the motor restarts (its probe force rises from rest
+    # as (1 - e^(-t/tau))^2) and the recovery's tilt leaves ~1 m/s of x velocity, which the outer
+    # loop brings back under 0.5 m/s ~2.5 s later (0.67 m/s over 8-9 s, 0.36 m/s at 9 s).
+    sim, controller, truth = fly("fdd", duration=10.0)
     assert sim.sim.outcome.value == "completed"
     switches = [(t / 1e9, mode) for t, mode in controller.switch_log]
     assert [m for _, m in switches] == ["faulty", "healthy"]

@@ -89,8 +89,9 @@ def test_frozen_loop_radius_is_the_sampled_continuous_loop(designs, vertices):
 
 def test_rotor_lag_decides_which_designs_need_compensation(designs, vertices):
     tau_c = AUTO_COMPENSATION_S
-    for name in HINF:  # tolerate the plant's 0.2 s rotors as they are (worst 0.9991)
+    for name in HINF:  # tolerate the plant's 0.2 s rotors as they are (worst 0.9991), decay faster compensated (0.9904)
         assert max(radii(designs[name], vertices, None)) < 1.0
+        assert max(radii(designs[name], vertices, tau_c)) < max(radii(designs[name], vertices, None)) - 0.005
     for name in H2:  # unstable on the 0.2 s rotors (1.0042), stable once compensated to 0.05 s (0.9968)
         assert max(radii(designs[name], vertices, None)) > 1.003 and max(radii(designs[name], vertices, tau_c)) < 0.998
     healthy, degraded = radii(designs[CONSTANT], vertices, None)[:2]
@@ -99,7 +100,7 @@ def test_rotor_lag_decides_which_designs_need_compensation(designs, vertices):
     assert healthy < 1.0 < 1.005 < degraded  # still unstable on the degraded vertex at 0.05 s (1.0089)
     assert max(radii(designs[CONSTANT], vertices, 0.02)) < 0.99  # a harder inversion would do (0.982)
     chosen = {name: MinSwitchingInnerLoop(designs[name], P).rotor_lag_compensation_s for name in SWITCHED + (CONSTANT,)}
-    assert chosen == {**{n: None for n in HINF}, **{n: tau_c for n in H2 + (CONSTANT,)}}
+    assert chosen == {n: tau_c for n in SWITCHED + (CONSTANT,)}  # "auto": compensation lowers every worst radius
 
 
 def test_output_feedback_design_is_not_flown_at_250_hz(designs):
@@ -225,7 +226,7 @@ FLIGHTS = {
     "hinf_min": ("ch7_switched_hinf_min", {}, True),
     "hinf_relaxed": ("ch7_switched_hinf_relaxed", {}, True),
     "hinf_relaxed_gains_min_rule": ("ch7_switched_hinf_relaxed", {"rule": "min"}, True),
-    "hinf_relaxed_compensated": ("ch7_switched_hinf_relaxed", {"rotor_lag_compensation_s": AUTO_COMPENSATION_S}, True),
+    "hinf_min_uncompensated": ("ch7_switched_hinf_min", {"rotor_lag_compensation_s": None}, True),
     "h2_min": ("ch7_switched_h2_min", {}, True),
     "h2_relaxed": ("ch7_switched_h2_relaxed", {}, True),
     "constant": (CONSTANT, {}, True),
@@ -281,40 +282,49 @@ def test_state_dependent_switching_tracks_without_a_detector(flights, key):
     record = flights[key]
     assert record.lost_at is None and len(record.time) == round(CH7_DURATION_S / DT)
     error = attitude_error_deg(record)
-    assert np.all(rms(error) < 0.5)  # whole flight, per axis: hinf_min 0.27/0.27/0.16 deg, h2_min 0.07/0.38/0.33
+    assert np.all(rms(error) < 0.5)  # whole flight, per axis: hinf_min 0.12/0.15/0.10 deg, h2_min 0.07/0.38/0.33
     for start, end in ((10.0, 25.0), (32.0, 40.0), (40.0, 50.0)):  # every LOE level, LOE 0.5 at the end included
-        assert np.all(rms(error[window(record, start, end)]) < 1.0)  # worst: h2_min pitch 0.59 deg over 40-50 s
-    assert tilt_deg(record).max() < 5.0  # hinf_min 2.2, h2_min 3.6 deg
-    assert np.abs(record.state[:, 9:11]).max() < 0.3  # horizontal demand 0: hinf 0.05, h2 0.16 m/s
+        assert np.all(rms(error[window(record, start, end)]) < 1.0)  # worst: h2_min pitch 0.57 deg over 40-50 s
+    assert tilt_deg(record).max() < 5.0  # hinf_min 0.9, h2_min 3.4 deg
+    assert np.abs(record.state[:, 9:11]).max() < 0.3  # horizontal demand 0: hinf 0.04, h2 0.16 m/s
     assert rms(heave_error(record)) < 0.2  # 0.15-0.17 m/s
     for t_end in (15.0, 20.0, 28.0, 36.0, 44.0, 50.0):  # last second of each heave level, faults changing inside
         assert abs(heave_error(record)[window(record, t_end - 1.0, t_end)].mean()) < 0.2  # worst hinf_min 0.16 m/s at 44 s
     # The rule, fed the measured state only, runs the degraded vertex's gain through the LOE ...
     for start, end in ((10.0, 25.0), (40.0, 50.0)):
-        assert np.mean(record.controller[window(record, start, end)] == 2) > 0.8  # 0.88-1.0
+        assert np.mean(record.controller[window(record, start, end)] == 2) > 0.8  # 0.92-1.0
     # ... and the rotors stay within their limits as sent.
     assert record.commands.min() >= P.min_rotor_force and record.commands.max() <= P.max_rotor_force
 
 
-def test_lag_compensation_only_where_needed(flights):
-    """H-inf needs none, and the compensator's gain (~3.9) turns the seed's noise into rotor saturation."""
-    compensated = flights["hinf_relaxed_compensated"]
-    assert compensated.lost_at is not None and compensated.lost_at < 10.0  # lost at 3.7 s, before any fault
-    saturated = (compensated.commands <= P.min_rotor_force) | (compensated.commands >= P.max_rotor_force)
-    assert saturated[compensated.time < 2.0].mean() > 0.1  # vs < 2 % uncompensated (below)
-    for key in ("hinf_min", "hinf_relaxed"):
-        record = flights[key]
-        assert ((record.commands <= P.min_rotor_force) | (record.commands >= P.max_rotor_force)).mean() < 0.02  # 0.3 %, 1.1 %
+def test_uncompensated_hinf_loses_lift_to_the_rotor_speed_lag(flights):
+    """Why "auto" compensates the H-inf designs too, although their loops tolerate the 0.2 s lag.
+
+    Uncompensated, the barely damped loop (worst radius 0.9991) keeps the rotors dithering,
+    and a rotor whose speed lags (f = s^2) delivers the square of its mean speed, less than
+    its mean demand: lift is lost and the heave levels end far off.
+    """
+    bare, compensated = flights["hinf_min_uncompensated"], flights["hinf_min"]
+    assert bare.lost_at is None and MinSwitchingInnerLoop(load_gain_file(GAINS_DIR / "ch7_switched_hinf_min.yaml", P), P).rotor_lag_compensation_s == AUTO_COMPENSATION_S
+    deficit = {k: np.mean(r.thrust - r.forces.sum(axis=1)) for k, r in (("bare", bare), ("compensated", compensated))}
+    assert deficit["bare"] > deficit["compensated"] + 0.04  # lift demanded but not delivered: 0.133 vs 0.076 N
+    ends = {k: max(abs(heave_error(r)[window(r, t - 1.0, t)].mean()) for t in (15.0, 20.0, 28.0, 36.0, 44.0, 50.0)) for k, r in (("bare", bare), ("compensated", compensated))}
+    assert ends["bare"] > 0.3 and ends["compensated"] < 0.2  # 0.47 vs 0.16 m/s
+    assert rms(heave_error(bare)) > 1.3 * rms(heave_error(compensated))  # 0.240 vs 0.152 m/s
+    assert tilt_deg(bare).max() > 2.0 * tilt_deg(compensated).max()  # 3.0 vs 0.9 deg
+    # The compensator's gain (~3.9) puts more of the commands on the rotor limits (6 % vs 0.4 %), at no cost here.
+    saturated = {k: ((r.commands <= P.min_rotor_force) | (r.commands >= P.max_rotor_force)).mean() for k, r in (("bare", bare), ("compensated", compensated))}
+    assert saturated["bare"] < 0.02 and saturated["compensated"] < 0.1
 
 
 def test_relaxed_rule_switches_far_less(flights):
     switches = {key: len(flights[key].switch_indices()) for key in FLIGHTS if flights[key].lost_at is None}
-    # Same gains and Lyapunov matrices (the relaxed H-inf file), only the rule differs: 3121 vs 109.
+    # Same gains and Lyapunov matrices (the relaxed H-inf file), only the rule differs: 3127 vs 151.
     assert switches["hinf_relaxed"] < 0.1 * switches["hinf_relaxed_gains_min_rule"]
-    # The seed's comparison, min-switching design vs relaxed design: H-inf 3057 vs 109, H2 296 vs 139.
+    # The seed's comparison, min-switching design vs relaxed design: H-inf 2999 vs 151, H2 302 vs 129.
     assert switches["hinf_relaxed"] < 0.1 * switches["hinf_min"]
     assert switches["h2_relaxed"] < 0.7 * switches["h2_min"]
-    # Min-switching chatters under the seed's noise: mean time between H-inf switches ~16 ms (4 periods).
+    # Min-switching chatters under the seed's noise: mean time between H-inf switches ~17 ms (4 periods).
     assert CH7_DURATION_S / switches["hinf_min"] < 0.05
     assert switches["hinf_relaxed"] > 0 and switches["h2_relaxed"] > 0  # the relaxed rule does switch
 
@@ -326,10 +336,10 @@ def test_constant_robust_h2_baseline_is_lost(flights):
     # turn the noise into bang-bang on M3, and the vehicle spins up (|r| 6.2 rad/s in 2 s) ...
     first = window(noisy, 0.0, 2.0)
     assert np.mean((noisy.commands[first, 2] <= P.min_rotor_force) | (noisy.commands[first, 2] >= P.max_rotor_force)) > 0.9
-    assert np.abs(noisy.state[first, 5]).max() > 2.0 and noisy.lost_at is not None  # lost at 10.5 s
+    assert np.abs(noisy.state[first, 5]).max() > 2.0 and noisy.lost_at is not None  # lost at 2.1 s
     # ... noise-free it flies the LOE steps at 10, 25 and 32 s, then is lost after the step to the
     # degraded vertex (40 s), on which its loop with the compensated rotor lag is unstable (radius 1.0089).
-    assert quiet.lost_at is not None and 40.0 < quiet.lost_at < 45.0  # 41.4 s
+    assert quiet.lost_at is not None and 40.0 < quiet.lost_at < 45.0  # 41.0 s
     assert tilt_deg(quiet)[quiet.time < 40.0].max() < 3.0  # 1.3 deg
     # A harder lag inversion (tau_c = 0.02 s, linearly stable) flies the whole noise-free scenario.
     assert harder.lost_at is None and tilt_deg(harder).max() < 3.0 and np.all(rms(attitude_error_deg(harder)) < 0.5)

@@ -62,6 +62,12 @@ class DetectorConfig:
         |residual| [N] below which a faulty motor counts as recovered (<= threshold_n).
     clear_persistence_s : float
         How long that must hold [s].
+    latch_settle_s : float
+        How long after a motor is declared faulty [s] the input it delivers (demand +
+        residual, what its demand is compared with before a small residual counts as a
+        recovery) keeps being re-estimated, on the samples whose |residual| is still
+        >= ``threshold_n``. At the decision the residual is still converging (a lost
+        rotor spins down over ~0.2 s); the estimate is taken once it has settled.
     decision_delay_s : float
         Extra latency of a published fault [s] (healthy -> faulty); with the
         detection latency of the residual it makes the seed's T_D.
@@ -86,6 +92,7 @@ class DetectorConfig:
     persistence_s: float = 0.02
     clear_threshold_n: float = 0.1
     clear_persistence_s: float = 0.05
+    latch_settle_s: float = 0.25
     decision_delay_s: float = 0.0
     recovery_delay_s: float | None = None
     recovery: Recovery = Recovery.RESIDUAL
@@ -99,7 +106,7 @@ class DetectorConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite value > 0")
-        for name in ("persistence_s", "clear_persistence_s", "decision_delay_s", "recovery_delay_s"):
+        for name in ("persistence_s", "clear_persistence_s", "latch_settle_s", "decision_delay_s", "recovery_delay_s"):
             value = getattr(self, name)
             if name == "recovery_delay_s" and value is None:
                 continue
@@ -145,7 +152,8 @@ class FaultDetector:
         self.config = cfg = config or DetectorConfig()
         self._faulty = [False] * MOTOR_COUNT
         self._faulty_motors: tuple[int, ...] = ()  # the motors of _faulty, ascending (kept with it)
-        self._latched: list[float | None] = [None] * MOTOR_COUNT  # input [N] the motor was delivering when declared faulty
+        self._latched: list[float | None] = [None] * MOTOR_COUNT  # input [N] the motor delivers while faulty (settled estimate)
+        self._latched_until: list[int] = [0] * MOTOR_COUNT  # ns up to which the latched input is still re-estimated
         self._since: list[int | None] = [None] * MOTOR_COUNT  # ns when the current transition condition began
         self._armed = [False] * MOTOR_COUNT  # yaw-rate recovery: |r| has exceeded J_th1 in this fault
         self._yaw_history: deque[tuple[int, float]] = deque()
@@ -159,6 +167,7 @@ class FaultDetector:
         self._window_ns = round(cfg.yaw_window_s * NS_PER_S)
         self._persistence_ns = round(cfg.persistence_s * NS_PER_S)
         self._clear_persistence_ns = round(cfg.clear_persistence_s * NS_PER_S)
+        self._latch_settle_ns = round(cfg.latch_settle_s * NS_PER_S)
         self._yaw_recovery = cfg.recovery is Recovery.YAW_RATE
 
     def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
@@ -168,7 +177,8 @@ class FaultDetector:
         (the last ones the observer predicted with). With them, a motor declared
         faulty is cleared by the residual rule only while its demand is
         *informative*: at least ``threshold_n`` away from the input it was delivering
-        when declared faulty (demand + residual then). A motor stuck at F and demanded
+        when declared faulty (demand + residual, re-estimated over ``latch_settle_s``
+        while the residual stays evident). A motor stuck at F and demanded
         about F shows a zero residual whether it works or not (seed ILOC: the faulty
         controller leaves a stuck motor near its trim), so a small residual alone is
         no evidence of recovery and the fault is held. Without `commands` every small
@@ -229,6 +239,8 @@ class FaultDetector:
             condition, hold_ns = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0
         else:
             latched = self._latched[i]
+            if demand is not None and now_ns <= self._latched_until[i] and magnitude >= cfg.threshold_n:
+                latched = self._latched[i] = demand + residual  # still settling; only while the fault is evident
             informative = demand is None or latched is None or abs(demand - latched) >= cfg.threshold_n
             condition, hold_ns = magnitude < cfg.clear_threshold_n and informative, self._clear_persistence_ns
         if not condition:
@@ -246,3 +258,4 @@ class FaultDetector:
             self._since[i] = None
             self._armed[i] = False
             self._latched[i] = demand + residual if self._faulty[i] and demand is not None else None
+            self._latched_until[i] = now_ns + self._latch_settle_ns

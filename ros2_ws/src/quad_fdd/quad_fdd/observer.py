@@ -7,8 +7,13 @@ that structure and make two choices a user of a real vehicle needs:
 - **Nonlinear prediction.** The prediction step integrates the plant's own
   equations (:func:`quad_sim.dynamics.make_full_derivative`, RK4) rather than the
   hover linearisation, so the estimate stays right while the vehicle spins at
-  r_eq ~ -3 rad/s after losing a motor, where the gyroscopic terms matter. The
-  correction gain is constant (a Luenberger gain), designed on the linearisation.
+  r_eq ~ -3 rad/s after losing a motor, where the gyroscopic terms matter, and
+  while a rotor spins down or up (the seed's rotor-speed lag, f = k w^2: a lost
+  motor's force falls as e^(-2t/tau), twice as fast as a force lag). The
+  estimate keeps the rotor *forces* as states (the correction is linear in
+  them); the prediction integrates the speeds s = sign(f) sqrt(|f|) and maps back.
+  The correction gain is constant (a Luenberger gain), designed on the
+  linearisation, where the speed lag is the first-order force lag.
 - **Input-fault states.** Each rotor's effective input is modelled as
   ``u_eff = u + d`` with d a random walk, so a lost, stuck or weakened motor
   shows as a non-zero d instead of biasing the force estimate. The residual of
@@ -32,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE
+from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE, forces_from_speeds, speeds_from_forces
 from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
 from quad_sim.params import VehicleParams
@@ -170,11 +175,11 @@ class ActuatorObserver:
         # A finite sum means finite entries; only a sum that overflowed needs each entry checked.
         if len(u) != ROTOR_COUNT or not (math.isfinite(sum(u)) or all(map(math.isfinite, u))):
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
-        d = self._z[FULL_STATE_SIZE:]
+        z, d = self._z, self._z[FULL_STATE_SIZE:]
         u_eff = [a + b for a, b in zip(u, d)]
-        x = list(self._integrate(self._z[:FULL_STATE_SIZE], u_eff, self.dt / self._steps, self._steps))
+        x = list(self._integrate(z[:STATE_SIZE] + speeds_from_forces(z[STATE_SIZE:FULL_STATE_SIZE]), u_eff, self.dt / self._steps, self._steps))
         x[_PSI] = wrap_angle(x[_PSI])
-        self._z = x + d
+        self._z = x[:STATE_SIZE] + forces_from_speeds(x[STATE_SIZE:]) + d
 
     def update(self, measurement: Sequence[float], command: Sequence[float]) -> ObserverEstimate:
         """:meth:`correct` with the sample's measurement, then :meth:`predict` with its command."""

@@ -53,7 +53,7 @@ def first_time(run, predicate):
     ],
 )
 def test_observer_estimates_the_delivered_force_and_isolates_the_motor(fault, expected_residual):
-    run = fly([fault], 0.8)
+    run = fly([fault], 0.76)  # open loop: with motor 2 lost the vehicle turns over at ~0.8 s
     motor = fault["motor"]
     late = run["t"] > 0.6
     residual = run["res"][late].mean(axis=0)
@@ -67,8 +67,8 @@ def test_observer_estimates_the_delivered_force_and_isolates_the_motor(fault, ex
 
 def test_decision_delay_adds_exactly_t_d():
     fault = [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.3, 9.0]]}]
-    base = first_time(fly(fault, 0.8), lambda f: f == (3,))
-    delayed = first_time(fly(fault, 0.8, config=DetectorConfig(decision_delay_s=0.1)), lambda f: f == (3,))
+    base = first_time(fly(fault, 0.76), lambda f: f == (3,))  # open loop: turned over at ~0.8 s
+    delayed = first_time(fly(fault, 0.76, config=DetectorConfig(decision_delay_s=0.1)), lambda f: f == (3,))
     assert delayed - base == pytest.approx(0.1, abs=1e-9)
 
 
@@ -83,7 +83,10 @@ def test_residual_recovery_when_the_motor_comes_back():
     run = fly(fault, 1.2)
     onset = first_time(run, lambda f: f == (1,))
     cleared = next(t for t, f in zip(run["t"], run["faulty"]) if t > onset and not f)
-    assert 0.2 < onset < 0.3 and 0.5 < cleared < 0.7
+    # Cleared ~0.72 s: spinning up from 0.3 N, the rotor's force answers its demand with
+    # s / s_d = sqrt(0.3 / (m g / 4)) ~ half the gain it has at hover (the speed lag,
+    # f = s^2), so the fault estimate needs longer to see the return than a force lag's 0.69 s.
+    assert 0.2 < onset < 0.3 and 0.5 < cleared < 0.75
 
 
 def test_a_stuck_motor_demanded_near_its_stuck_force_is_held_faulty():
@@ -103,6 +106,25 @@ def test_a_stuck_motor_demanded_near_its_stuck_force_is_held_faulty():
     assert cleared < 3.0  # the informative demand shows the recovery
     naive = fly(fault, 3.2, commands=commands)  # without the demands: the zero residual clears the fault
     assert any(not f for t, f in zip(naive["t"], naive["faulty"]) if 1.0 < t < 2.0)
+
+
+def test_a_lost_motor_probed_after_the_decision_is_seen_to_return():
+    # M3 lost 0.2 - 1.0 s. Once it is declared faulty the controller keeps a 0.3 N probe on it
+    # (M1 off, M2/M4 carrying the weight, as the ILOM faulty mode does). At the decision the
+    # residual is still converging (demand + residual ~0.1-0.5 N, near the probe); the input the
+    # motor delivers is re-estimated while it settles (~0 N), so the probe is informative and the
+    # return is seen. Latched at the decision alone, it is not: the motor stays faulty.
+    def commands(t):
+        return [0.0, P.weight / 2, 0.3, P.weight / 2] if t >= 0.26 else [H] * 4
+
+    fault = [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.2, 1.0]]}]
+    settled = fly(fault, 1.4, commands=commands, pass_commands=True)
+    at_decision = fly(fault, 1.4, commands=commands, pass_commands=True, config=DetectorConfig(latch_settle_s=0.0))
+    for run in (settled, at_decision):
+        assert 0.2 < first_time(run, lambda f: f == (3,)) < 0.26
+    cleared = next(t for t, f in zip(settled["t"], settled["faulty"]) if t > 1.0 and not f)
+    assert cleared < 1.3  # 0.22 s: the probe's force rises as 0.3 (1 - e^(-t/tau))^2 from rest
+    assert all(f == (3,) for t, f in zip(at_decision["t"], at_decision["faulty"]) if t > 0.26)
 
 
 def test_yaw_rate_rule_recovers_a_lost_motor_commanded_to_zero():

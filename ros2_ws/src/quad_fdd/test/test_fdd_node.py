@@ -44,7 +44,7 @@ def run(faults, duration, fdd_params=()):
 
 
 def test_lost_motor_is_detected_and_isolated_within_the_persistence_time():
-    fdd, pilot = run("[{type: loss_of_motor, motor: 3, intervals: [[0.3, 5.0]]}]", 0.8)
+    fdd, pilot = run("[{type: loss_of_motor, motor: 3, intervals: [[0.3, 5.0]]}]", 0.76)  # open loop: turned over at ~0.8 s
     onset = next(t for t, faulty in pilot.decisions if faulty)
     assert [faulty for t, faulty in pilot.decisions if t >= onset] == [(3,)] * len([t for t, _ in pilot.decisions if t >= onset])
     latency = onset / 1e9 - 0.3
@@ -54,8 +54,8 @@ def test_lost_motor_is_detected_and_isolated_within_the_persistence_time():
 
 def test_decision_delay_parameter_adds_t_d():
     faults = "[{type: loss_of_motor, motor: 3, intervals: [[0.3, 5.0]]}]"
-    _, base = run(faults, 0.8)
-    _, delayed = run(faults, 0.8, [Parameter("detector.decision_delay_s", value=0.1)])
+    _, base = run(faults, 0.76)  # open loop: turned over at ~0.8 s
+    _, delayed = run(faults, 0.76, [Parameter("detector.decision_delay_s", value=0.1)])
     first = lambda decisions: next(t for t, faulty in decisions if faulty)  # noqa: E731
     assert first(delayed.decisions) - first(base.decisions) == 100_000_000
 

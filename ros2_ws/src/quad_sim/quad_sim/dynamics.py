@@ -1,15 +1,38 @@
-"""Nonlinear quadcopter plant: eqs. (4.36)-(4.44) plus rotor lag, thrust limits and faults.
+"""Nonlinear quadcopter plant: eqs. (4.36)-(4.44) with the seed's motor model, thrust limits and faults.
 
-State order (DESIGN.md)::
+State order::
 
     x = [phi, theta, psi, p, q, r, x, y, z, vx, vy, vz]      (12, true state)
-    f = [f1, f2, f3, f4]                                    (4, delivered rotor forces, N)
+    s = [s1, s2, s3, s4]                                    (4, scaled rotor speeds, sqrt(N))
 
 Angles in rad, rates in rad/s (body FLU), position in m and velocity in m/s
-(world, z up). Each rotor follows f_dot = (u_eff - f) / tau where u_eff is the
-command clipped to the thrust limits and then acted on by any fault (see
-:mod:`quad_sim.faults`). Seed typos fixed here: R33 = cos(theta) cos(phi) in the
-heave equation (4.44, not 4.35) and (I_yy - I_xx) in the yaw equation (4.41, not 4.26).
+(world, z up). Seed typos fixed here: R33 = cos(theta) cos(phi) in the heave
+equation (4.44, not 4.35) and (I_yy - I_xx) in the yaw equation (4.41, not 4.26).
+
+**Motor model** (seed 4.2, "motor dynamics ... (tau s + 1)^-1", and the line under
+eq. 4.44): rotor i delivers f_i = k w_i^2, its speed lagging the desired one,
+w_i = w_d / (tau s + 1). The seed never gives k: its controllers command forces
+(input vector 6.3), so k cancels between the demand and the thrust. We integrate
+the scaled speed s_i = sqrt(k) w_i [sqrt(N)], for which::
+
+    s_i' = (s_d,i - s_i) / tau,    s_d,i = sqrt(u_i),    f_i = s_i |s_i|
+
+where u_i [N] is the force demand clipped to [f_min, f_max] and then acted on by
+any fault (:func:`effective_inputs`, :mod:`quad_sim.faults`), i.e. the desired
+speed is w_d = sqrt(u_i / k). So a rotor whose demand drops to zero spins down as
+s0 e^(-t/tau), its force as f0 e^(-2 t / tau); started from rest towards u it
+rises as u (1 - e^(-t/tau))^2; and about any operating point with f > 0 the lag
+linearises to the first-order force lag f' = (u - f) / tau of the seed's linear
+models with actuator dynamics (:func:`quad_sim.linearisation.full_jacobians`).
+The model is written odd in force, s_d = sign(u) sqrt(|u|) and f = s |s|: in
+the plant that is s_d = sqrt(u), f = s^2, since its demands are clipped to
+[0, f_max] and its speeds therefore never go negative. An estimator is not so
+confined: the detector's observer adds a linear input-fault estimate to the
+demand and corrects the force estimates linearly, so either may cross zero.
+The odd extension (a rotor turned backwards pushes down) keeps the force
+monotone in the speed and the speed in the demand, so there is one speed per
+force (:func:`speeds_from_forces` inverts :func:`forces_from_speeds`) and no
+dead zone below 0 N in which a fault estimate would drift unseen.
 
 The derivatives are written in plain Python floats (on 16-element states several
 times faster than numpy, whose array creation dominates); the integration the
@@ -78,19 +101,31 @@ def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
     return rigid_body_derivative
 
 
-def make_full_derivative(params: VehicleParams) -> Derivative:
-    """Return ``f(x16, u_eff) -> x16_dot``: rigid body plus first-order rotor lag.
+def forces_from_speeds(speeds: Sequence[float]) -> list:
+    """Delivered forces f_i = s_i |s_i| [N] of scaled rotor speeds s_i [sqrt(N)] (f = k w^2, module docstring)."""
+    return [s * abs(s) for s in speeds]
 
-    `x16` is the 12-state followed by the four delivered forces; `u_eff` are the
-    effective rotor inputs [N] after clipping and faults.
+
+def speeds_from_forces(forces: Sequence[float]) -> list:
+    """Scaled rotor speeds s_i = sign(f_i) sqrt(|f_i|) [sqrt(N)] delivering forces `forces` [N]; inverts :func:`forces_from_speeds`."""
+    return [math.copysign(math.sqrt(abs(f)), f) for f in forces]
+
+
+def make_full_derivative(params: VehicleParams) -> Derivative:
+    """Return ``f(x16, u_eff) -> x16_dot``: rigid body plus the rotor-speed lag (module docstring).
+
+    `x16` is the 12-state followed by the four scaled rotor speeds s_i [sqrt(N)]
+    (delivered force f_i = s_i |s_i|); `u_eff` are the four effective force demands
+    [N] after the clip and the faults (>= 0 in the plant). Returns 16 rates: eqs.
+    (4.36)-(4.44), then s_i' = (sign(u_i) sqrt(|u_i|) - s_i) / tau [sqrt(N)/s].
     """
     rigid_body = make_rigid_body_derivative(params)
     inv_tau = 1.0 / params.rotor_time_constant
 
     def full_derivative(x: Sequence[float], u_eff: Sequence[float]) -> list:
-        forces = x[12:16]
-        dx = rigid_body(x, forces)
-        dx += [(u - f) * inv_tau for u, f in zip(u_eff, forces)]
+        speeds = x[12:16]
+        dx = rigid_body(x, forces_from_speeds(speeds))
+        dx += [(w - s) * inv_tau for w, s in zip(speeds_from_forces(u_eff), speeds)]  # w: the desired speeds
         return dx
 
     return full_derivative
@@ -99,7 +134,11 @@ def make_full_derivative(params: VehicleParams) -> Derivative:
 def effective_inputs(
     commands: Sequence[float], fault_states: Sequence[MotorFaultState], params: VehicleParams
 ) -> list:
-    """Rotor inputs after the thrust-limit clip and the faults, four values [N]."""
+    """Force demands after the thrust-limit clip and the faults, four values in [0, f_max] [N].
+
+    ``k_i clip(u_i) + F_stuck,i`` (:class:`~quad_sim.faults.MotorFaultState`): what sets
+    each rotor's desired speed, s_d = sqrt(u_eff), w_d = sqrt(u_eff / k) (module docstring).
+    """
     low, high = params.min_rotor_force, params.max_rotor_force
     return [
         state.effectiveness * clip(u, low, high) + state.stuck_force
@@ -139,7 +178,8 @@ def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
 
     The generic form, for any derivative; the plant and the observer use
     :func:`quad_sim.rk4_kernel.make_rk4_integrator`, the same arithmetic
-    specialised to the 16-state model and compiled.
+    specialised to the 16-state model and compiled. The input is held over the
+    step: a rotor's desired speed is constant within each physics step.
     """
     hh = 0.5 * h
     k1 = f(x, u)
@@ -197,9 +237,10 @@ class Plant:
         Parameters
         ----------
         state : sequence of 12 float, optional
-            True state in DESIGN.md order.
+            True state in the order of the module docstring.
         rotor_forces : sequence of 4 float, optional
-            Delivered rotor forces [N]; hover force by default.
+            Delivered rotor forces [N], >= 0 (each rotor spinning at the speed that
+            delivers it, s = sqrt(f)); hover force by default.
         time : float
             Simulated time [s] (fault schedules are evaluated against it).
 
@@ -214,18 +255,25 @@ class Plant:
             raise ValueError(f"reset: expected {STATE_SIZE} states and {ROTOR_COUNT} rotor forces, got {len(x)} and {len(f)}")
         if not all(math.isfinite(v) for v in x + f):
             raise ValueError("reset: state and rotor forces must be finite")
-        self._x = x + f
+        if min(f) < 0.0:
+            raise ValueError(f"reset: rotor forces {f} N must be >= 0 (rotors only push)")
+        self._x = x + speeds_from_forces(f)
         self._time = float(time)
         return self.state
 
     @property
     def state(self) -> np.ndarray:
-        """True 12-state, shape (12,), DESIGN.md order."""
+        """True 12-state, shape (12,), in the order of the module docstring."""
         return np.array(self._x[:STATE_SIZE])
 
     @property
     def rotor_forces(self) -> np.ndarray:
-        """Delivered rotor forces f1..f4 [N], shape (4,)."""
+        """Delivered rotor forces f1..f4 [N], shape (4,): f_i = s_i^2 (module docstring)."""
+        return np.array(forces_from_speeds(self._x[STATE_SIZE:]))
+
+    @property
+    def rotor_speeds(self) -> np.ndarray:
+        """Scaled rotor speeds s_i = sqrt(k) w_i [sqrt(N)], shape (4,), >= 0 (module docstring)."""
         return np.array(self._x[STATE_SIZE:])
 
     @property

@@ -1,14 +1,30 @@
 """Actuator fault models and schedules (seed 6.2.1, 6.2.2, 7.2).
 
-A fault acts on a motor's *input*, between the thrust-limit clip and the rotor
-lag, as the seed generates it ("multiplying its control inputs by a gain smaller
-than one", 6.2.1). The delivered force therefore stays continuous: a lost motor
-spins down with the rotor time constant instead of vanishing instantly. For the
-effective input of motor i (``u`` = clipped command, N)::
+A fault acts on a motor's *input*, the force demand that sets its desired speed,
+between the thrust-limit clip and the rotor-speed lag (:mod:`quad_sim.dynamics`:
+s_d = sqrt(u_eff), s' = (s_d - s) / tau, f = s^2), as the seed generates it
+("multiplying its control inputs by a gain smaller than one", 6.2.1; the inputs
+are the rotor forces, 6.3). The delivered force therefore stays continuous: a
+motor spins down or up with the rotor time constant instead of jumping. For the
+effective demand of motor i (``u`` = clipped command, N)::
 
     loss of effectiveness   u_eff = k_i(t) u,   0 <= k_i <= 1
     loss of control         u_eff = F_stuck     (whatever is commanded)
     loss of motor           u_eff = 0
+
+Readings of the seed:
+
+- *Loss of effectiveness* scales the force, not the speed: "the delivered action
+  is 60 % of the nominal one" for k = 0.6 (7.2), and the linear models scale the
+  force columns, B_g2 = B_g1 lambda_f (6.6), B Omega (7.1). In speed terms the
+  desired speed becomes sqrt(k) w_d; the steady force is k u.
+- *Loss of control*: the motor "has a constant input imposed that cannot be
+  manipulated" and "the speed of the rotor is no longer controllable" (6.2.1): its
+  desired speed is held at the one that delivers F_stuck, sqrt(F_stuck / k), and
+  the rotor goes there with the lag.
+- *Loss of motor*: the motor is "turned off" (6.6.2): w_d = 0, so the speed decays
+  as e^(-t/tau) and the force as e^(-2t/tau); on its return it spins up from
+  (near) rest, the force rising as u (1 - e^(-t/tau))^2.
 
 When several faults on one motor are active, loss of motor wins over loss of
 control, which wins over loss of effectiveness.
@@ -20,6 +36,7 @@ from __future__ import annotations
 
 import bisect
 import math
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -252,7 +269,7 @@ class EffectivenessProfile:
 
 @dataclass(frozen=True)
 class LossOfEffectiveness:
-    """Motor `motor` delivers k(t) times its clipped command (seed B_g2 = B_g1 lambda_f)."""
+    """Motor `motor` is demanded k(t) times its clipped command, so it delivers k(t) of it once settled (seed B_g2 = B_g1 lambda_f)."""
 
     motor: int
     profile: EffectivenessProfile
@@ -263,7 +280,7 @@ class LossOfEffectiveness:
 
 @dataclass(frozen=True)
 class LossOfControl:
-    """While active, motor `motor` is driven to a constant `force` [N] whatever is commanded (6.2.1)."""
+    """While active, motor `motor` is driven to the speed delivering a constant `force` [N], whatever is commanded (6.2.1)."""
 
     motor: int
     force: float
@@ -277,7 +294,7 @@ class LossOfControl:
 
 @dataclass(frozen=True)
 class LossOfMotor:
-    """While active, motor `motor` produces no thrust (intermittent loss of motor, 6.2.2)."""
+    """While active, motor `motor` is off: its speed demand is 0 and its thrust decays as e^(-2t/tau) (intermittent loss of motor, 6.2.2)."""
 
     motor: int
     schedule: IntermittentSchedule
@@ -298,9 +315,9 @@ class MotorFaultState:
     kind : FaultKind
         The dominant active fault.
     effectiveness : float
-        Multiplier on the clipped command (0 for a lost or stuck motor).
+        Multiplier on the clipped force demand (0 for a lost or stuck motor).
     stuck_force : float
-        Force the input is driven to regardless of the command [N] (0 unless stuck or lost).
+        Force demand imposed regardless of the command [N] (0 unless stuck or lost).
     """
 
     kind: FaultKind
@@ -396,7 +413,18 @@ class FaultSchedule:
         - loss_of_motor: a schedule.
 
         A schedule is ``intervals: [[start, end], ...]`` (``.inf`` allowed) or
-        ``random: {seed, start, end, mean_on, mean_off, min_dwell}``.
+        ``random: {seed, start, end, mean_on, mean_off, min_dwell}`` (at most
+        :data:`MAX_RANDOM_PERIODS` periods of `min_dwell` in [start, end)).
+        Every number is a YAML number (not a string, not a boolean).
+
+        Overlap: the on/off faults of one motor (loss of motor, loss of control)
+        must never be active at the same instant, whichever entries they come
+        from: two of them active at once would leave it to a precedence rule
+        which one flies, so an overlap is refused, naming both entries. A
+        loss-of-effectiveness profile is not an event but the motor's
+        effectiveness at every time (held beyond its knots): at most one per
+        motor, and an on/off fault on the same motor may act on top of it (while
+        active it overrides the profile: a degraded motor that then stops or sticks).
 
         Raises
         ------
@@ -415,12 +443,66 @@ class FaultSchedule:
             except ParameterError as exc:
                 message = str(exc)
                 raise ParameterError(message if message.startswith(where) else f"{where}: {message}") from None
-            except (TypeError, ValueError, KeyError) as exc:
+            except (TypeError, ValueError, KeyError, OverflowError) as exc:
                 raise ParameterError(f"{where}: malformed fault entry {entry!r}: {exc}") from None
+        _refuse_overlaps(faults, source)
         try:
             return cls(tuple(faults))
         except ParameterError as exc:
             raise ParameterError(f"{source}: {exc}") from None
+
+
+#: Most on/off periods a ``random`` schedule may hold ((end - start) / min_dwell): more is a typo, not a flight.
+MAX_RANDOM_PERIODS = 100_000
+
+
+def _refuse_overlaps(faults: Sequence[Fault], source: str) -> None:
+    """Refuse two on/off faults of one motor active at one instant (see :meth:`FaultSchedule.from_config`)."""
+    # Sorted by motor and start, an overlap shows between neighbours: whatever overlaps an
+    # interval also overlaps every interval starting between the two.
+    spans = sorted(
+        (f.motor, iv.start, iv.end, index)
+        for index, f in enumerate(faults)
+        if not isinstance(f, LossOfEffectiveness)
+        for iv in f.schedule.intervals
+    )
+    for (motor, _, end, i), (other, start, end2, j) in zip(spans, spans[1:]):
+        if motor == other and start < end:
+            a, b = sorted((i, j))
+            raise ParameterError(
+                f"{source}[{b}]: {_KIND[type(faults[b])]} of motor {motor} overlaps entry [{a}] ({_KIND[type(faults[a])]}) "
+                f"on [{start:g}, {min(end, end2):g}) s: a motor takes one on/off fault at a time (separate or merge their intervals)"
+            )
+
+
+_KIND = {LossOfMotor: FaultKind.LOSS_OF_MOTOR.value, LossOfControl: FaultKind.LOSS_OF_CONTROL.value}
+
+
+#: A number in exponent form without a '.' or an exponent sign (``1e9``, ``1.0e9``): YAML 1.2 reads it as a
+#: number, PyYAML (YAML 1.1) as a string, so it is taken as the number it is.
+_EXPONENT_NUMBER = re.compile(r"[-+]?[0-9][0-9_]*(\.[0-9_]*)?[eE][-+]?[0-9]+")
+
+
+def _number(value: Any, where: str) -> float:
+    """`value` as a float if it is a YAML number (not a boolean, nor a string but :data:`_EXPONENT_NUMBER`),
+    else ParameterError naming `where`."""
+    if isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(value):
+        return float(value.replace("_", ""))
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{where} = {value!r}: expected a number")
+    return float(value)
+
+
+def _pairs(value: Any, where: str, names: str) -> list[tuple[float, float]]:
+    """A list of number pairs (``[[a, b], ...]``), or ParameterError naming `where` and the item."""
+    if not isinstance(value, Sequence) or isinstance(value, (str, bytes)):
+        raise ParameterError(f"{where} = {value!r}: expected a list of {names}")
+    out = []
+    for i, pair in enumerate(value):
+        if not isinstance(pair, Sequence) or isinstance(pair, (str, bytes)) or len(pair) != 2:
+            raise ParameterError(f"{where}[{i}] = {pair!r}: expected {names}")
+        out.append((_number(pair[0], f"{where}[{i}][0]"), _number(pair[1], f"{where}[{i}][1]")))
+    return out
 
 
 def _check_motor(motor: Any, owner: str) -> None:
@@ -444,7 +526,7 @@ def _schedule_from_entry(entry: Mapping[str, Any], where: str) -> IntermittentSc
     if ("intervals" in entry) == ("random" in entry):
         raise ParameterError(f"{where}: expected exactly one of 'intervals' or 'random'")
     if "intervals" in entry:
-        return IntermittentSchedule.from_pairs(entry["intervals"])
+        return IntermittentSchedule.from_pairs(_pairs(entry["intervals"], f"{where}.intervals", "[start, end] pairs [s]"))
     spec = entry["random"]
     if not isinstance(spec, Mapping):
         raise ParameterError(f"{where}: 'random' must be a mapping")
@@ -453,31 +535,36 @@ def _schedule_from_entry(entry: Mapping[str, Any], where: str) -> IntermittentSc
     missing = sorted(keys - set(spec))
     if missing:
         raise ParameterError(f"{where}.random: missing key(s) {missing}")
-    return IntermittentSchedule.random(
-        np.random.default_rng(int(spec["seed"])),
-        float(spec["start"]),
-        float(spec["end"]),
-        mean_on=float(spec["mean_on"]),
-        mean_off=float(spec["mean_off"]),
-        min_dwell=float(spec["min_dwell"]),
-    )
+    seed = spec["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ParameterError(f"{where}.random.seed = {seed!r}: expected an integer >= 0")
+    start, end, mean_on, mean_off, min_dwell = (_number(spec[k], f"{where}.random.{k}") for k in ("start", "end", "mean_on", "mean_off", "min_dwell"))
+    if min_dwell > 0 and math.isfinite(end) and (end - start) / min_dwell > MAX_RANDOM_PERIODS:
+        raise ParameterError(
+            f"{where}.random: [{start:g}, {end:g}) s in periods of min_dwell = {min_dwell:g} s: "
+            f"more than {MAX_RANDOM_PERIODS} periods; expected a longer min_dwell or a shorter window"
+        )
+    return IntermittentSchedule.random(np.random.default_rng(seed), start, end, mean_on=mean_on, mean_off=mean_off, min_dwell=min_dwell)
 
 
 def _profile_from_entry(profile: Any, where: str) -> EffectivenessProfile:
     if not isinstance(profile, Mapping) or len(profile) != 1:
         raise ParameterError(f"{where}.profile: expected exactly one of 'constant', 'steps', 'ramp', 'points'")
     (form, spec), = profile.items()
+    at = f"{where}.profile.{form}"
     if form == "constant":
-        return EffectivenessProfile.constant(float(spec))
+        return EffectivenessProfile.constant(_number(spec, at))
+    if form in ("steps", "ramp") and not isinstance(spec, Mapping):
+        raise ParameterError(f"{at} = {spec!r}: expected a mapping")
     if form == "steps":
-        _reject_unknown(spec, {"initial", "steps"}, f"{where}.profile.steps")
-        return EffectivenessProfile.steps(float(spec.get("initial", 1.0)), _require(spec, "steps", f"{where}.profile.steps"))
+        _reject_unknown(spec, {"initial", "steps"}, at)
+        return EffectivenessProfile.steps(_number(spec.get("initial", 1.0), f"{at}.initial"), _pairs(_require(spec, "steps", at), f"{at}.steps", "[t, k] pairs"))
     if form == "ramp":
-        keys = {"t_start", "t_end", "k_start", "k_end"}
-        _reject_unknown(spec, keys, f"{where}.profile.ramp")
-        return EffectivenessProfile.ramp(*(float(_require(spec, k, f"{where}.profile.ramp")) for k in ("t_start", "t_end", "k_start", "k_end")))
+        keys = ("t_start", "t_end", "k_start", "k_end")
+        _reject_unknown(spec, set(keys), at)
+        return EffectivenessProfile.ramp(*(_number(_require(spec, k, at), f"{at}.{k}") for k in keys))
     if form == "points":
-        return EffectivenessProfile.piecewise_linear(spec)
+        return EffectivenessProfile.piecewise_linear(_pairs(spec, at, "[t, k] pairs"))
     raise ParameterError(f"{where}.profile: unknown form '{form}'; expected 'constant', 'steps', 'ramp' or 'points'")
 
 
@@ -491,7 +578,7 @@ def _fault_from_entry(entry: Any, where: str) -> Fault:
         return LossOfEffectiveness(motor, _profile_from_entry(_require(entry, "profile", where), where))
     if kind == FaultKind.LOSS_OF_CONTROL.value:
         _reject_unknown(entry, {"type", "motor", "force", "intervals", "random"}, where)
-        return LossOfControl(motor, float(_require(entry, "force", where)), _schedule_from_entry(entry, where))
+        return LossOfControl(motor, _number(_require(entry, "force", where), f"{where}.force"), _schedule_from_entry(entry, where))
     if kind == FaultKind.LOSS_OF_MOTOR.value:
         _reject_unknown(entry, {"type", "motor", "intervals", "random"}, where)
         return LossOfMotor(motor, _schedule_from_entry(entry, where))

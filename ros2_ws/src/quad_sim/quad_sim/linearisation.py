@@ -2,7 +2,14 @@
 
 No matrix is typed by hand: every model is the central-difference Jacobian of
 :func:`quad_sim.dynamics.make_rigid_body_derivative` (or the full model with
-rotor lag) at a trim point. The seed's models are selections of it:
+the rotor-speed lag) at a trim point. The seed's design models take the rotor
+forces as inputs (6.3), so the motor model does not enter them; the one model
+with actuator dynamics (the detector's, seed Remark 2) is :func:`full_jacobians`,
+where the speed lag s' = (sqrt(u) - s) / tau, f = s^2 linearises, at any
+operating point with f > 0, to the seed's first-order force lag
+(tau s + 1)^-1 with the same tau: in force coordinates
+f' = 2 s s' = (2 / tau) (sqrt(f u) - f), whose Jacobians at u = f are -1/tau
+and 1/tau. The seed's models are selections of these Jacobians:
 
 ===============================  ==============================================
 seed                             here
@@ -12,6 +19,7 @@ seed                             here
 (6.8) ILOM healthy               ``reduced_rotational_model(params)``
 (6.10)/(6.11) ILOM faulty        ``reduced_rotational_model(params, lost_motor=3)``
 (6.15)/(6.16) translational      ``translational_model(params)``
+Remark 2 (with actuator lag)     ``full_jacobians(params, trim)``
 ===============================  ==============================================
 """
 
@@ -22,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_sim.dynamics import ROTOR_COUNT, STATE_SIZE, make_full_derivative, make_rigid_body_derivative
+from quad_sim.dynamics import ROTOR_COUNT, STATE_SIZE, make_full_derivative, make_rigid_body_derivative, speeds_from_forces
 from quad_sim.errors import ParameterError
 from quad_sim.kinematics import attitude_from_virtual_input
 from quad_sim.params import VehicleParams
@@ -133,17 +141,36 @@ def rigid_body_jacobians(
 
 
 def full_jacobians(params: VehicleParams, trim: TrimPoint, effectiveness: Sequence[float] = (1.0,) * ROTOR_COUNT) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of the 16-state model with rotor lag, inputs = rotor demands.
+    """(A, B) of the 16-state model with the rotor lag, in force coordinates; inputs = rotor force demands.
 
-    State: the 12-state then the delivered forces f1..f4 (what the detector's
-    observer estimates, seed Remark 2). Shapes (16, 16) and (16, 4).
+    State: the 12-state then the delivered forces f1..f4 [N] (what the detector's
+    observer estimates, seed Remark 2). The plant integrates the rotor speeds
+    s = sqrt(f) (:mod:`quad_sim.dynamics`); this is the Jacobian of its derivative
+    pushed forward through f = s |s| (f' = 2 |s| s'), so at every trim with f > 0
+    the rotor block is the first-order force lag, A = -I / tau, B = I / tau, as
+    the seed's linear model with actuator dynamics has it. Shapes (16, 16) and (16, 4).
+
+    Raises
+    ------
+    ParameterError
+        A trim force <= 0: there the force is second order in the speed
+        (df/ds = 2 s = 0) and the lag has no linearisation in force coordinates.
     """
     k = _effectiveness(effectiveness)
+    forces = np.asarray(trim.forces, float)
+    if forces.shape != (ROTOR_COUNT,) or not np.all(forces > 0.0):
+        raise ParameterError(f"full_jacobians: trim forces {trim.forces!r} N: expected {ROTOR_COUNT} values > 0 (f = s^2 is flat at s = 0)")
     f = make_full_derivative(params)
-    x0 = np.concatenate([np.asarray(trim.state, float), np.asarray(trim.forces, float)])
-    u0 = np.asarray(trim.forces, float)
-    a = jacobian(lambda x: np.array(f(list(x), u0)), x0)
-    b = jacobian(lambda u: np.array(f(list(x0), u0 + k * (u - u0))), u0)
+
+    def in_forces(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        speeds = speeds_from_forces(x[STATE_SIZE:])
+        dx = np.array(f(list(x[:STATE_SIZE]) + speeds, list(u)))
+        dx[STATE_SIZE:] *= 2.0 * np.abs(speeds)
+        return dx
+
+    x0 = np.concatenate([np.asarray(trim.state, float), forces])
+    a = jacobian(lambda x: in_forces(x, forces), x0)
+    b = jacobian(lambda u: in_forces(x0, forces + k * (u - forces)), forces)
     return a, b
 
 

@@ -44,7 +44,8 @@ class VehicleParams:
     translational_drag : float
         k_t [N s/m]: drag force per world-frame velocity.
     rotor_time_constant : float
-        tau [s] of the first-order rotor lag f = u / (tau s + 1).
+        tau [s] of the rotor-speed lag w = w_d / (tau s + 1), f = k w^2 (seed 4.2
+        and below eq. 4.44; :mod:`quad_sim.dynamics`).
     min_rotor_force, max_rotor_force : float
         Per-rotor thrust limits [N]; commands are clipped to this range.
     """

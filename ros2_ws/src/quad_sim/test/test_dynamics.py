@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from quad_sim import CommandError, FaultSchedule, IntermittentSchedule, LossOfMotor, Plant, SingularAttitudeError, VehicleParams
-from quad_sim.dynamics import make_full_derivative, make_rigid_body_derivative, rk4_step
+from quad_sim.dynamics import forces_from_speeds, make_full_derivative, make_rigid_body_derivative, rk4_step, speeds_from_forces
 from quad_sim.rk4_kernel import make_rk4_integrator
 
 P = VehicleParams()
@@ -56,15 +56,54 @@ def test_lost_motor_three_with_balanced_pair_spins_at_r_eq():
     assert r_eq == pytest.approx(-3.0024, abs=1e-4)  # the thesis's 172 deg/s
     assert state[5] == pytest.approx(r_eq, abs=1e-6)
     assert np.max(np.abs(state[[0, 1, 3, 4]])) < 1e-12  # roll/pitch stay level by symmetry
-    assert abs(state[11]) < 1e-6  # weight balanced: no heave velocity after the transient
+    # Weight balanced: the rotors deliver m g, so the heave velocity the spin-up/spin-down
+    # transient left (the speed lag is not linear in force) only decays with the drag, m / k_t.
+    assert plant.rotor_forces.sum() == pytest.approx(P.weight, rel=1e-9)
+    v6 = state[11]
+    v7 = fly(plant, [0.0, half, 3.0, half], 1.0)[11]
+    assert v6 < -0.1 and v7 == pytest.approx(v6 * math.exp(-P.translational_drag / P.mass), rel=1e-6)
     assert plant.rotor_forces[2] == pytest.approx(0.0, abs=1e-12)
 
 
-def test_rotor_lag_is_first_order_with_tau():
+def test_rotor_speed_lags_the_demanded_speed_with_tau_and_the_force_is_its_square():
+    # Below eq. (4.44): f = k w^2, w = w_d / (tau s + 1); the plant's speed is s = sqrt(k) w = sqrt(f).
+    tau, h = P.rotor_time_constant, P.hover_force
     plant = Plant()
-    plant.step([2.0, P.hover_force, P.hover_force, P.hover_force], 0.2)
-    expected = 2.0 + (P.hover_force - 2.0) * math.exp(-1.0)
-    assert plant.rotor_forces[0] == pytest.approx(expected, rel=1e-9)
+    plant.step([2.0, h, h, h], 0.2)
+    decay = math.exp(-1.0)
+    speed = math.sqrt(2.0) + (math.sqrt(h) - math.sqrt(2.0)) * decay
+    assert plant.rotor_speeds[0] == pytest.approx(speed, rel=1e-10)  # RK4 at 1 kHz on a linear lag
+    assert plant.rotor_forces[0] == pytest.approx(speed**2, rel=1e-10)
+    force_lag = 2.0 + (h - 2.0) * decay  # what a first-order force lag would deliver
+    assert abs(plant.rotor_forces[0] - force_lag) > 0.02
+    np.testing.assert_allclose(plant.rotor_forces[1:], h, rtol=1e-15)
+
+
+def spin_rotors(plant, commands, duration, dt=0.004):
+    """Fly `commands`, keeping the body level at the origin: the rotors alone (they do not depend on it)."""
+    for _ in range(round(duration / dt)):
+        plant.step(commands, dt)
+        plant.reset(rotor_forces=plant.rotor_forces, time=plant.time)
+
+
+@pytest.mark.parametrize("t", [0.048, 0.2, 0.6])
+def test_a_rotor_stopped_decays_as_exp_minus_2t_over_tau_and_restarts_as_the_square(t):
+    tau, h, u = P.rotor_time_constant, P.hover_force, 2.0
+    stopping, starting = Plant(), Plant()
+    starting.reset(rotor_forces=[h, h, 0.0, h])
+    spin_rotors(stopping, [h, h, 0.0, h], t)
+    spin_rotors(starting, [h, h, u, h], t)
+    assert stopping.rotor_forces[2] == pytest.approx(h * math.exp(-2.0 * t / tau), rel=1e-10)
+    assert starting.rotor_forces[2] == pytest.approx(u * (1.0 - math.exp(-t / tau)) ** 2, rel=1e-10)
+
+
+def test_reset_takes_forces_and_refuses_negative_ones():
+    plant = Plant()
+    plant.reset(rotor_forces=[0.0, 1.0, 2.25, 4.0])
+    np.testing.assert_array_equal(plant.rotor_speeds, [0.0, 1.0, 1.5, 2.0])
+    np.testing.assert_array_equal(plant.rotor_forces, [0.0, 1.0, 2.25, 4.0])
+    with pytest.raises(ValueError, match="must be >= 0"):
+        plant.reset(rotor_forces=[1.0, -0.1, 1.0, 1.0])
 
 
 def test_commands_are_clipped_to_thrust_limits():
@@ -117,11 +156,25 @@ def test_compiled_rk4_is_the_generic_one_bit_for_bit(params):
     integrate, derivative = make_rk4_integrator(params), make_full_derivative(params)
     for h in (1e-3, 2e-3, 0.004 / 3):
         for _ in range(200):
-            x = np.r_[rng.uniform(-1.5, 1.5, 12), rng.uniform(0.0, 5.0, 4)].tolist()
-            u = rng.uniform(0.0, 5.0, 4).tolist()
+            # speeds up to sqrt(f_max), some negative (an observer's corrected estimate may be), demands from 0
+            x = np.r_[rng.uniform(-1.5, 1.5, 12), rng.uniform(-0.3, 2.3, 4)].tolist()
+            # demands from 0 to past f_max, one negative (the odd extension an observer may reach)
+            u = np.r_[rng.uniform(0.0, 5.5, 2), -rng.uniform(0.0, 0.5), 0.0].tolist()
             assert list(integrate(x, u, h)) == rk4_step(derivative, x, u, h)
         steps = rk4_step(derivative, rk4_step(derivative, rk4_step(derivative, x, u, h), u, h), u, h)
         assert list(integrate(x, u, h, 3)) == steps  # several steps in one call: the same as one at a time
+
+
+def test_full_derivative_is_the_speed_lag_of_the_seed():
+    # s' = (sqrt(u) - s) / tau and the rigid body sees f = s^2; odd beyond zero (s_d = -sqrt(-u), f = s |s|).
+    x = np.r_[0.1, -0.2, 0.7, 0.3, -0.4, 0.5, 1.0, 2.0, 3.0, 0.6, -0.7, 0.8, 1.0, 1.2, 0.5, -0.2].tolist()
+    u = [1.0, 0.0, 4.0, -0.25]
+    dx = make_full_derivative(P)(x, u)
+    tau = P.rotor_time_constant
+    np.testing.assert_allclose(dx[12:], [0.0, -1.2 / tau, 1.5 / tau, -0.3 / tau], rtol=1e-15)
+    np.testing.assert_allclose(dx[:12], make_rigid_body_derivative(P)(x, [1.0, 1.44, 0.25, -0.04]), rtol=1e-15)
+    forces = [-2.0, -0.0, 0.0, 1e-300, 0.3, 4.0]
+    np.testing.assert_allclose(forces_from_speeds(speeds_from_forces(forces)), forces, rtol=1e-15)
 
 
 def test_yaw_is_wrapped_and_state_is_a_copy():

@@ -91,7 +91,9 @@ def test_fault_precedence_and_states():
         LossOfMotor(5, IntermittentSchedule.always())
 
 
-def test_faults_act_on_the_rotor_input_through_the_lag():
+def test_faults_act_on_the_force_demand_through_the_speed_lag():
+    # Each fault sets the motor's force demand u_eff, hence its desired speed sqrt(u_eff);
+    # the speed s lags it with tau and the delivered force is s^2 (dynamics module docstring).
     p = VehicleParams()
     h = p.hover_force
     faults = FaultSchedule(
@@ -105,11 +107,19 @@ def test_faults_act_on_the_rotor_input_through_the_lag():
     for _ in range(50):
         plant.step([h] * 4, 0.004)  # 0.2 s = one rotor time constant
     decay = math.exp(-1.0)
+
+    def lagged(target):  # the force after one tau, from hover towards `target` [N]
+        return (math.sqrt(target) + (math.sqrt(h) - math.sqrt(target)) * decay) ** 2
+
     f = plant.rotor_forces
-    assert f[0] == pytest.approx(0.5 * h + 0.5 * h * decay, rel=1e-9)
-    assert f[1] == pytest.approx(0.3 + (h - 0.3) * decay, rel=1e-9)
-    assert f[2] == pytest.approx(h * math.exp(-0.5), rel=1e-9)  # off from 0.1 s
+    assert f[0] == pytest.approx(lagged(0.5 * h), rel=1e-9)  # half the force demand (7.2: 50 % of the action)
+    assert f[1] == pytest.approx(lagged(0.3), rel=1e-9)  # driven to the stuck force
+    assert f[2] == pytest.approx(h * math.exp(-2.0 * 0.1 / p.rotor_time_constant), rel=1e-9)  # off from 0.1 s: e^(-2t/tau)
     assert f[3] == pytest.approx(h, rel=1e-12)
+    for _ in range(1500):  # 30 tau; the body tumbles under these forces: keep it level, the rotors do not depend on it
+        plant.step([h] * 4, 0.004)
+        plant.reset(rotor_forces=plant.rotor_forces, time=plant.time)
+    np.testing.assert_allclose(plant.rotor_forces, [0.5 * h, 0.3, 0.0, h], rtol=1e-9, atol=1e-9)  # the steady states
 
 
 def test_faults_changing_inside_a_control_period_act_from_their_sub_step():
@@ -191,7 +201,7 @@ def test_plant_steps_are_the_sub_step_by_sub_step_integration_even_when_time_goe
 def test_fault_config_parsing_and_errors():
     config = [
         {"type": "loss_of_motor", "motor": 3, "intervals": ILOM},
-        {"type": "loss_of_control", "motor": 3, "force": 1.15, "intervals": [[5, float("inf")]]},
+        {"type": "loss_of_control", "motor": 3, "force": 1.15, "intervals": [[125, float("inf")]]},  # after the ILOM intervals: one on/off fault at a time
         {"type": "loss_of_effectiveness", "motor": 2, "profile": {"points": [[0, 1], [10, 0.5]]}},
         {"type": "loss_of_effectiveness", "motor": 1, "profile": {"ramp": {"t_start": 1, "t_end": 2, "k_start": 1, "k_end": 0}}},
         {"type": "loss_of_effectiveness", "motor": 4, "profile": {"steps": {"initial": 1, "steps": [[3, 0.2]]}}},

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quad_sim import VehicleParams
+from quad_sim import ParameterError, VehicleParams
 from quad_sim.linearisation import (
     attitude_altitude_model,
     full_jacobians,
@@ -117,6 +117,32 @@ def test_full_model_carries_rotor_lag_states():
     np.testing.assert_allclose(b[:12], 0.0, atol=1e-9)  # commands act only through the rotors
     rigid = attitude_altitude_model(P)
     np.testing.assert_allclose(a[3:6, 12:], rigid.b[4:7], **TOL)  # the force columns are the rigid-body B
+
+
+@pytest.mark.parametrize("forces", [[0.2, 1.0, 2.5, 4.9], [P.hover_force] * 4])
+def test_the_speed_lag_linearises_to_the_seeds_force_lag_at_any_operating_point(forces):
+    # f' = 2 s s' = (2 / tau) (sqrt(f u) - f): at u = f its Jacobians are -1/tau and 1/tau
+    # whatever f > 0, so the detector's model keeps the seed's (tau s + 1)^-1 actuator.
+    from quad_sim.dynamics import make_full_derivative
+    from quad_sim.linearisation import TrimPoint
+
+    tau = P.rotor_time_constant
+    trim = TrimPoint(np.zeros(12), np.array(forces))
+    a, b = full_jacobians(P, trim, effectiveness=[1.0, 0.5, 1.0, 0.0])
+    np.testing.assert_allclose(a[12:, 12:], -np.eye(4) / tau, **TOL)
+    np.testing.assert_allclose(b[12:], np.diag([1.0, 0.5, 1.0, 0.0]) / tau, **TOL)  # B lambda_f
+    # ... while the large signals differ: the plant's force rate is the closed form above,
+    # e.g. -2 f / tau (twice the force lag's) when the demand drops to zero.
+    f, u = np.array(forces), np.array([0.0, 0.3, 4.0, 2.0])
+    speeds = np.sqrt(f)
+    ds = np.array(make_full_derivative(P)(np.r_[np.zeros(12), speeds].tolist(), u.tolist())[12:])
+    np.testing.assert_allclose(2.0 * speeds * ds, 2.0 / tau * (np.sqrt(f * u) - f), rtol=1e-13)
+    assert 2.0 * speeds[0] * ds[0] == pytest.approx(-2.0 * f[0] / tau, rel=1e-13)
+
+
+def test_full_model_has_no_force_coordinates_at_a_stopped_rotor():
+    with pytest.raises(ParameterError, match="values > 0"):
+        full_jacobians(P, lost_motor_trim(P, 3))
 
 
 def test_a_heavier_vehicle_changes_the_models():
