@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from quad_bringup.bag_replay import NS_PER_S, ReplayBag
+from quad_bringup.flight_log import _BAD_MESSAGE
 from quad_fdd.pipeline import NODE_SETTINGS, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
@@ -103,9 +104,11 @@ def load_parameter_file(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise FddRerunError(f"{path}: cannot read the parameter file: {' '.join(str(exc).split())}") from None
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise FddRerunError(f"{path}: cannot read the parameter file: {exc.strerror or exc}") from None
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise FddRerunError(f"{path}: not a YAML parameter file: {' '.join(str(exc).split())}") from None
     node = next((document[k] for k in _NODE_KEYS if isinstance(document, Mapping) and k in document), None)
     if not isinstance(node, Mapping) or not isinstance(node.get("ros__parameters"), Mapping):
         raise FddRerunError(f"{path}: expected '{NODE_NAME}: ros__parameters: {{...}}' (ROS 2 parameter file form)")
@@ -193,8 +196,8 @@ def read_recorded_run(bag: str | Path) -> RecordedRun:
         if m.topic == topics.FDD_DECISION.name:
             try:
                 decisions[m.stamp_ns] = diagnostics_to_decision(store.deserialize_cdr(m.raw, m.msgtype))
-            except MessageError as exc:
-                raise FddRerunError(f"{bag}: decision at {m.stamp_ns} ns: {exc}") from None
+            except _BAD_MESSAGE as exc:
+                raise FddRerunError(f"{bag}: decision at {m.stamp_ns} ns is not a detector decision: {' '.join(str(exc).split()) or type(exc).__name__}") from None
         elif m.topic != topics.CLOCK.name:
             inputs.append((m.topic, bytes(m.raw)))
     return RecordedRun(str(bag), tuple(inputs), MappingProxyType(decisions))

@@ -39,10 +39,10 @@ import numpy as np
 from matplotlib.figure import Figure, SubFigure
 from rosbags.highlevel import AnyReader
 
-from quad_bringup.flight_log import FlightLog, FlightLogError
+from quad_bringup.flight_log import _BAD_MESSAGE, FlightLog, FlightLogError
 from quad_msgs_py import topics
 from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
-from quad_msgs_py.conversions import MessageError, diagnostics_to_motor_conditions
+from quad_msgs_py.conversions import diagnostics_to_motor_conditions
 
 HEALTHY = "healthy"
 LOSS_OF_EFFECTIVENESS = "loss_of_effectiveness"
@@ -79,22 +79,27 @@ class Effectiveness:
 def read_effectiveness(bag: str | Path) -> Effectiveness:
     """Read the true effectiveness profile from a bag's fault-state topic.
 
+    As :func:`~quad_bringup.flight_log.read_flight` does, a connection of another type
+    than the contract's and a message that is not a fault state are left out.
+
     Raises
     ------
     FlightLogError
-        Unreadable bag or malformed fault-state messages.
+        Unreadable bag.
     """
     rows: list[tuple[float, list[float]]] = []
+    store = jazzy_typestore()
     try:
-        with AnyReader([Path(bag)], default_typestore=jazzy_typestore()) as reader:
-            wanted = [c for c in reader.connections if c.topic == topics.FAULT_STATE.name]
-            for connection, stamp, raw in reader.messages(connections=wanted):
-                conditions = diagnostics_to_motor_conditions(reader.deserialize(raw, connection.msgtype))
+        with AnyReader([Path(bag)], default_typestore=store) as reader:
+            wanted = [c for c in reader.connections if c.topic == topics.FAULT_STATE.name and c.msgtype == topics.FAULT_STATE.type_name]
+            for _, stamp, raw in reader.messages(connections=wanted) if wanted else ():  # rosbags reads every connection for []
+                try:
+                    conditions = diagnostics_to_motor_conditions(store.deserialize_cdr(raw, topics.FAULT_STATE.type_name))
+                except _BAD_MESSAGE:
+                    continue
                 rows.append((stamp / 1e9, [k for _, k, _ in conditions]))
     except BAG_READ_ERRORS as exc:
-        raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {exc}") from None
-    except MessageError as exc:
-        raise FlightLogError(f"{bag}: {exc}") from None
+        raise FlightLogError(f"{bag}: cannot read as a rosbag2 bag: {' '.join(str(exc).split())}") from None
     return Effectiveness(np.array([t for t, _ in rows]), np.array([k for _, k in rows], dtype=float).reshape(-1, 4))
 
 

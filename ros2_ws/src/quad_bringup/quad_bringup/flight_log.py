@@ -140,7 +140,7 @@ def read_flight(bag: str | Path) -> FlightLog:
                     rejected[c.topic] = rejected.get(c.topic, 0) + c.msgcount
                 else:
                     wanted.append(c)
-            for connection, stamp, data in reader.messages(connections=wanted):
+            for connection, stamp, data in reader.messages(connections=wanted) if wanted else ():  # rosbags reads every connection for []
                 raw[connection.topic].append((stamp, bytes(data)))
     except BAG_READ_ERRORS as exc:
         hint = f" (if its recorder was killed, `quad recover {bag}` rebuilds it)" if (bag / "metadata.yaml").exists() else ""

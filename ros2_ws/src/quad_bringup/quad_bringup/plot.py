@@ -3,7 +3,8 @@
 Writes one PNG per figure (:mod:`quad_bringup.figures`) into ``--out``, by
 default the ``plots/`` directory of the first bag's run (``quad run`` writes
 ``RUN/bag``), or ``./plots`` for a bag elsewhere, and prints each path. A
-missing or corrupt bag ends it with status 2 and a one-line error.
+missing or corrupt bag, bad options or an unusable ``--out`` end it with status 2
+and a one-line error naming the file, before any figure is written.
 
 Examples
 --------
@@ -20,6 +21,7 @@ import sys
 from pathlib import Path
 
 from quad_bringup import figures
+from quad_bringup.cli import EXIT_USAGE, output_dir_problem
 from quad_bringup.flight_log import FlightLog, FlightLogError, read_flight
 
 #: Figure names accepted by ``--figures``, in the order they are written; each is ``<name>.png``.
@@ -68,19 +70,30 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.labels is not None and len(args.labels) != len(args.bags):
         parser.error(f"--labels: {len(args.labels)} names for {len(args.bags)} bags")
+    out = args.out or default_out_dir(args.bags[0])
+    problem = output_dir_problem(out)
+    if problem:
+        return _refuse(f"--out {problem}")
     try:
         logs = [read_flight(bag) for bag in args.bags]
         built = [(name, build(name, logs, args.labels, args)) for name in args.figures]
     except FlightLogError as exc:
-        print(f"quad plot: {exc}", file=sys.stderr)
-        return 2
-    out = args.out or default_out_dir(args.bags[0])
-    out.mkdir(parents=True, exist_ok=True)
-    for name, fig in built:
-        path = out / f"{name}.png"
-        fig.savefig(path, dpi=DPI)
-        print(path)
+        return _refuse(str(exc))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for name, fig in built:
+            path = out / f"{name}.png"
+            fig.savefig(path, dpi=DPI)
+            print(path)
+    except OSError as exc:
+        return _refuse(f"--out {out}: cannot write the figures: {exc.strerror or exc}")
     return 0
+
+
+def _refuse(message: str) -> int:
+    """Print `message` as the one error line of ``quad plot``; the bad-input status."""
+    print(f"quad plot: {' '.join(message.split())}", file=sys.stderr)
+    return EXIT_USAGE
 
 
 if __name__ == "__main__":

@@ -122,15 +122,22 @@ class Replayer:
     """
 
     def __init__(self, bag: ReplayBag, rate: float, context=None) -> None:
+        from rclpy.exceptions import NameValidationException
         from rclpy.node import Node
 
         if not (math.isfinite(rate) and rate >= 0):
             raise ValueError(f"rate factor {rate!r}: expected a finite value >= 0 (0 = as fast as possible)")
         self.bag = bag
         self.rate = rate
-        self.node = Node(NODE_NAME, context=context)
         classes = {t.row.name: message_class(t.row.type_name, bag) for t in bag.topics}
-        self.publishers = {t.row.name: self.node.create_publisher(classes[t.row.name], t.row.name, topics.rclpy_qos(t.row)) for t in bag.topics}
+        self.node = Node(NODE_NAME, context=context)
+        self.publishers = {}
+        for t in bag.topics:
+            try:
+                self.publishers[t.row.name] = self.node.create_publisher(classes[t.row.name], t.row.name, topics.rclpy_qos(t.row))
+            except NameValidationException as exc:
+                self.node.destroy_node()
+                raise BagReplayError(f"{bag.path}: cannot publish topic {t.source} as {t.row.name!r}: {' '.join(str(exc).split())}") from None
         self.sent: Counter[str] = Counter()
 
     def wait_for_subscribers(self, executor, count: int, timeout_s: float) -> None:
@@ -216,8 +223,8 @@ def _check_combinations(args: argparse.Namespace) -> str | None:
         return "--params and --set configure the detector: use them with --through"
     if args.through == "fdd" and (args.isolated or args.wait_subscribers):
         return "--through fdd runs without ROS; --isolated and --wait-subscribers do not apply"
-    if args.wait_subscribers < 0 or args.wait_timeout < 0:
-        return "--wait-subscribers and --wait-timeout must be >= 0"
+    if args.wait_subscribers < 0 or not (math.isfinite(args.wait_timeout) and args.wait_timeout >= 0):
+        return "--wait-subscribers must be >= 0 and --wait-timeout finite and >= 0"
     if not (math.isfinite(args.rate) and args.rate >= 0):
         return f"--rate {args.rate:g}: expected a finite factor >= 0 (0 = as fast as possible)"
     return None

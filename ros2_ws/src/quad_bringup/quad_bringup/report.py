@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections import Counter
 from functools import lru_cache
@@ -23,6 +24,7 @@ from pathlib import Path
 
 import yaml
 
+from quad_bringup.cli import EXIT_USAGE, output_dir_problem
 from quad_bringup.flight_log import FlightLog, FlightLogError, read_flight
 from quad_bringup.kpi import DEFAULT_BAND_M_S, DEFAULT_HOLD_S, HEADLINE_HEADERS, FlightKpis, KpiError, flight_kpis, jsonable
 from quad_control.switching_supervisor import SwitchingCertificate
@@ -36,6 +38,26 @@ def bag_path(path: Path) -> Path:
     return path / "bag" if (path / "bag").is_dir() and not (path / "metadata.yaml").exists() else path
 
 
+def _run_parameters(run_dir: Path) -> tuple[Path, dict]:
+    """The run's ``params/quad_control.yaml`` and its ``ros__parameters`` ({} when there is no such file).
+
+    Raises
+    ------
+    KpiError
+        The file exists but cannot be read or is not a ``quad_control: ros__parameters:`` mapping.
+    """
+    path = run_dir / "params" / "quad_control.yaml"
+    if not path.is_file():
+        return path, {}
+    try:
+        parameters = yaml.safe_load(path.read_text(encoding="utf-8"))["quad_control"]["ros__parameters"]
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError) as exc:
+        raise KpiError(f"{path}: not a quad_control parameter file ({' '.join(str(exc).split())})") from None
+    if not isinstance(parameters, dict):
+        raise KpiError(f"{path}: key quad_control.ros__parameters = {parameters!r}: expected a mapping")
+    return path, parameters
+
+
 def design_stem(log: FlightLog, run_dir: Path) -> str | None:
     """The inner design a flight used: the controller's status ``inner_design``, else the run's ``params/quad_control.yaml``.
 
@@ -47,35 +69,52 @@ def design_stem(log: FlightLog, run_dir: Path) -> str | None:
     stem = log.node_status.get("quad_control", {}).get("inner_design")
     if stem:
         return stem
-    path = run_dir / "params" / "quad_control.yaml"
-    if not path.is_file():
+    path, parameters = _run_parameters(run_dir)
+    if not parameters:
         return None
-    try:
-        stem = yaml.safe_load(path.read_text())["quad_control"]["ros__parameters"]["inner_design"]
-    except (yaml.YAMLError, KeyError, TypeError) as exc:
-        raise KpiError(f"{path}: no quad_control.ros__parameters.inner_design ({exc!r})") from None
+    stem = parameters.get("inner_design")
     if not isinstance(stem, str):
         raise KpiError(f"{path}: key quad_control.ros__parameters.inner_design = {stem!r}: expected a gain-file stem")
     return stem
 
 
-@lru_cache(maxsize=None)
-def certificate_of(stem: str) -> SwitchingCertificate:
-    """The switching certificate of gain file `stem` (state-dependent for the chapter-7 ``ch7_*`` designs).
+def gains_dir_of(run_dir: Path) -> Path:
+    """The gain directory the run's controller read (its ``gains_dir`` parameter), else the committed one.
 
     Raises
     ------
     KpiError
-        No such gain file, or it does not load.
+        The run's parameter file is unreadable or its ``gains_dir`` is no string.
     """
     from quad_control.synthesis.cli import GAINS_DIR
-    from quad_control.synthesis.gainfile import GainFileError, load_gain_file
 
-    path = GAINS_DIR / f"{stem}.yaml"
-    if not path.is_file():
-        raise KpiError(f"inner design {stem!r}: no gain file {path}, cannot audit the switching")
+    path, parameters = _run_parameters(run_dir)
+    gains_dir = parameters.get("gains_dir", "")
+    if not isinstance(gains_dir, str):
+        raise KpiError(f"{path}: key quad_control.ros__parameters.gains_dir = {gains_dir!r}: expected a directory")
+    return Path(gains_dir) if gains_dir else GAINS_DIR
+
+
+@lru_cache(maxsize=None)
+def certificate_of(stem: str, gains_dir: Path | None = None) -> SwitchingCertificate:
+    """The switching certificate of the design named `stem` in `gains_dir` (default: the committed gain files),
+    state-dependent for the chapter-7 ``ch7_*`` designs. `stem` comes from the bag: a name, never a path.
+
+    Raises
+    ------
+    KpiError
+        `stem` is not a design name, there is no such gain file, or it does not load.
+    """
+    from quad_control.configuration import design_path
+    from quad_control.synthesis.cli import GAINS_DIR
+    from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+    from quad_sim.errors import ParameterError
+
     try:
+        path = design_path(stem, gains_dir or GAINS_DIR, "the flight", "inner_design")
         design = load_gain_file(path)
+    except ParameterError as exc:
+        raise KpiError(f"{exc}, cannot audit the switching") from None
     except GainFileError as exc:
         raise KpiError(str(exc)) from None
     return SwitchingCertificate.from_design(design, state_dependent=stem.startswith("ch7_"))
@@ -91,9 +130,9 @@ def certificate_for(log: FlightLog, run_dir: Path) -> SwitchingCertificate | Non
     """
     if log.control.shape[0] == 0:
         return None
-    stem = design_stem(log, run_dir)
     try:
-        return None if stem is None else certificate_of(stem)
+        stem = design_stem(log, run_dir)
+        return None if stem is None else certificate_of(stem, gains_dir_of(run_dir))
     except KpiError as exc:
         raise KpiError(f"{log.source}: {exc}") from None
 
@@ -209,27 +248,36 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     labels = args.labels or [_label(b) for b in args.bags]
     if len(labels) != len(args.bags):
-        print(f"quad report: {len(labels)} labels for {len(args.bags)} bags", file=sys.stderr)
-        return 2
-    if not (args.band > 0 and args.hold >= 0):
-        print(f"quad report: --band {args.band:g} must be > 0 and --hold {args.hold:g} >= 0", file=sys.stderr)
-        return 2
+        return _refuse(f"{len(labels)} labels for {len(args.bags)} bags")
+    if not (math.isfinite(args.band) and args.band > 0 and math.isfinite(args.hold) and args.hold >= 0):
+        return _refuse(f"--band {args.band:g} must be finite and > 0 and --hold {args.hold:g} finite and >= 0")
+    out = args.out or Path.cwd()
+    problem = output_dir_problem(out)
+    if problem:
+        return _refuse(f"--out {problem}")
     runs = []
     for path in args.bags:
         try:
             runs.append(bag_kpis(path, args.band, args.hold))
         except (FlightLogError, KpiError) as exc:
-            print(f"quad report: {exc}", file=sys.stderr)
-            return 2
+            return _refuse(str(exc))
     table = comparison_markdown(labels, runs)
     print("\n".join(table))
-    out = args.out or Path.cwd()
-    out.mkdir(parents=True, exist_ok=True)
     md = ["# Flight KPIs", "", *table]
     for label, kpis in zip(labels, runs):
         md += ["", f"## {label}", "", f"Bag: `{kpis.source}`", "", *kpi_markdown(kpis, heading="###")]
-    (out / "report.md").write_text("\n".join(md) + "\n")
     document = {"runs": [{"label": label, "bag": k.source, "headline": jsonable(k.headline()), "kpis": k.to_dict()} for label, k in zip(labels, runs)]}
-    (out / "report.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "report.md").write_text("\n".join(md) + "\n")
+        (out / "report.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
+    except OSError as exc:
+        return _refuse(f"--out {out}: cannot write the report: {exc.strerror or exc}")
     print(f"quad report: {out / 'report.md'} (+ report.json)")
     return 0
+
+
+def _refuse(message: str) -> int:
+    """Print `message` as the one error line of ``quad report``; the bad-input status."""
+    print(f"quad report: {' '.join(message.split())}", file=sys.stderr)
+    return EXIT_USAGE

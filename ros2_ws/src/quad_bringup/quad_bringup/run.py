@@ -12,16 +12,19 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import math
 import os
 import shutil
 import sys
 from pathlib import Path
 
+from quad_bringup.cli import output_dir_problem
 from quad_bringup.completeness import PUBLISHED
 from quad_bringup.launcher import Launch, LaunchError, LaunchResult, NodeSpec, pinned
+from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, STORAGES
 from quad_msgs_py import topics
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
-from quad_bringup.scenario import Scenario, ScenarioError, load_scenario
+from quad_bringup.scenario import Scenario, ScenarioError, dump_resolved, load_scenario
 
 NOT_BUILT = (
     "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."
@@ -51,14 +54,17 @@ def resolve_scenario(arg: str | None) -> Path:
     if arg is None:
         return scenarios_dir() / "default.yaml"
     path = Path(arg)
-    if path.suffix in (".yaml", ".yml") or path.is_file():
+    if path.suffix in (".yaml", ".yml") or path.exists():
         return path
     return scenarios_dir() / f"{arg}.yaml"
 
 
-def graph(scenario: Scenario, bag: Path | None, run_dir: Path | None = None) -> list[NodeSpec]:
+def graph(
+    scenario: Scenario, bag: Path | None, run_dir: Path | None = None, *, storage: str = "mcap", compression: str | None = None,
+) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace,
     see :data:`quad_bringup.scenario.RECORDER_LAG_S`); with `bag` None, the flight alone (benchmarks).
+    `storage` and `compression` (None: the storage's default) are the recorder's.
 
     The detector, when there is one, is started and connected before the simulator (its ready
     file in `run_dir`, default the bag's directory): a detector that cannot start fails the
@@ -90,7 +96,11 @@ def graph(scenario: Scenario, bag: Path | None, run_dir: Path | None = None) -> 
     expected = sorted({t.name for n in others for t in PUBLISHED[n.name]})
     # No use_sim_time: the recorder stamps from the messages, and a second /clock reader
     # in its process (rclpy's time source) was seen to coincide with a lost /clock tail.
-    recorder = {"output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready")}
+    recorder = {
+        "output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready"),
+        "storage": storage, "compression": compression or DEFAULT_COMPRESSION.get(storage, ""),
+        "closing_file": str(bag.parent / "recorder.closing"),  # the launcher waits while it exists (Launch.stop)
+    }
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
     return nodes + flight
 
@@ -119,7 +129,13 @@ def main(argv: list[str] | None = None) -> int:
     placement.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
     placement.add_argument("--pin", action="store_true", help="one process per node, placed on CPUs for lockstep (simulator and controller on one, detector on another; launcher.pinned)")
     parser.add_argument("--executor", choices=EXECUTORS, default=None, help=f"executor of the lockstep nodes (default ${EXECUTOR_ENV} or events)")
+    parser.add_argument("--storage", choices=STORAGES, default="mcap", help="bag storage (default mcap)")
+    parser.add_argument("--compression", choices=COMPRESSIONS, default=None, help="MCAP chunk compression (default zstd; sqlite3 bags are uncompressed)")
+    parser.add_argument("--check", action="store_true", help="validate the scenario (and --out) completely and print what it resolves to "
+                        "(every node's parameters, the gain files, simulated and design vehicle, the faults); start nothing. Exit 0 valid, 2 not")
     args = parser.parse_args(argv)
+    if not (math.isfinite(args.timeout) and args.timeout > 0):
+        parser.error(f"argument --timeout: {args.timeout:g}: expected a finite number of seconds > 0")
     if args.executor:
         os.environ[EXECUTOR_ENV] = args.executor  # inherited by the node processes
     path = resolve_scenario(args.scenario)
@@ -130,22 +146,29 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     run_dir = args.out or Path.cwd() / "runs" / f"{scenario.name}-{stamp}"
-    if run_dir.exists() and any(run_dir.iterdir()):
-        print(f"quad run: {run_dir} exists and is not empty; choose another --out", file=sys.stderr)
+    problem = output_dir_problem(run_dir, must_be_empty=True)
+    if problem:
+        print(f"quad run: --out {problem}", file=sys.stderr)
         return EXIT_USAGE
+    if args.check:
+        return _check(scenario, run_dir, args)
     bag = run_dir / "bag"
     where = "in this process" if args.in_process else "one process per node"
     print(f"quad run: flying '{scenario.name}' ({scenario.sim.duration_s:g} s simulated, {where}) -> {run_dir}")
     if scenario.controller == "feedforward":
         print(f"quad run: NOTE {NOT_BUILT}")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(path, run_dir / "scenario.yaml")
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, run_dir / "scenario.yaml")
+    except OSError as exc:
+        print(f"quad run: --out {run_dir}: cannot write the run directory: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
     if args.in_process:
         from quad_bringup.in_process import InProcessLaunch
 
-        launch = InProcessLaunch(graph(scenario, bag, run_dir), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        launch = InProcessLaunch(graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
-        nodes = graph(scenario, bag, run_dir)
+        nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression)
         try:
             nodes = pinned(nodes) if args.pin else nodes
         except LaunchError as exc:
@@ -161,6 +184,19 @@ def main(argv: list[str] | None = None) -> int:
         print("quad run: interrupted; every node stopped", file=sys.stderr)
         return EXIT_INTERRUPTED
     return _finish(scenario, run_dir, bag, result, args.timeout)
+
+
+def _check(scenario: Scenario, run_dir: Path, args: argparse.Namespace) -> int:
+    """``--check``: the resolved configuration as YAML on stdout, every node's parameters as a run writes them; nothing is started."""
+    nodes = graph(scenario, run_dir / "bag", run_dir, storage=args.storage, compression=args.compression)
+    document = {
+        **scenario.resolved(),
+        "run_directory": str(run_dir),
+        "nodes": {n.name: {"module": n.module, "ros__parameters": n.parameters} for n in nodes},
+    }
+    print(f"# quad run --check: {scenario.source} is valid; nothing was started")
+    print(dump_resolved(document), end="")
+    return EXIT_COMPLETED
 
 
 def _flight_end(result: LaunchResult, timeout_s: float, last_t_s: float) -> str:

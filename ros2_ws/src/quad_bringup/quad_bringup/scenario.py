@@ -30,11 +30,14 @@ Schema (every key optional except ``name``)::
     node_modules: {}             # run a node from another importable module: {quad_fdd|quad_control|feedforward: module}
                                  # (your own node on the contract topics, with the node's name and parameters)
 
-Loading validates everything by building, from the very parameter values the
-nodes will get, the core objects the nodes will build (the simulation, the
-detector's observer and rules, the controller with its gain files loaded and
+A scenario file is a regular UTF-8 file of at most :data:`MAX_SCENARIO_BYTES`,
+one YAML mapping in which no key is given twice (``1e9`` reads as a number, as in
+YAML 1.2). Loading validates everything by building, from the very parameter
+values the nodes will get, the core objects the nodes will build (the simulation,
+the detector's observer and rules, the controller with its gain files loaded and
 re-certified), so a bad file fails here, naming the file and the key, before any
-process starts. The ROS-free flight harness builds the same cores from the same
+process starts; ``quad run --check FILE`` does only that and prints what the file
+resolves to (:meth:`Scenario.resolved`, every node's parameters). The ROS-free flight harness builds the same cores from the same
 values.
 """
 
@@ -43,16 +46,18 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from quad_control.configuration import ModeSource, build_flight_controller, controller_config_from_parameters
+from quad_control.configuration import ModeSource, build_flight_controller, controller_config_from_parameters, design_path
 from quad_control.inner_loop import InnerLoop
+from quad_fdd.detector import Recovery
 from quad_fdd.pipeline import cores_from_parameters
 from quad_sim.errors import ParameterError
+from quad_sim.faults import FaultKind, LossOfControl, LossOfEffectiveness
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 from quad_sim.sim_parameters import sim_config_from_parameters
@@ -80,6 +85,10 @@ _SIM_KEYS = ("duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
 #: queues hold 40 s per stream (the contract's depth 10000 at 250 Hz); 2 s keeps a recorder in
 #: another process, short of CPU, far from overflowing them, at the cost of a pause now and then.
 RECORDER_LAG_S = 2.0
+
+
+#: Largest scenario file read [bytes] (the shipped ones are ~1 kB; a bigger file is not a scenario).
+MAX_SCENARIO_BYTES = 1 << 20
 
 
 class ScenarioError(ParameterError):
@@ -113,6 +122,9 @@ class Scenario:
         T_D [s] of the ideal detector flown instead of the residual one (None: the residual detector).
     node_modules : mapping of str to str
         The Python module each node of the graph runs (:data:`NODE_MODULES` unless replaced).
+    gain_files : mapping of str to Path
+        The gain file each design parameter (``inner_design``, ``outer_design``, ``fallback_design``)
+        resolved to, as validated (empty for ``feedforward``).
     """
 
     name: str
@@ -127,6 +139,7 @@ class Scenario:
     detector: Mapping[str, Any] = field(default_factory=dict)
     ideal_detector_delay_s: float | None = None
     node_modules: Mapping[str, str] = field(default_factory=lambda: dict(NODE_MODULES))
+    gain_files: Mapping[str, Path] = field(default_factory=dict)
 
     @property
     def inner_design(self) -> str:
@@ -161,7 +174,7 @@ class Scenario:
             "duration_s": float(sim.duration_s),
             "sensor_delay_s": float(sim.sensor_delay_s),
             "initial_state": [float(v) for v in sim.initial_state],
-            "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True).strip(),
+            "faults": yaml.safe_dump(list(self.raw_faults), default_flow_style=True, width=1 << 16).strip(),
             "wait_for_sensor_subscribers": 1 + detector + recorder,
             "wait_for_command_publishers": 1,
             "wait_for_all_topics": recording,
@@ -201,6 +214,51 @@ class Scenario:
                 nodes["quad_fdd"]["true_faults"] = quad_sim["faults"]
         return {name: {"ros__parameters": p} for name, p in nodes.items()}
 
+    def resolved(self) -> dict[str, Any]:
+        """What the scenario resolves to, as plain data (``quad run --check`` prints it as YAML).
+
+        The gain file of each design with its path, the simulated vehicle and sensors
+        beside the design model the controller and detector are built for (and the
+        fields that differ), and the fault schedule as it will act (random schedules
+        drawn, intervals [s], effectiveness knots [s, -]).
+        """
+        simulated, design = self.sim.params.to_mapping(), self.model_vehicle.to_mapping()
+        return {
+            "scenario": {"name": self.name, "description": self.description, "source": self.source, "controller": self.controller},
+            "gain_files": {key: {"design": path.stem, "path": str(path)} for key, path in self.gain_files.items()},
+            "vehicle": {"simulated": simulated, "design": design, "differs": sorted(k for k in simulated if simulated[k] != design[k])},
+            "noise": {"simulated": _fields(self.sim.noise), "design": _fields(self.model_noise)},
+            "faults": [_fault_summary(f) for f in self.sim.faults.faults],
+        }
+
+
+class _ResolvedDumper(yaml.SafeDumper):
+    """Block style, but a list of scalars on one line (a state, an interval, a knot)."""
+
+    def represent_sequence(self, tag, sequence, flow_style=None):
+        flat = all(not isinstance(v, (list, tuple, dict)) for v in sequence)
+        return super().represent_sequence(tag, sequence, flow_style=flat)
+
+
+_ResolvedDumper.add_representer(tuple, _ResolvedDumper.represent_list)
+
+
+def dump_resolved(document: Mapping[str, Any]) -> str:
+    """`document` (e.g. :meth:`Scenario.resolved`) as YAML text: block style, scalar lists inline, no line wrapping."""
+    return yaml.dump(dict(document), Dumper=_ResolvedDumper, sort_keys=False, width=1 << 16)
+
+
+def _fault_summary(fault) -> dict[str, Any]:
+    """One fault as it acts: motor, type and its intervals [s] or effectiveness knots [[t, k], ...]."""
+    if isinstance(fault, LossOfEffectiveness):
+        return {"motor": fault.motor, "type": FaultKind.LOSS_OF_EFFECTIVENESS.value, "effectiveness": [[t, k] for t, k in zip(fault.profile.times, fault.profile.values)]}
+    kind = FaultKind.LOSS_OF_CONTROL if isinstance(fault, LossOfControl) else FaultKind.LOSS_OF_MOTOR
+    summary: dict[str, Any] = {"motor": fault.motor, "type": kind.value}
+    if isinstance(fault, LossOfControl):
+        summary["force_n"] = fault.force
+    summary["intervals"] = [[iv.start, iv.end] for iv in fault.schedule.intervals]
+    return summary
+
 
 def _fields(noise: NoiseSpec) -> dict[str, float]:
     return {k: float(v) for k, v in vars(noise).items()}
@@ -216,20 +274,59 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        if path.exists() and not path.is_file():
+            raise ScenarioError(f"{path}: cannot read scenario: not a regular file ({'a directory' if path.is_dir() else 'a device, pipe or socket'})")
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_SCENARIO_BYTES + 1)
+        if len(raw) > MAX_SCENARIO_BYTES:
+            raise ScenarioError(f"{path}: cannot read scenario: larger than {MAX_SCENARIO_BYTES} bytes")
+        data = yaml.load(raw.decode("utf-8"), Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+        raise ScenarioError(f"{path}: not valid YAML{_yaml_problem(exc)}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: not valid YAML: nested too deeply") from None
     return scenario_from_mapping(data, str(path), base_dir=path.parent)
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """`` at line L, column C: problem`` of a YAML error (one line, without PyYAML's excerpt of the text)."""
+    mark = getattr(exc, "problem_mark", None)
+    at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    problem = getattr(exc, "problem", None) or str(exc)
+    context = getattr(exc, "context", None)
+    text = f"{context}: {problem}" if context else problem
+    return f"{at}: {' '.join(text.split())}"
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader refusing a key given twice in one mapping (it would keep the last one silently),
+    reading ``1e9`` and ``1.0e9`` as numbers, as YAML 1.2 does (PyYAML's YAML 1.1 reads them as strings)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                key = self.construct_object(key_node)
+                if key in seen:
+                    raise yaml.constructor.ConstructorError(None, None, f"key {key!r} given twice", key_node.start_mark)
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"),
+)
 
 
 def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = None) -> Scenario:
     """Validate a scenario given as a mapping; `source` prefixes every error, `base_dir` anchors a relative ``gains_dir``."""
     if not isinstance(data, Mapping):
         raise ScenarioError(f"{source}: expected a mapping at the top level, got {type(data).__name__}")
+    _refuse_huge_integers(data, source)
     unknown = sorted(set(map(str, data)) - _KEYS)
     if unknown:
         raise ScenarioError(f"{source}: unknown key(s) {unknown}; expected some of {sorted(_KEYS)}")
@@ -256,8 +353,10 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
     if not (0.0 < duration < math.inf):
         raise ScenarioError(f"{source}: key 'duration_s' = {float(duration)!r}: expected a finite duration > 0 s")
     raw_faults = data.get("faults") or []
+    if not isinstance(raw_faults, list):
+        raise ScenarioError(f"{source}: key 'faults' = {raw_faults!r}: expected a list of faults")
     sim_values = {key: data[key] for key in _SIM_KEYS if key in data}
-    sim_values["faults"] = yaml.safe_dump(raw_faults, default_flow_style=True) if isinstance(raw_faults, list) else raw_faults
+    sim_values["faults"] = yaml.safe_dump(raw_faults, default_flow_style=True, width=1 << 16)
     model = mapping("model")
     extra = sorted(set(model) - {"vehicle", "noise"})
     if extra:
@@ -274,8 +373,6 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         raise
     except ParameterError as exc:
         raise ScenarioError(_keyed(str(exc), source)) from None
-    if not isinstance(raw_faults, list):
-        raise ScenarioError(f"{source}: key 'faults' = {raw_faults!r}: expected a list of faults")
     scenario = Scenario(
         name=name,
         description=typed("description", str, ""),
@@ -286,15 +383,23 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         model_vehicle=model_vehicle,
         model_noise=model_noise,
         controller_parameters=_controller_parameters(data, controller, source, base_dir, typed, mapping),
-        detector=dict(mapping("detector")),
+        detector=_detector(mapping("detector"), source),
         ideal_detector_delay_s=_optional_delay(data, "ideal_detector_delay_s", source),
         node_modules=_node_modules(mapping("node_modules"), source),
     )
     for key in ("detector", "ideal_detector_delay_s"):
         if data.get(key) is not None and not scenario.reads_detector:
             raise ScenarioError(f"{source}: key '{key}': the {controller!r} controller reads no detector; remove the key")
-    _check_nodes(scenario)
-    return scenario
+    return replace(scenario, gain_files=_check_nodes(scenario))
+
+
+def _detector(given: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """The ``detector`` overrides; a ``recovery`` that is no :class:`~quad_fdd.detector.Recovery` is named here
+    (the detector's table holds it as a free string)."""
+    recovery = given.get("recovery", Recovery.RESIDUAL.value)
+    if recovery not in {r.value for r in Recovery}:
+        raise ScenarioError(f"{source}: key 'detector.recovery' = {recovery!r}: expected one of {[r.value for r in Recovery]}")
+    return {str(k): v for k, v in given.items()}
 
 
 def _optional_delay(data: Mapping[str, Any], key: str, source: str) -> float | None:
@@ -304,6 +409,20 @@ def _optional_delay(data: Mapping[str, Any], key: str, source: str) -> float | N
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0.0 <= value <= 10.0):
         raise ScenarioError(f"{source}: key '{key}' = {value!r}: expected a delay in [0, 10] s")
     return float(value)
+
+
+def _refuse_huge_integers(value: Any, source: str, key: str = "") -> None:
+    """Refuse an integer outside int64 anywhere in the scenario: no parameter holds one (ROS integers are
+    int64) and, where a number is wanted, it is beyond the double range or meaningless."""
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            _refuse_huge_integers(v, source, f"{key}.{k}" if key else str(k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _refuse_huge_integers(v, source, f"{key}[{i}]")
+    elif isinstance(value, int) and not -(2**63) <= value < 2**63:
+        digits = str(abs(value))
+        raise ScenarioError(f"{source}: key '{key}' = {'-' if value < 0 else ''}{digits[:6]}...({len(digits)} digits): beyond the 64-bit integer range")
 
 
 def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:
@@ -368,30 +487,50 @@ def _controller_parameters(data, controller: str, source: str, base_dir: Path | 
     reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
     if not isinstance(reference, list) or any(not isinstance(r, list) for r in reference):
         raise ScenarioError(f"{source}: key 'reference' = {reference!r}: expected a list of [t, vx, vy, vz] rows")
-    params["reference"] = yaml.safe_dump(reference, default_flow_style=True).strip()
+    params["reference"] = yaml.safe_dump(reference, default_flow_style=True, width=1 << 16).strip()
     return params
 
 
-def _check_nodes(scenario: Scenario) -> None:
-    """Build every core the nodes would build from their parameters; the first refusal is the scenario's error."""
+def _check_nodes(scenario: Scenario) -> dict[str, Path]:
+    """Build every core the nodes would build from their parameters; the first refusal is the scenario's error.
+
+    Returns the gain file of each design parameter. The cheap checks (every parameter's
+    type and range, the detector) come before the gain files are loaded and re-certified.
+    """
     source = scenario.source
     params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=False).items()}
+    gain_files: dict[str, Path] = {}
     try:
-        if "quad_control" in params:
-            config = controller_config_from_parameters(params["quad_control"], where=source, noun="key")
+        config = controller_config_from_parameters(params["quad_control"], where=source, noun="key") if "quad_control" in params else None
+        if "quad_fdd" in params:
+            cores_from_parameters(params["quad_fdd"], source, noun="key")
+        if config is not None:
             controller = build_flight_controller(config, where=source, noun="key")
             chapter7 = not isinstance(controller.inner, InnerLoop)
             if chapter7 != (scenario.controller == "min_switching"):
                 want = "a chapter-7 design (ch7_*)" if scenario.controller == "min_switching" else "a chapter-6 design (ch6_*_inner)"
                 raise ScenarioError(f"{source}: key 'inner_design' = {config.inner_design!r}: controller {scenario.controller!r} needs {want}")
-        if "quad_fdd" in params:
-            cores_from_parameters(params["quad_fdd"], source, noun="key")
+            for key in ("inner_design", "outer_design", "fallback_design"):
+                if getattr(config, key):
+                    gain_files[key] = design_path(getattr(config, key), config.gains_dir, source, key, "key").resolve()
     except ScenarioError:
         raise
     except ParameterError as exc:
         raise ScenarioError(_keyed(str(exc), source)) from None
+    return gain_files
+
+
+#: How the cores name a value (``Class.field``) -> the scenario key it comes from (prefix of the field).
+_CORE_KEYS = {"DetectorConfig": "detector.", "SimConfig": ""}
+_CORE_FIELD = re.compile(r"\b(" + "|".join(_CORE_KEYS) + r")(?:\.|: )(\w+)")
+_GROUP_FIELD = re.compile(r"key '((?:model\.)?(?:vehicle|noise))': (?:VehicleParams|NoiseSpec)\.(\w+)")
+_OPTION = re.compile(r"key '(" + "|".join(CONTROLLER_OPTIONS) + r")'")
 
 
 def _keyed(message: str, source: str) -> str:
-    """`message` prefixed with `source` unless it already names it."""
+    """`message` prefixed with `source` unless it already names it, with the names the nodes and cores give a value
+    (``Class.field``, a ``controller_options`` parameter) as the scenario keys it comes from."""
+    message = _CORE_FIELD.sub(lambda m: f"key '{_CORE_KEYS[m.group(1)]}{m.group(2)}'", message)
+    message = _GROUP_FIELD.sub(lambda m: f"key '{m.group(1)}.{m.group(2)}'", message)
+    message = _OPTION.sub(lambda m: f"key 'controller_options.{m.group(1)}'", message)
     return message if message.startswith(source) else f"{source}: {message}"

@@ -182,7 +182,11 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
 
 def _load(config: ControllerConfig, key: str, where: str, noun: str) -> Design:
     path = design_path(getattr(config, key), config.gains_dir, where, key, noun)
-    return load_gain_file(path, config.vehicle)
+    try:
+        return load_gain_file(path, config.vehicle)
+    except ValueError as exc:  # GainFileError (or a decoding error): blame the parameter that named this file
+        detail = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+        raise ParameterError(f"{where}: {noun} '{key}' = {getattr(config, key)!r}: {detail}") from None
 
 
 def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME} parameters", *, noun: str = "parameter") -> FlightController:

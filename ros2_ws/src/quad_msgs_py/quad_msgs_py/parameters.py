@@ -93,8 +93,9 @@ class ParameterSpec:
         return f" in [{low}, {high}]"
 
     def _scalar(self, value: Any, kind: type, where: str, expected: str, noun: str, whole: Any) -> Value:
-        def refuse() -> ParameterValueError:
-            return ParameterValueError(f"{where}: {noun} '{self.name}' = {whole!r}: expected {expected}")
+        def refuse(finite: bool = False) -> ParameterValueError:
+            wanted = expected.replace("a number", "a finite number", 1).replace("of numbers", "of finite numbers", 1) if finite else expected
+            return ParameterValueError(f"{where}: {noun} '{self.name}' = {whole!r}: expected {wanted}")
 
         if kind is bool:
             if not isinstance(value, bool):
@@ -108,9 +109,12 @@ class ParameterSpec:
             raise refuse()
         if kind is int and not isinstance(value, int):
             raise refuse()
-        number = int(value) if kind is int else float(value)
+        try:
+            number = int(value) if kind is int else float(value)
+        except OverflowError:  # an int beyond the double range
+            raise refuse(finite=True) from None
         if kind is float and not math.isfinite(number):
-            raise refuse()
+            raise refuse(finite=True)
         if (self.low is not None and number < self.low) or (self.high is not None and number > self.high):
             raise refuse()
         return number
