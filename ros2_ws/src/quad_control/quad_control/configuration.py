@@ -64,7 +64,7 @@ CONTROLLER_PARAMETERS = parameter_table([
     ParameterSpec("fallback_design", DEFAULT_FALLBACK, "chapter-7 gain file flown once the detector is gone; '' = none (the flight then depends on the detector)"),
     ParameterSpec("reinitialise", True, "bumpless re-initialisation (6.61) at each switch"),
     ParameterSpec("rotor_lag_compensation_s", 0.05, "chapter 6: target rotor time constant [s]; 0 = off (chapter 7 decides itself)", 0.0, 1.0),
-    ParameterSpec("yaw_rate_reference_time_constant_s", 0.25, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
+    ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
     ParameterSpec("lost_motor_probe_n", 0.3, "ILOM faulty mode: force [N] still commanded to the lost motor so the detector sees it return; 0 = off", 0.0, 2.0),
     ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
     ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]; must be the rate the gain files were discretised for", 1, 10000),
