@@ -90,7 +90,7 @@ from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import Reader
 
-from quad_msgs_py.bag import jazzy_typestore, offered_qos
+from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore, offered_qos
 from quad_msgs_py.cdr import peek_stamp_ns
 from quad_msgs_py.topics import ALL_TOPICS, Topic
 
@@ -590,7 +590,7 @@ def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: b
         raise RecorderError(f"{src}: cannot recover a bag onto itself; choose another output")
     storage, data_file, hashes = _inspect(src)
     _prepare_target(out, overwrite)
-    bag = None
+    bag, closed = None, False
     try:
         with tempfile.TemporaryDirectory(prefix="quadft-recover-") as scratch:
             items = _salvage_mcap(data_file) if storage == "mcap" else _salvage_sqlite3(data_file, Path(scratch))
@@ -602,21 +602,38 @@ def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: b
                 elif item[0] in index:  # a message of a known channel
                     bag.write(index[item[0]], item[1], item[2])
         bag.close("recovered")
-    except BaseException:
-        if bag is not None:
+        closed = True
+        _check_readable(out)
+    except BaseException as exc:
+        if bag is not None and not closed:
             bag.file.abort()
         shutil.rmtree(out, ignore_errors=True)
+        if isinstance(exc, (OSError, UnicodeError, ValueError, struct.error, yaml.YAMLError)) and not isinstance(exc, RecorderError):
+            raise RecorderError(f"{src}: cannot recover: {' '.join(str(exc).split())}") from None
         raise
     return out
+
+
+def _check_readable(out: Path) -> None:
+    """Refuse a rebuilt bag that rosbags cannot open (e.g. a channel's damaged QoS text made its metadata unreadable)."""
+    try:
+        with Reader(out) as reader:
+            reader.message_count  # noqa: B018 (opening is the check)
+    except (ReaderError, *BAG_READ_ERRORS) as exc:
+        raise RecorderError(f"{out}: the rebuilt bag does not read back ({' '.join(str(exc).split())}); the damage is in its channel records") from None
 
 
 def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
     """Storage id, data file and type hashes by (topic, type) of the bag at `src`."""
     meta = {}
     try:
-        meta = yaml.safe_load((src / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    except (OSError, yaml.YAMLError, KeyError, TypeError):
-        pass  # no metadata.yaml (not written by this module): go by the files
+        meta = yaml.safe_load((src / "metadata.yaml").read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
+    except (FileNotFoundError, NotADirectoryError):
+        pass  # no metadata.yaml (not written by this module, or no directory at all): go by the files
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError) as exc:
+        raise RecorderError(f"{src / 'metadata.yaml'}: unreadable ({' '.join(str(exc).split())}); move it away to recover by the data file alone") from None
+    if not isinstance(meta, dict):
+        raise RecorderError(f"{src / 'metadata.yaml'}: not a rosbag2 metadata file; move it away to recover by the data file alone")
     storage = meta.get("storage_identifier")
     if storage is None:
         storage = next((s for s, suffix in SUFFIXES.items() if any(src.glob(f"*{suffix}"))), None)
@@ -625,6 +642,8 @@ def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
     files = sorted(src.glob(f"*{SUFFIXES[storage]}"))
     if len(files) != 1:
         raise RecorderError(f"{src}: expected one {SUFFIXES[storage]} file, found {[f.name for f in files]}")
+    if not files[0].is_file():
+        raise RecorderError(f"{files[0]}: not a file (Is a directory?)" if files[0].is_dir() else f"{files[0]}: not a regular file")
     hashes = {
         (t["topic_metadata"]["name"], t["topic_metadata"]["type"]): t["topic_metadata"].get("type_description_hash", "")
         for t in meta.get("topics_with_message_count", [])
@@ -720,10 +739,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         out = recover_bag(args.bag, args.output, args.overwrite)
     except RecorderError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"quad recover: {exc}", file=sys.stderr)
         return 2
     with Reader(out) as reader:
-        print(f"{out}: {reader.message_count} messages on {len(reader.connections)} topics")
+        count, topics_found = reader.message_count, len(reader.connections)
+    print(f"{out}: {count} messages on {topics_found} topics")
+    if count == 0:
+        print(f"quad recover: {args.bag}: no complete message could be salvaged ({out} is an empty bag)", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -136,6 +136,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not (math.isfinite(args.timeout) and args.timeout > 0):
         parser.error(f"argument --timeout: {args.timeout:g}: expected a finite number of seconds > 0")
+    if args.storage == "sqlite3" and args.compression not in (None, "none"):
+        parser.error(f"argument --compression: {args.compression!r}: sqlite3 bags are not compressed (use --storage mcap, or --compression none)")
     if args.executor:
         os.environ[EXECUTOR_ENV] = args.executor  # inherited by the node processes
     path = resolve_scenario(args.scenario)

@@ -233,7 +233,7 @@ RECOVER = [
 RECOVER_DAMAGES = [
     ("metadata_not_utf8", lambda b: _metadata(b, b"\xff\xfe\x00garbage\x80"), "metadata.yaml"),
     ("storage_file_a_directory", lambda b: _swap_for_directory(_storage(b)), "Is a directory"),
-    ("garbled_qos_profile", _garbled_qos, ""),
+    ("garbled_qos_profile", _garbled_qos, "cannot recover: unacceptable character"),
 ]
 
 
@@ -243,7 +243,6 @@ def test_recover_refuses_what_is_no_bag_in_one_line(refused, tmp_path, case, mak
     refused(["recover", path], f"{path}", says)
 
 
-@pytest.mark.xfail(strict=True, reason="quad_bringup.recording (quad recover) lets these escape; see the bad-input report")
 @pytest.mark.parametrize("case, damage, says", RECOVER_DAMAGES, ids=[r[0] for r in RECOVER_DAMAGES])
 def test_recover_refuses_a_damaged_bag_in_one_line(refused, bags, tmp_path, case, damage, says):
     bag = tmp_path / "bag"
@@ -279,6 +278,7 @@ COMMAND_LINES = [
     ("run_timeout_text", ["run", "--check", "{scenario}", "--timeout", "soon"], ["--timeout", "'soon'"], True),
     ("run_timeout_negative", ["run", "--check", "{scenario}", "--timeout", "-1"], ["--timeout"], True),
     ("run_timeout_nan", ["run", "--check", "{scenario}", "--timeout", "nan"], ["--timeout"], True),
+    ("run_sqlite3_compressed", ["run", "--check", "{scenario}", "--storage", "sqlite3", "--compression", "zstd"], ["--compression", "sqlite3 bags are not compressed"], True),
     ("run_unknown_option", ["run", "--fast", "{scenario}"], ["unrecognized arguments: --fast"], True),
     ("run_two_scenarios", ["run", "{scenario}", "{scenario}"], ["unrecognized arguments"], True),
     ("run_in_process_and_pin", ["run", "--in-process", "--pin", "{scenario}"], ["--pin", "--in-process"], True),
@@ -375,7 +375,6 @@ SYNTH_ESCAPES = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="quad synth lets these escape (status 70, one line); see the bad-input report")
 @pytest.mark.parametrize("case, argv, names", SYNTH_ESCAPES, ids=[c[0] for c in SYNTH_ESCAPES])
 def test_synth_refuses_an_unusable_path_in_one_line(refused, places, case, argv, names):
     refused([a.format(**places) for a in argv], *[n.format(**places) for n in names])

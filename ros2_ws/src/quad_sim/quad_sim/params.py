@@ -143,9 +143,11 @@ class VehicleParams:
         """
         path = Path(path)
         try:
-            document = yaml.safe_load(path.read_text())
+            document = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError as exc:
+            raise ParameterError(f"{path}: cannot read vehicle parameters: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
         except (OSError, yaml.YAMLError) as exc:
-            raise ParameterError(f"{path}: cannot read vehicle parameters: {exc}") from None
+            raise ParameterError(f"{path}: cannot read vehicle parameters: {' '.join(str(exc).split())}") from None
         source = str(path)
         if key is not None:
             if not isinstance(document, Mapping) or key not in document:

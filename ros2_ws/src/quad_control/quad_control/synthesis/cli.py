@@ -323,6 +323,8 @@ def read_vehicle(path: Path) -> VehicleParams:
         document = yaml.safe_load(Path(path).read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ParameterError(f"{path}: cannot read vehicle parameters: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: cannot read vehicle parameters: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
     key = "vehicle" if isinstance(document, Mapping) and "vehicle" in document else None
     return VehicleParams.from_yaml(path, key=key)
 
@@ -356,6 +358,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"quad synth: --vehicle needs --out DIR (the gain files in {GAINS_DIR} are for the default vehicle)", file=sys.stderr)
         return 2
     out_dir = GAINS_DIR if args.out is None else args.out
+    if out_dir.exists() and not out_dir.is_dir():
+        print(f"quad synth: --out {out_dir}: a file, not a directory", file=sys.stderr)
+        return 2
     try:
         params = VehicleParams() if args.vehicle is None else read_vehicle(args.vehicle)
     except ParameterError as exc:
