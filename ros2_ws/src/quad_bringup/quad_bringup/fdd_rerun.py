@@ -23,7 +23,7 @@ from typing import Any
 import yaml
 
 from quad_bringup.bag_replay import NS_PER_S, ReplayBag
-from quad_bringup.flight_log import _BAD_MESSAGE
+from quad_bringup.flight_log import BAD_MESSAGE_ERRORS
 from quad_fdd.pipeline import NODE_SETTINGS, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters, parameter_defaults
 from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
@@ -196,7 +196,7 @@ def read_recorded_run(bag: str | Path) -> RecordedRun:
         if m.topic == topics.FDD_DECISION.name:
             try:
                 decisions[m.stamp_ns] = diagnostics_to_decision(store.deserialize_cdr(m.raw, m.msgtype))
-            except _BAD_MESSAGE as exc:
+            except BAD_MESSAGE_ERRORS as exc:
                 raise FddRerunError(f"{bag}: decision at {m.stamp_ns} ns is not a detector decision: {' '.join(str(exc).split()) or type(exc).__name__}") from None
         elif m.topic != topics.CLOCK.name:
             inputs.append((m.topic, bytes(m.raw)))

@@ -39,7 +39,7 @@ import numpy as np
 from matplotlib.figure import Figure, SubFigure
 from rosbags.highlevel import AnyReader
 
-from quad_bringup.flight_log import _BAD_MESSAGE, FlightLog, FlightLogError
+from quad_bringup.flight_log import BAD_MESSAGE_ERRORS, FlightLog, FlightLogError
 from quad_msgs_py import topics
 from quad_msgs_py.bag import BAG_READ_ERRORS, jazzy_typestore
 from quad_msgs_py.conversions import diagnostics_to_motor_conditions
@@ -95,7 +95,7 @@ def read_effectiveness(bag: str | Path) -> Effectiveness:
             for _, stamp, raw in reader.messages(connections=wanted) if wanted else ():  # rosbags reads every connection for []
                 try:
                     conditions = diagnostics_to_motor_conditions(store.deserialize_cdr(raw, topics.FAULT_STATE.type_name))
-                except _BAD_MESSAGE:
+                except BAD_MESSAGE_ERRORS:
                     continue
                 rows.append((stamp / 1e9, [k for _, k, _ in conditions]))
     except BAG_READ_ERRORS as exc:

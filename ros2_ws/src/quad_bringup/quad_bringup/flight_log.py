@@ -109,7 +109,7 @@ def _decode_control_state(raw: bytes) -> tuple[int, tuple[float, ...]]:
 _DECODERS[topics.FDD_RESIDUALS.name] = _decode_residuals
 _DECODERS[topics.CONTROL_STATE.name] = _decode_control_state
 #: Exceptions a foreign or malformed message raises in a decoder (it is then counted, not read).
-_BAD_MESSAGE = (MessageError, ValueError, TypeError, KeyError, AttributeError, IndexError, struct.error)
+BAD_MESSAGE_ERRORS = (MessageError, ValueError, TypeError, KeyError, AttributeError, IndexError, struct.error)
 
 
 def read_flight(bag: str | Path) -> FlightLog:
@@ -153,7 +153,7 @@ def read_flight(bag: str | Path) -> FlightLog:
         for _, data in raw[topic]:
             try:
                 stamp, value = decode(data)
-            except _BAD_MESSAGE:
+            except BAD_MESSAGE_ERRORS:
                 rejected[topic] = rejected.get(topic, 0) + 1
                 continue
             if stamp in values:
@@ -217,7 +217,7 @@ def _node_status(messages: list[tuple[int, bytes]], store, rejected: dict[str, i
             msg = store.deserialize_cdr(data, topics.DIAGNOSTICS.type_name)
             for st in msg.status:
                 status[str(st.name)] = {str(kv.key): str(kv.value) for kv in st.values}
-        except _BAD_MESSAGE:
+        except BAD_MESSAGE_ERRORS:
             rejected[topic] = rejected.get(topic, 0) + 1
     return status
 
@@ -230,7 +230,7 @@ def _fault_events(messages: list[tuple[int, bytes]], store, rejected: dict[str, 
         try:
             msg = store.deserialize_cdr(data, topics.FAULT_STATE.type_name)
             kinds = tuple(kind for kind, _, _ in diagnostics_to_motor_conditions(msg))
-        except _BAD_MESSAGE:
+        except BAD_MESSAGE_ERRORS:
             rejected[topic] = rejected.get(topic, 0) + 1
             continue
         events.append((stamp / 1e9, kinds))

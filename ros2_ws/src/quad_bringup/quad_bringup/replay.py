@@ -272,7 +272,7 @@ def _with_ros(isolated: bool, body: Callable[[object], int]) -> int:
     from rclpy.context import Context
     from rclpy.executors import ExternalShutdownException
 
-    from quad_msgs_py.isolation import ISOLATION_ENV, lease_domain_id
+    from quad_msgs_py.isolation import isolate, lease_domain_id
 
     with ExitStack() as stack:
         # rclpy installs no signal handlers for a context other than the default one, so
@@ -281,9 +281,9 @@ def _with_ros(isolated: bool, body: Callable[[object], int]) -> int:
         stack.callback(signal.signal, signal.SIGTERM, previous)
         domain = {}
         if isolated:
-            os.environ.update(ISOLATION_ENV)  # read by rmw when the context initialises
+            isolate(os.environ)  # the loopback-only profile, read by rmw when the context's first node is created
             domain["domain_id"] = stack.enter_context(lease_domain_id()).domain_id
-            print(f"quad replay: isolated on ROS_DOMAIN_ID={domain['domain_id']} (localhost only)")
+            print(f"quad replay: isolated on ROS_DOMAIN_ID={domain['domain_id']} (loopback only)")
         context = Context()
         rclpy.init(args=[], context=context, **domain)
         try:
