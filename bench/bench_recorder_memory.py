@@ -26,8 +26,12 @@ after the first 10 % (start-up: DDS pools, the first chunk). Two flights:
    never-done ``Future`` for the whole run. rclpy 7.1.6 adds a done-callback to
    that future on every executor turn, i.e. for every message taken, so it grew
    without bound. Reproduced here by the worker, everything else being the same code.
-2. **after** (``--hours``, 1 simulated hour by default): ``run_node`` as it is
-   now (a fresh future for each 0.1 s of spinning).
+2. **after, one file** (``--hours``, 1 simulated hour by default): ``run_node`` as it is
+   now (a fresh future for each 0.1 s of spinning), the bag in one MCAP file
+   (``max_file_bytes:=0``): what remains is the file's chunk index, one entry per
+   0.5 s commit, kept for the summary written at the close;
+3. **after** (``--hours``): the recorder as ``quad run`` starts it, the bag split into
+   files of ``DEFAULT_MAX_FILE_BYTES``, each file's index dropped with it.
 
 Each flight's bag is checked to hold every message published. About 1 + 10 wall
 minutes on 2 cores at the defaults (the recorder takes ~10k messages per second).
@@ -167,18 +171,19 @@ def _count(bag: Path) -> int:
     return sum(t["message_count"] for t in info["topics_with_message_count"] if t["topic_metadata"]["name"] != "/rosout")
 
 
-def fly(loop: str, sim_s: float, scratch: Path) -> dict:
-    """One recorded flight; RSS samples (simulated s, MiB), the fitted slope and the bag's count."""
+def fly(loop: str, sim_s: float, scratch: Path, label: str | None = None, extra: tuple[str, ...] = ()) -> dict:
+    """One recorded flight; RSS samples (simulated s, MiB), the fitted slope and the bag's count (`extra`: more ROS args)."""
+    label = label or loop
     from quad_msgs_py.isolation import isolated_environment, lease_domain_id
 
-    bag = scratch / f"bag-{loop}"
+    bag = scratch / f"bag-{label}"
     me = [sys.executable, str(Path(__file__).resolve())]
     samples: list[tuple[float, float]] = []
     with lease_domain_id() as lease:
         env = isolated_environment(lease.domain_id)
-        with open(scratch / f"recorder-{loop}.log", "wb") as log:
+        with open(scratch / f"recorder-{label}.log", "wb") as log:
             rec = subprocess.Popen(
-                [*me, "--worker", "recorder", "--loop", loop, "--ros-args", "-p", f"output:={bag}", "-p", "use_sim_time:=false"],
+                [*me, "--worker", "recorder", "--loop", loop, "--ros-args", "-p", f"output:={bag}", "-p", "use_sim_time:=false", *extra],
                 env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
             )
         pub = subprocess.Popen([*me, "--worker", "publisher", "--sim-s", str(sim_s)], env=env, stdin=subprocess.DEVNULL,
@@ -187,7 +192,7 @@ def fly(loop: str, sim_s: float, scratch: Path) -> dict:
         try:
             while pub.poll() is None:
                 if rec.poll() is not None:
-                    raise RuntimeError(f"recorder exited with {rec.returncode}: {(scratch / f'recorder-{loop}.log').read_text()[-2000:]}")
+                    raise RuntimeError(f"recorder exited with {rec.returncode}: {(scratch / f'recorder-{label}.log').read_text()[-2000:]}")
                 reached = bag_sim_s(bag)
                 if reached is not None:
                     samples.append((reached, rss_mib(rec.pid)))
@@ -214,7 +219,7 @@ def fly(loop: str, sim_s: float, scratch: Path) -> dict:
     rss = np.array([r for _, r in kept])
     slope = float(np.polyfit(sim_h, rss, 1)[0]) if len(kept) >= 3 else float("nan")
     size = sum(f.stat().st_size for f in bag.iterdir())
-    return {"loop": loop, "sim_s": sim_s, "wall_s": wall, "published": published, "recorded": recorded, "samples": samples,
+    return {"loop": label, "sim_s": sim_s, "files": len(list(bag.glob("*.mcap"))), "wall_s": wall, "published": published, "recorded": recorded, "samples": samples,
             "slope_mib_per_sim_h": slope, "rss_first_mib": samples[0][1], "rss_last_mib": samples[-1][1], "bag_mb": size / 1e6}
 
 
@@ -234,20 +239,18 @@ def main() -> int:
     flights = []
     with tempfile.TemporaryDirectory(prefix="bench-recorder-memory-") as tmp:
         if args.before_minutes > 0:
-            flights.append(fly("before", args.before_minutes * 60, Path(tmp)))
-        flights.append(fly("after", args.hours * 3600, Path(tmp)))
+            flights.append(fly("before", args.before_minutes * 60, Path(tmp), extra=("-p", "max_file_bytes:=0")))
+        flights.append(fly("after", args.hours * 3600, Path(tmp), "one file", ("-p", "max_file_bytes:=0")))
+        flights.append(fly("after", args.hours * 3600, Path(tmp), "split"))
     print(f"bench_recorder_memory: Python {platform.python_version()}, rclpy {version('ros-rclpy')}, mcap {version('mcap')}, "
           f"{os.cpu_count()} CPUs; recorder RSS against the simulated time its bag has reached (fit after the first 10 %)")
     print()
-    print(f"  {'spin loop':<10} {'simulated':>10} {'wall s':>7} {'msgs/s':>7} {'RSS first':>10} {'RSS last':>9} {'MiB / sim h':>12} {'bag MB':>8} {'kept':>12}")
+    print(f"  {'recorder':<10} {'simulated':>10} {'wall s':>7} {'msgs/s':>7} {'RSS first':>10} {'RSS last':>9} {'MiB / sim h':>12} {'bag MB':>8} {'files':>6} {'kept':>12}")
     for f in flights:
         print(f"  {f['loop']:<10} {f['sim_s'] / 60:>8.1f} m {f['wall_s']:>7.0f} {f['recorded'] / f['wall_s']:>7.0f} {f['rss_first_mib']:>8.1f} M "
-              f"{f['rss_last_mib']:>7.1f} M {f['slope_mib_per_sim_h']:>12.1f} {f['bag_mb']:>8.1f} {f['recorded']:>6}/{f['published']}")
-    if len(flights) == 2:
-        before, after = (f["slope_mib_per_sim_h"] for f in flights)
-        print()
-        print(f"  growth before / after: {before:.0f} / {after:.1f} MiB per simulated hour"
-              + (f" (ratio {before / after:.0f})" if after > 0 else " (after: no growth)"))
+              f"{f['rss_last_mib']:>7.1f} M {f['slope_mib_per_sim_h']:>12.1f} {f['bag_mb']:>8.1f} {f['files']:>6} {f['recorded']:>6}/{f['published']}")
+    print()
+    print("  growth per simulated hour: " + ", ".join(f"{f['loop']} {f['slope_mib_per_sim_h']:.1f} MiB" for f in flights))
     if args.json:
         args.json.write_text(json.dumps({"flights": flights}, indent=2))
     return 0 if all(f["recorded"] == f["published"] for f in flights) else 1

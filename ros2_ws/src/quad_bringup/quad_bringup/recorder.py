@@ -53,11 +53,11 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock as ClockMessage
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, STORAGES, BagRecorder, RecorderError, recover_bag, stamp_ns_of
+from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, DEFAULT_MAX_FILE_BYTES, STORAGES, BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.runtime import run_node
@@ -120,6 +120,14 @@ class RecorderNode(Node):
             ),
         )
         self.declare_parameter("extra_topics", [""], ParameterDescriptor(description="non-contract topics to record too, '/name:package/msg/Type' each, stamped on arrival", **fixed))
+        self.declare_parameter(
+            "max_file_bytes", DEFAULT_MAX_FILE_BYTES,
+            ParameterDescriptor(
+                description="split the bag into data files of about this size [bytes] (0: one file): the recorder's memory "
+                "then stays bounded however long the flight (an MCAP file's index grows with its chunks)",
+                integer_range=[IntegerRange(from_value=0, to_value=2**62, step=1)], **fixed,
+            ),
+        )
         output = self.get_parameter("output").value
         if not output:
             raise RecorderError(f"{NODE_NAME}: parameter 'output' (bag directory) is required")
@@ -136,7 +144,7 @@ class RecorderNode(Node):
         classes = {t.name: _message_class(t.type_name) for t in recorded}
         self.bag = BagRecorder(
             output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=recorded,
-            compression=self.get_parameter("compression").value or None,
+            compression=self.get_parameter("compression").value or None, max_file_bytes=self.get_parameter("max_file_bytes").value,
         )
         self._closing_file = self.get_parameter("closing_file").value
         self._newest_ns = 0  # the newest simulated stamp written: where /rosout lines go

@@ -101,6 +101,9 @@ COMPRESSIONS = ("zstd", "lz4", "none")
 DEFAULT_COMPRESSION = {"mcap": "zstd", "sqlite3": "none"}
 STATE_KEY = "quadft_recording"  # custom_data key: in_progress | complete | recovered
 DEFAULT_FLUSH_BYTES = 512 * 1024
+#: Data-file size at which the recorder starts the bag's next file [bytes]: ~1000 zstd chunks of 0.5 s
+#: (~3 MiB of index in memory), ~20 simulated minutes of a flight's topics; a 125 s flight is one file.
+DEFAULT_MAX_FILE_BYTES = 256 * 1024 * 1024
 METADATA_VERSION = 9  # rosbag2 Jazzy
 ROS_DISTRO = "jazzy"
 _RECORD_OVERHEAD = 31  # bytes of an MCAP message record besides the message: opcode, length, ids, two times
@@ -351,22 +354,56 @@ def _prepare_target(path: Path, overwrite: bool) -> None:
 # -- a bag being written ---------------------------------------------------------------
 
 
-class _BagWriter:
-    """A bag being written: its directory, data file, connections, counts and time span, and ``metadata.yaml``."""
+@dataclass
+class _FileSpan:
+    """A data file of a bag: its name, message count and time span [ns]."""
 
-    def __init__(self, path: Path, storage: str, compression: str) -> None:
-        self.path, self.storage = path, storage
+    name: str
+    count: int = 0
+    start_ns: int = 2**63 - 1  # as rosbag2 has them for a file without messages
+    end_ns: int = 0
+
+    def info(self) -> dict:
+        return {
+            "path": self.name,
+            "starting_time": {"nanoseconds_since_epoch": self.start_ns},
+            "duration": {"nanoseconds": max(0, self.end_ns - self.start_ns)},
+            "message_count": self.count,
+        }
+
+
+class _BagWriter:
+    """A bag being written: its directory, data files, connections, counts and time span, and ``metadata.yaml``.
+
+    With `max_file_bytes` > 0 the bag is split (as rosbag2's ``--max-bag-size``): after a
+    commit that leaves the current data file at that size or more, the file is finished
+    (summary and footer) and the next one begins (``<bag>_1.mcap``, ``<bag>_2.mcap``, ...,
+    every connection registered again). A finished file's index is dropped with it, so the
+    writer's memory is bounded by one file's chunks however long the recording.
+    """
+
+    def __init__(self, path: Path, storage: str, compression: str, *, max_file_bytes: int = 0) -> None:
+        self.path, self.storage, self.compression, self.max_file_bytes = path, storage, compression, max_file_bytes
         try:
             path.mkdir(parents=True)
-            data = path / f"{path.name}{SUFFIXES[storage]}"
-            self.file: _StorageFile = _McapFile(data, compression) if storage == "mcap" else _Sqlite3File(data, compression)
-        except (OSError, sqlite3.Error) as exc:
+        except OSError as exc:
             raise RecorderError(f"{path}: cannot create the bag: {exc}") from None
         self.connections: list[Connection] = []
         self.counts: list[int] = []
-        self.start_ns, self.end_ns = 2**63 - 1, 0  # as rosbag2 has them for a bag without messages
-        self._ids: list[int] = []
         self._qos: list[list] = []
+        self._spans: list[_FileSpan] = []
+        self.file = self._new_file()
+        self._ids: list[int] = []
+
+    def _new_file(self) -> _StorageFile:
+        n = len(self._spans)
+        data = self.path / f"{self.path.name}{f'_{n}' if n else ''}{SUFFIXES[self.storage]}"
+        try:
+            file: _StorageFile = _McapFile(data, self.compression) if self.storage == "mcap" else _Sqlite3File(data, self.compression)
+        except (OSError, sqlite3.Error) as exc:
+            raise RecorderError(f"{self.path}: cannot create the bag: {exc}") from None
+        self._spans.append(_FileSpan(data.name))
+        return file
 
     def add(self, connection: Connection) -> int:
         """Add a connection; returns its index for :meth:`write`."""
@@ -379,22 +416,32 @@ class _BagWriter:
     def write(self, index: int, stamp_ns: int, raw: bytes) -> None:
         self.file.write(self._ids[index], stamp_ns, raw)
         self.counts[index] += 1
-        if stamp_ns < self.start_ns:
-            self.start_ns = stamp_ns
-        if stamp_ns > self.end_ns:
-            self.end_ns = stamp_ns
+        span = self._spans[-1]
+        span.count += 1
+        if stamp_ns < span.start_ns:
+            span.start_ns = stamp_ns
+        if stamp_ns > span.end_ns:
+            span.end_ns = stamp_ns
+
+    def commit(self) -> None:
+        """Commit the pending messages; then start the next file if this one has reached `max_file_bytes`."""
+        self.file.commit()
+        if self.max_file_bytes and self.file.path.stat().st_size >= self.max_file_bytes:
+            self.file.close(yaml.dump(self.info("in_progress"), Dumper=_Dumper, sort_keys=False))
+            self.file = self._new_file()
+            self._ids = [self.file.add(c) for c in self.connections]
 
     def info(self, state: str) -> dict:
         """The ``rosbag2_bagfile_information`` of the bag so far (what ``ros2 bag info`` reads)."""
         count = sum(self.counts)
-        duration = max(0, self.end_ns - self.start_ns)
-        name = self.file.path.name
+        start = min(span.start_ns for span in self._spans)
+        end = max(span.end_ns for span in self._spans)
         return {
             "version": METADATA_VERSION,
             "storage_identifier": self.storage,
-            "relative_file_paths": [name],
-            "duration": {"nanoseconds": duration},
-            "starting_time": {"nanoseconds_since_epoch": self.start_ns},
+            "relative_file_paths": [span.name for span in self._spans],
+            "duration": {"nanoseconds": max(0, end - start)},
+            "starting_time": {"nanoseconds_since_epoch": start},
             "message_count": count,
             "topics_with_message_count": [
                 {
@@ -411,14 +458,7 @@ class _BagWriter:
             ],
             "compression_format": "",  # MCAP chunk compression is the storage's own, not rosbag2's file/message mode
             "compression_mode": "",
-            "files": [
-                {
-                    "path": name,
-                    "starting_time": {"nanoseconds_since_epoch": self.start_ns},
-                    "duration": {"nanoseconds": duration},
-                    "message_count": count,
-                }
-            ],
+            "files": [span.info() for span in self._spans],
             "custom_data": {STATE_KEY: state},
             "ros_distro": ROS_DISTRO,
         }
@@ -431,7 +471,7 @@ class _BagWriter:
         os.replace(tmp, self.path / "metadata.yaml")
 
     def close(self, state: str) -> None:
-        """Finish the data file (summary and footer, the bag's metadata in it too), then ``metadata.yaml``."""
+        """Finish the current data file (summary and footer, the bag's metadata in it too), then ``metadata.yaml``."""
         info = self.info(state)
         self.file.close(yaml.dump(info, Dumper=_Dumper, sort_keys=False))
         self.write_metadata(state, info)
@@ -458,6 +498,9 @@ class BagRecorder:
     compression : str, optional
         MCAP chunk compression: ``"zstd"``, ``"lz4"`` or ``"none"`` (default:
         :data:`DEFAULT_COMPRESSION` of the storage; sqlite3 takes ``"none"`` only).
+    max_file_bytes : int
+        Split the bag into data files of about this size [bytes] (0: one file); keeps the
+        writer's memory bounded over any length of recording (see :class:`_BagWriter`).
 
     Attributes
     ----------
@@ -478,6 +521,7 @@ class BagRecorder:
         topics: Sequence[Topic] = ALL_TOPICS,
         flush_bytes: int = DEFAULT_FLUSH_BYTES,
         compression: str | None = None,
+        max_file_bytes: int = 0,
     ) -> None:
         self.path = Path(path)
         self.storage = storage
@@ -488,8 +532,10 @@ class BagRecorder:
             raise RecorderError(f"{self.path}: message types {unknown} are not in the ROS 2 Jazzy type store")
         if flush_bytes <= 0:
             raise RecorderError(f"{self.path}: flush_bytes = {flush_bytes}: expected > 0")
+        if max_file_bytes < 0:
+            raise RecorderError(f"{self.path}: max_file_bytes = {max_file_bytes}: expected >= 0 (0: one file)")
         _prepare_target(self.path, overwrite)
-        self._bag = _BagWriter(self.path, storage, self.compression)
+        self._bag = _BagWriter(self.path, storage, self.compression, max_file_bytes=max_file_bytes)
         self._index = {t.name: self._bag.add(Connection.of(t)) for t in topics}
         self.counts = {t.name: 0 for t in topics}
         self.flush_bytes = flush_bytes
@@ -547,7 +593,7 @@ class BagRecorder:
                 self.held_signals = tuple(held)
 
     def _commit(self) -> None:
-        self._bag.file.commit()
+        self._bag.commit()
         self.pending = 0
         self._pending_bytes = 0
 
@@ -588,19 +634,24 @@ def recover_bag(path: str | Path, output: str | Path | None = None, overwrite: b
     out = Path(output) if output is not None else src.with_name(f"{src.name}_recovered")
     if out.resolve() == src.resolve():
         raise RecorderError(f"{src}: cannot recover a bag onto itself; choose another output")
-    storage, data_file, hashes = _inspect(src)
+    storage, data_files, hashes = _inspect(src)
     _prepare_target(out, overwrite)
     bag, closed = None, False
     try:
-        with tempfile.TemporaryDirectory(prefix="quadft-recover-") as scratch:
-            items = _salvage_mcap(data_file) if storage == "mcap" else _salvage_sqlite3(data_file, Path(scratch))
-            bag = _BagWriter(out, storage, DEFAULT_COMPRESSION[storage])
-            index: dict[int, int] = {}
-            for item in items:
-                if isinstance(item, _Found):
-                    index[item.cid] = bag.add(_with_hash(item.connection, hashes))
-                elif item[0] in index:  # a message of a known channel
-                    bag.write(index[item[0]], item[1], item[2])
+        bag = _BagWriter(out, storage, DEFAULT_COMPRESSION[storage])
+        topics: dict[tuple[str, str], int] = {}  # (topic, type) -> connection in the recovered bag, across the files
+        for data_file in data_files:
+            with tempfile.TemporaryDirectory(prefix="quadft-recover-") as scratch:
+                items = _salvage_mcap(data_file) if storage == "mcap" else _salvage_sqlite3(data_file, Path(scratch))
+                index: dict[int, int] = {}  # connection id in this file -> the recovered bag's
+                for item in items:
+                    if isinstance(item, _Found):
+                        key = (item.connection.topic, item.connection.msgtype)
+                        if key not in topics:
+                            topics[key] = bag.add(_with_hash(item.connection, hashes))
+                        index[item.cid] = topics[key]
+                    elif item[0] in index:  # a message of a known channel
+                        bag.write(index[item[0]], item[1], item[2])
         bag.close("recovered")
         closed = True
         _check_readable(out)
@@ -623,8 +674,8 @@ def _check_readable(out: Path) -> None:
         raise RecorderError(f"{out}: the rebuilt bag does not read back ({' '.join(str(exc).split())}); the damage is in its channel records") from None
 
 
-def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
-    """Storage id, data file and type hashes by (topic, type) of the bag at `src`."""
+def _inspect(src: Path) -> tuple[str, list[Path], dict[tuple[str, str], str]]:
+    """Storage id, data files (in recording order) and type hashes by (topic, type) of the bag at `src`."""
     meta = {}
     try:
         meta = yaml.safe_load((src / "metadata.yaml").read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
@@ -639,16 +690,28 @@ def _inspect(src: Path) -> tuple[str, Path, dict[tuple[str, str], str]]:
         storage = next((s for s, suffix in SUFFIXES.items() if any(src.glob(f"*{suffix}"))), None)
     if storage not in SUFFIXES:
         raise RecorderError(f"{src}: no MCAP or sqlite3 bag found there (storage {storage!r})")
-    files = sorted(src.glob(f"*{SUFFIXES[storage]}"))
-    if len(files) != 1:
-        raise RecorderError(f"{src}: expected one {SUFFIXES[storage]} file, found {[f.name for f in files]}")
-    if not files[0].is_file():
-        raise RecorderError(f"{files[0]}: not a file (Is a directory?)" if files[0].is_dir() else f"{files[0]}: not a regular file")
+    listed = meta.get("relative_file_paths")
+    if isinstance(listed, list) and listed and all(isinstance(name, str) and "/" not in name for name in listed):
+        files = [src / name for name in listed if (src / name).exists()]  # a killed recorder's next file may not exist yet
+    else:
+        files = sorted(src.glob(f"*{SUFFIXES[storage]}"), key=_file_order)
+    if not files:
+        raise RecorderError(f"{src}: no {SUFFIXES[storage]} file found there")
+    for file in files:
+        if not file.is_file():
+            raise RecorderError(f"{file}: not a file (Is a directory?)" if file.is_dir() else f"{file}: not a regular file")
     hashes = {
         (t["topic_metadata"]["name"], t["topic_metadata"]["type"]): t["topic_metadata"].get("type_description_hash", "")
         for t in meta.get("topics_with_message_count", [])
     }
-    return storage, files[0], hashes
+    return storage, files, hashes
+
+
+def _file_order(path: Path) -> tuple[int, str]:
+    """``bag.mcap``, ``bag_1.mcap``, ``bag_2.mcap``, ... in the order the recorder wrote them."""
+    stem = path.stem
+    head, _, number = stem.rpartition("_")
+    return (int(number), stem) if head and number.isdigit() else (0, stem)
 
 
 def _with_hash(connection: Connection, hashes: dict[tuple[str, str], str]) -> Connection:

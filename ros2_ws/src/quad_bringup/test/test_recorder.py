@@ -686,3 +686,26 @@ def test_quad_run_records_with_the_storage_and_compression_asked_for(tmp_path):
     assert (params["storage"], params["compression"]) == ("sqlite3", "none")
     assert (out / "report.md").is_file() and not (out / "recorder.closing").exists()
     assert len([m for m in read_back(out / "bag") if m[0] == topics.SENSORS.name]) == 251
+
+
+def test_a_bag_split_into_files_reads_whole_recovers_whole_and_bounds_the_writers_index(tmp_path):
+    from rosbags.rosbag2 import Reader as BagReader
+
+    from quad_msgs_py.sample_messages import flight_sequence
+
+    messages = flight_sequence(1000)  # every contract topic for 4 simulated seconds, distinct stamps
+    recorder = BagRecorder(tmp_path / "bag", flush_bytes=32 * 1024, max_file_bytes=64 * 1024)
+    for topic, stamp, raw in messages:
+        recorder.write(topic, raw, stamp)
+    recorder.close()
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    files = info["relative_file_paths"]
+    assert len(files) >= 3 and files[:2] == ["bag.mcap", "bag_1.mcap"]
+    assert sum(f["message_count"] for f in info["files"]) == info["message_count"] == len(messages)
+    with BagReader(tmp_path / "bag") as reader:  # rosbags reads the files as one bag
+        assert [(t, raw) for _, t, raw in reader.messages()] == [(stamp, raw) for _, stamp, raw in messages]
+    # Only the current file is open (its index in memory); the finished files' writers are gone.
+    assert recorder._bag.file.path.name == files[-1]
+    recovered = recover_bag(tmp_path / "bag", tmp_path / "again")
+    with BagReader(recovered) as reader:
+        assert [(t, bytes(raw)) for _, t, raw in reader.messages()] == [(stamp, raw) for _, stamp, raw in messages]

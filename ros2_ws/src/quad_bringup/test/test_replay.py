@@ -294,8 +294,16 @@ def test_an_unusable_bag_gives_one_clear_line_and_status_2(bag, tmp_path, capfd,
     elif damage == "half_written":
         mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
     elif damage == "garbled_chunk":
+        # Inside the compressed payload of the middle chunk (the middle of the file may fall on
+        # message-index records instead, which a reader with the summary never needs).
+        from mcap.reader import make_reader
+
+        with mcap.open("rb") as f:
+            chunks = make_reader(f).get_summary().chunk_indexes
+        chunk = chunks[len(chunks) // 2]
+        middle = chunk.chunk_start_offset + chunk.chunk_length // 2
         data = bytearray(mcap.read_bytes())
-        data[len(data) // 2 : len(data) // 2 + 5000] = b"\xff" * 5000
+        data[middle - 500 : middle + 500] = b"\xff" * 1000
         mcap.write_bytes(bytes(data))
     elif damage == "metadata_file":
         target = target / "metadata.yaml"
