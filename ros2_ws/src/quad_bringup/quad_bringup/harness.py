@@ -224,6 +224,7 @@ def _flight_log(scenario: Scenario, sim: Simulation, controller, detector, tape:
         "samples": str(samples),
         "commands_accepted": str(sim.accepted),
         "commands_rejected": str(sum(sim.rejected.values())),
+        "reason": sim.abort_reason or sim.lost_reason,
     }
     node_status: dict[str, dict[str, str]] = {"quad_sim": sim_status}
     if controller is not None:

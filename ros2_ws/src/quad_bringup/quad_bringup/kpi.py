@@ -62,10 +62,18 @@ Saturation and fallback
     fallback flew (``fallback > 0.5``).
 Flight
     ``outcome``: the simulator's status value (``completed``, ``vehicle_lost``,
-    ``running`` if it stopped early, ``unknown`` without a status);
+    ``running`` if it stopped early, ``unknown`` without a status), except that a
+    flight that *diverged* is ``vehicle_lost`` too: the simulator ends a flight
+    whose state leaves its envelope (tilt, speed: ``quad_sim.envelope``), and a
+    flight inside it whose velocity error's inf-norm stays above
+    ``divergence_m_s`` (default 1 m/s, twice the largest reference step of the
+    shipped scenarios) on every controller sample for ``divergence_for_s``
+    (default 10 s, the outer loop's settling time of such a step several times
+    over) is lost at the start of that stretch.
     ``duration_s``: the last sample's time; ``lost_at_s``: the simulator's
-    ``sim_time_s`` when the vehicle was lost; ``max_abs_roll_rad``,
-    ``max_abs_pitch_rad``: the largest true |phi|, |theta|.
+    ``sim_time_s`` when the vehicle was lost, or the start of the diverged
+    stretch; ``lost_reason``: why, in one line ("" when not lost);
+    ``max_abs_roll_rad``, ``max_abs_pitch_rad``: the largest true |phi|, |theta|.
 """
 
 from __future__ import annotations
@@ -85,6 +93,9 @@ from quad_sim.faults import FaultKind
 #: Settling band of the velocity error's inf-norm [m/s] and how long it must hold [s].
 DEFAULT_BAND_M_S = 0.1
 DEFAULT_HOLD_S = 1.0
+#: Sustained tracking-error bound: the velocity error's inf-norm [m/s] above which, held this long [s], a flight diverged.
+DEFAULT_DIVERGENCE_M_S = 1.0
+DEFAULT_DIVERGENCE_FOR_S = 10.0
 
 HEALTHY = FaultKind.HEALTHY.value
 VELOCITY_AXES = ("vx", "vy", "vz")
@@ -259,6 +270,8 @@ class FlightKpis:
     saturated_s, saturated_fraction, fallback_s : float or None
     band_m_s, hold_s : float
         Recovery band [m/s] and hold time [s] used.
+    lost_reason : str
+        Why the vehicle was lost ("" when it was not).
     """
 
     source: str
@@ -278,6 +291,7 @@ class FlightKpis:
     fallback_s: float | None
     band_m_s: float
     hold_s: float
+    lost_reason: str = ""
 
     def to_dict(self) -> dict:
         """JSON-ready form: nested dicts and lists, ``None`` for n/a and non-finite numbers."""
@@ -547,6 +561,8 @@ def flight_kpis(
     certificate: SwitchingCertificate | None = None,
     band_m_s: float = DEFAULT_BAND_M_S,
     hold_s: float = DEFAULT_HOLD_S,
+    divergence_m_s: float = DEFAULT_DIVERGENCE_M_S,
+    divergence_for_s: float = DEFAULT_DIVERGENCE_FOR_S,
 ) -> FlightKpis:
     """Every KPI of `log` (definitions in the module docstring).
 
@@ -559,6 +575,9 @@ def flight_kpis(
         Recovery band of the velocity error's inf-norm [m/s], > 0.
     hold_s : float
         How long the error must stay in the band [s], >= 0.
+    divergence_m_s, divergence_for_s : float
+        Sustained tracking-error bound [m/s] and how long it must be exceeded [s] for the
+        flight to count as diverged (lost), both > 0.
 
     Raises
     ------
@@ -568,12 +587,21 @@ def flight_kpis(
     """
     if not (band_m_s > 0 and hold_s >= 0):
         raise ValueError(f"flight_kpis: band_m_s = {band_m_s!r} must be > 0 and hold_s = {hold_s!r} >= 0")
+    if not (divergence_m_s > 0 and divergence_for_s > 0):
+        raise ValueError(f"flight_kpis: divergence_m_s = {divergence_m_s!r} and divergence_for_s = {divergence_for_s!r} must be > 0")
     if log.t.size == 0:
         raise KpiError(f"{log.source}: no state samples")
     outcome = log.sim_status.get("outcome", "unknown")
     lost = outcome == "vehicle_lost"
+    lost_at = float(log.sim_status.get("sim_time_s", log.t[-1])) if lost else None
+    lost_reason = log.sim_status.get("reason", "") if lost else ""
     conditions = _Conditions.of(log)
     p = _paired(log)
+    diverged = None if p is None or lost else _diverged_at(p, divergence_m_s, divergence_for_s)
+    if diverged is not None:
+        outcome, lost, lost_at = "vehicle_lost", True, diverged
+        lost_reason = (f"diverged: the velocity error stayed above {divergence_m_s:g} m/s for {divergence_for_s:g} s "
+                       f"from t = {diverged:.3f} s (the sustained tracking-error bound)")
     yaw_reference = _yaw_reference(log)
     usage = {}
     if p is not None:
@@ -587,7 +615,7 @@ def flight_kpis(
         source=log.source,
         outcome=outcome,
         duration_s=float(log.t[-1]),
-        lost_at_s=float(log.sim_status.get("sim_time_s", log.t[-1])) if lost else None,
+        lost_at_s=lost_at,
         max_abs_roll_rad=float(np.max(np.abs(log.truth[:, 0]))),
         max_abs_pitch_rad=float(np.max(np.abs(log.truth[:, 1]))),
         yaw_reference=yaw_reference,
@@ -601,4 +629,15 @@ def flight_kpis(
         fallback_s=usage.get("fallback_s"),
         band_m_s=band_m_s,
         hold_s=hold_s,
+        lost_reason=lost_reason,
     )
+
+
+def _diverged_at(p: _Paired, bound_m_s: float, for_s: float) -> float | None:
+    """Start [s] of the first stretch of controller samples whose velocity error's inf-norm exceeds `bound_m_s` throughout `for_s`."""
+    above = np.abs(p.velocity_error).max(axis=1) > bound_m_s
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], above.astype(np.int8), [0]))))
+    for first, stop in zip(edges[::2], edges[1::2]):  # runs above[first:stop]
+        if p.t[stop - 1] - p.t[first] >= for_s - _EPS_S:
+            return float(p.t[first])
+    return None

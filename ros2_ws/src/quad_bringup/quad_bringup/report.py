@@ -183,6 +183,7 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
         ["outcome", kpis.outcome],
         ["duration [s]", kpis.duration_s],
         ["vehicle lost at [s]", kpis.lost_at_s],
+        *([["why lost", kpis.lost_reason]] if kpis.lost_reason else []),
         ["max abs roll [rad]", kpis.max_abs_roll_rad],
         ["max abs pitch [rad]", kpis.max_abs_pitch_rad],
         ["time saturated [s]", kpis.saturated_s],

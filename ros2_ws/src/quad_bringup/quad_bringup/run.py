@@ -34,7 +34,7 @@ NOT_BUILT = (
 EXIT_COMPLETED = 0  # flown to the end, every sample in the bag
 EXIT_FAILED = 1  # the run could not be made or checked: launch failure, samples lost, unreadable bag
 EXIT_USAGE = 2  # bad arguments or a bad scenario; nothing was started
-EXIT_VEHICLE_LOST = 3  # the simulator lost the vehicle
+EXIT_VEHICLE_LOST = 3  # the vehicle was lost: out of the flight envelope, or diverged (quad_bringup.kpi)
 EXIT_ABORTED = 5  # a node the flight needs ended, a foreign publisher stopped it, or --timeout ran out
 EXIT_INTERRUPTED = 130  # SIGINT / SIGTERM
 
@@ -275,6 +275,7 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     report_md, report_json = run_dir / "report.md", run_dir / "report.json"
     notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
     notes += [f"node ended during the flight: {e.describe()}" for e in result.exits if result.aborted is None or e != result.aborted]
+    notes += [f"VEHICLE LOST: {kpis.lost_reason}"] if kpis.lost_reason else []
     notes += [f"SAMPLES LOST: {c.describe()}" for c in lost]
     notes += [f"FOREIGN PUBLISHER: {f}" for f in log.sim_status.get("foreign_publishers", "").split("; ") if f]
     notes += [f"messages left out of {topic} (foreign, malformed or duplicated): {n}" for topic, n in sorted(log.rejected.items())]

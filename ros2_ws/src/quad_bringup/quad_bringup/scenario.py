@@ -14,6 +14,8 @@ Schema (every key optional except ``name``)::
     noise: {roll: 6.0e-5, ...}   # the simulated sensors' variances (quad_sim.sensors.NoiseSpec fields)
     model: {vehicle: {}, noise: {}}  # what the controller and the detector are designed for (default: Table 4.1, the seed's noise)
     initial_state: [12 numbers]  # [phi theta psi p q r x y z vx vy vz]
+    envelope: {max_tilt_deg: 0, max_speed_m_s: 10}  # beyond either the vehicle is lost (quad_sim.envelope;
+                                 # tilt 0 = where full thrust no longer holds the weight)
     faults: [...]                # quad_sim.faults.FaultSchedule.from_config entries
     controller: switched         # switched | healthy_only | min_switching | feedforward (open-loop hover)
     inner_design: ch6_ilom_inner # inner-loop gain file: ch6_* (switched, healthy_only) or ch7_* (min_switching)
@@ -72,7 +74,7 @@ CONTROLLER_OPTIONS = ("outer_design", "rotor_lag_compensation_s", "yaw_rate_refe
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
-    "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "faults", "controller",
+    "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "envelope", "faults", "controller",
     "inner_design", "reinitialise", "switching_rule", "fallback_design", "gains_dir", "controller_options",
     "reference", "detector", "ideal_detector_delay_s", "node_modules",
 }
@@ -181,6 +183,8 @@ class Scenario:
             "max_recorder_lag_s": RECORDER_LAG_S if recording else 0.0,
             **{f"vehicle.{k}": v for k, v in sim.params.to_mapping().items()},
             **{f"noise.{k}": v for k, v in _fields(sim.noise).items()},
+            "envelope.max_tilt_deg": float(sim.envelope.max_tilt_deg or 0.0),
+            "envelope.max_speed_m_s": float(sim.envelope.max_speed_m_s),
         }
         model = {f"vehicle.{k}": v for k, v in self.model_vehicle.to_mapping().items()}
         nodes = {"quad_sim": quad_sim}
@@ -368,6 +372,7 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         model_noise = NoiseSpec.from_mapping(mapping("noise", model), source=f"{source}: key 'model.noise'")
         sim_values.update({f"vehicle.{k}": v for k, v in vehicle.to_mapping().items()})
         sim_values.update({f"noise.{k}": v for k, v in _fields(noise).items()})
+        sim_values.update(_envelope(mapping("envelope"), source))
         sim = sim_config_from_parameters(_sim_parameters(sim_values, source), where=source, noun="key")
     except ScenarioError:
         raise
@@ -391,6 +396,14 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         if data.get(key) is not None and not scenario.reads_detector:
             raise ScenarioError(f"{source}: key '{key}': the {controller!r} controller reads no detector; remove the key")
     return replace(scenario, gain_files=_check_nodes(scenario))
+
+
+def _envelope(given: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """The ``envelope`` keys as the simulator's ``envelope.*`` parameters (ranges checked by its table)."""
+    unknown = sorted(set(map(str, given)) - {"max_tilt_deg", "max_speed_m_s"})
+    if unknown:
+        raise ScenarioError(f"{source}: key 'envelope': unknown key(s) {unknown}; expected 'max_tilt_deg' and/or 'max_speed_m_s'")
+    return {f"envelope.{k}": v for k, v in given.items()}
 
 
 def _detector(given: Mapping[str, Any], source: str) -> dict[str, Any]:
@@ -447,7 +460,7 @@ def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:
 def _sim_parameters(values: dict[str, Any], source: str) -> dict[str, Any]:
     """Scenario values as the simulator's parameters (integers where the node wants a double, as YAML writes them)."""
     out = dict(values)
-    for key in ("duration_s", "sensor_delay_s"):
+    for key in ("duration_s", "sensor_delay_s", "envelope.max_tilt_deg", "envelope.max_speed_m_s"):
         if isinstance(out.get(key), int) and not isinstance(out[key], bool):
             out[key] = float(out[key])
     if isinstance(out.get("initial_state"), list):

@@ -183,6 +183,20 @@ def test_a_fault_that_ends_with_the_vehicle_lost_is_reported_lost():
     assert kpis.outcome == "vehicle_lost" and kpis.headline()["not_recovered"] == 1
 
 
+def test_a_flight_whose_tracking_error_stays_above_the_bound_diverged_and_is_lost():
+    log = make_log(duration_s=31.0)
+    log.truth[span(log, 12.0, 31.1), 9] = 1.5  # drifts away in x from 12 s, never comes back
+    kpis = flight_kpis(log)
+    assert (kpis.outcome, kpis.lost_at_s) == ("vehicle_lost", pytest.approx(12.0)) and "diverged" in kpis.lost_reason
+    assert flight_kpis(log, divergence_m_s=2.0).outcome == "completed"
+    log.truth[span(log, 20.0, 20.01), 9] = 0.5  # one sample back inside the bound: two stretches of 8 and 11 s
+    assert flight_kpis(log).lost_at_s == pytest.approx(20.01)
+    assert flight_kpis(log, divergence_for_s=11.5).outcome == "completed"
+    assert "why lost" in "\n".join(kpi_markdown(flight_kpis(log)))
+    with pytest.raises(ValueError, match="divergence_m_s"):
+        flight_kpis(log, divergence_m_s=0.0)
+
+
 def test_an_open_loop_flight_without_detector_gives_n_a_not_a_crash():
     log = make_log(changes=[(0.5, 2, LOM), (0.7, 2, "healthy")], control=False, detector=False, yaw_reference=None)
     log.truth[:, 1] = -0.3

@@ -111,9 +111,13 @@ def recovery_tilts(log) -> dict[float, float]:
 def test_reinitialisation_makes_every_recovery_transient_smaller(flights):
     with_61, shared = recovery_tilts(flights["default"][0]), recovery_tilts(flights["ilom_no_reinit"][0])
     assert sorted(with_61) == sorted(shared) and len(with_61) == 2  # the recoveries at 39 and 60 s
-    assert all(with_61[t] < 0.8 * shared[t] for t in with_61)  # measured 3.9 vs 6.7 and 4.7 vs 7.2 deg
+    # Measured 11.5 vs 13.5 and 11.8 vs 13.9 deg (a lockstep flight is a pure function of its scenario, so these
+    # numbers do not move from run to run). Under the thesis's rotor-speed lag (4.44) the gain from (6.61) is ~15 %,
+    # less than the seed's ~70 % at 110 s: most of the transient is the rotors' own 0.2 s lag, which no controller
+    # state re-initialisation removes (before the speed lag was modelled, 3.9 vs 6.7 and 4.7 vs 7.2 deg).
+    assert all(with_61[t] < 0.9 * shared[t] for t in with_61)
     ratio = np.mean(list(with_61.values())) / np.mean(list(shared.values()))
-    assert ratio < 0.75  # ~0.6 here; over all six recoveries of the full flight 0.64 (the seed quotes ~70 % better at 110 s)
+    assert ratio < 0.9
 
 
 def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(flights):
@@ -125,7 +129,8 @@ def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(fligh
     minimum, relaxed = flights["loe_min_switching"][1], flights["loe_relaxed"][1]
     assert relaxed.switching.count < 0.2 * minimum.switching.count  # the relaxed rule (7.28) switches far less
     constant = flights["loe_constant_h2"][1]
-    assert constant.outcome == "vehicle_lost"  # one robust H2 gain does not hold the 0.2 s rotor lag at LOE 0.4
+    # One robust H2 gain does not hold the 0.2 s rotor lag at LOE 0.4: it falls out of the flight envelope.
+    assert constant.outcome == "vehicle_lost" and "envelope" in constant.lost_reason
 
 
 def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):

@@ -34,6 +34,7 @@ def run(faults, duration, fdd_params=()):
         sim = SimNode(context=graph.context, parameter_overrides=[
             Parameter("duration_s", value=duration), Parameter("faults", value=faults), Parameter("seed", value=2),
             Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2),
+            Parameter("envelope.max_tilt_deg", value=89.0),  # open loop: flies on until it turns over
         ])
         fdd = FddNode(context=graph.context, parameter_overrides=list(fdd_params))
         pilot = HoverPilot(graph.context)

@@ -16,6 +16,7 @@ from typing import Any
 import yaml
 
 from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
+from quad_sim.envelope import DEFAULT_MAX_SPEED_M_S, FlightEnvelope
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultSchedule
 from quad_sim.params import VEHICLE_PARAM_RANGES, VehicleParams
@@ -79,6 +80,8 @@ SIM_PARAMETERS = parameter_table([
     ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per topic the vehicle depends on: any other publisher ends a lockstep flight (real time: reported)"),
     ParameterSpec("realtime_factor", 1.0, "real-time mode: simulated seconds per wall second", 0.01, 100.0, read_only=False),
     ParameterSpec("stall_warning_s", 5.0, "lockstep: warn when a command is awaited this long [wall s]", 0.1, 3600.0, read_only=False),
+    ParameterSpec("envelope.max_tilt_deg", 0.0, "tilt [deg] beyond which the vehicle is lost; 0 = where full thrust no longer holds the weight, arccos(m g / 4 F_max) (quad_sim.envelope)", 0.0, 89.0),
+    ParameterSpec("envelope.max_speed_m_s", DEFAULT_MAX_SPEED_M_S, "speed [m/s] beyond which the vehicle is lost (quad_sim.envelope)", 0.01, 1000.0),
     ParameterSpec("linger_s", 5.0, "after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", 0.0, 60.0),
     *vehicle_parameters("simulated vehicle, see quad_sim.VehicleParams"),
     *noise_parameters("sensor-noise variance, see quad_sim.sensors.NoiseSpec"),
@@ -126,6 +129,7 @@ def sim_config_from_parameters(values: Mapping[str, Any], where: str = f"{NODE_N
             sensor_delay_s=checked["sensor_delay_s"],
             duration_s=checked["duration_s"] if checked["duration_s"] > 0 else math.inf,
             initial_state=tuple(checked["initial_state"]),
+            envelope=FlightEnvelope(checked["envelope.max_tilt_deg"] or None, checked["envelope.max_speed_m_s"]),
         )
     except ParameterError as exc:
         raise ParameterError(f"{where}: {exc}") from None

@@ -27,6 +27,7 @@ from enum import Enum
 import numpy as np
 
 from quad_sim.dynamics import STATE_SIZE, Plant, validate_rotor_command
+from quad_sim.envelope import FlightEnvelope
 from quad_sim.errors import CommandError, ParameterError, SingularAttitudeError
 from quad_sim.faults import FaultSchedule, MotorFaultState
 from quad_sim.kinematics import attitude_in_envelope
@@ -91,6 +92,8 @@ class SimConfig:
         Initial true state (hover at the origin by default).
     initial_command : tuple of 4 float or None
         Command held before the first one arrives (real-time mode); hover if None.
+    envelope : FlightEnvelope
+        Where the vehicle is lost (:mod:`quad_sim.envelope`).
     """
 
     params: VehicleParams = field(default_factory=VehicleParams)
@@ -104,6 +107,7 @@ class SimConfig:
     duration_s: float = math.inf
     initial_state: tuple[float, ...] = (0.0,) * STATE_SIZE
     initial_command: tuple[float, ...] | None = None
+    envelope: FlightEnvelope = field(default_factory=FlightEnvelope)
 
     def __post_init__(self) -> None:
         if not isinstance(self.seed, int) or self.seed < 0:
@@ -193,6 +197,7 @@ class Simulation:
         self.outcome = Outcome.RUNNING
         self.lost_reason = ""
         self.abort_reason = ""
+        self._tilt_limit_rad = config.envelope.tilt_limit_rad(config.params)
         self._command = tuple(config.initial_command or (config.params.hover_force,) * 4)
         self._last_accepted_ns = -1
         self.accepted = 0
@@ -264,8 +269,9 @@ class Simulation:
     def advance(self) -> Outcome:
         """Integrate one control period with the held command.
 
-        Returns the outcome afterwards; a lost vehicle (Euler singularity or
-        divergence) ends the run with :attr:`Outcome.VEHICLE_LOST`.
+        Returns the outcome afterwards; a lost vehicle (Euler singularity, or a
+        state outside the flight envelope, :mod:`quad_sim.envelope`) ends the run
+        with :attr:`Outcome.VEHICLE_LOST` at the sample reached.
         """
         if self.finished:
             raise RuntimeError(f"Simulation.advance: the run has ended ({self.outcome.value})")
@@ -275,6 +281,11 @@ class Simulation:
         except SingularAttitudeError as exc:
             self.outcome = Outcome.VEHICLE_LOST
             self.lost_reason = str(exc)
+            return self.outcome
+        outside = self.config.envelope.violation(self.plant.state, self._tilt_limit_rad)
+        if outside:  # as for the singularity, the last sample is the last one inside
+            self.outcome = Outcome.VEHICLE_LOST
+            self.lost_reason = f"t = {(self.stamp_ns + self.period_ns) / NS_PER_S:.3f} s: {outside}"
             return self.outcome
         self.stamp_ns += self.period_ns
         if self.stamp_ns >= self._end_ns:

@@ -209,8 +209,10 @@ def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
 def test_a_flood_of_bad_commands_is_counted_but_reported_at_most_once_a_second():
     # 2000 malformed commands on the first sample: every one counted, while /diagnostics gets a
     # status per second of wall time at most (besides the start, one per simulated second and the end).
+    started = time.monotonic()
     sim, pilot = fly(duration=0.2, bad_first=[bad([1.0, 1.0, 1.0])] * 2000)
+    wall_s = time.monotonic() - started  # a loaded machine takes longer, and may report once more per second
     assert sum(sim.sim.rejected.values()) == 2000
     statuses = [s for m in pilot.diagnostics for s in m.status if s.name == "quad_sim"]
-    assert 1 <= len(statuses) <= 6, len(statuses)
+    assert 1 <= len(statuses) <= 3 + math.ceil(wall_s), (len(statuses), wall_s)
     assert {kv.key: kv.value for kv in statuses[-1].values}["rejected_malformed"] == "2000"

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from quad_sim import FaultSchedule, ParameterError, VehicleParams
+from quad_sim.envelope import FlightEnvelope
 from quad_sim.sensors import NoiseSpec
 from quad_sim.simulation import Outcome, RejectReason, SimConfig, SimMode, Simulation
 
@@ -53,16 +54,49 @@ def test_integer_clock_and_exact_fault_onsets():
     assert sim.sample().fault_states[1].kind.value == "loss_of_motor"
 
 
-def test_vehicle_lost_ends_the_run():
-    sim = Simulation(SimConfig())
-    h = [0.0, H, 5.0, H]  # full pitch torque: flips within a second
-    outcome = Outcome.RUNNING
+def flip(config: SimConfig) -> Simulation:
+    """Full pitch torque (flips within a second) until the run ends."""
+    sim = Simulation(config)
     for _ in range(1000):
-        sim.submit(sim.stamp_ns, h)
-        outcome = sim.advance()
-        if outcome is not Outcome.RUNNING:
+        sim.submit(sim.stamp_ns, [0.0, H, 5.0, H])
+        if sim.advance() is not Outcome.RUNNING:
             break
-    assert outcome is Outcome.VEHICLE_LOST and "vehicle lost" in sim.lost_reason
+    return sim
+
+
+def test_vehicle_lost_ends_the_run():
+    sim = flip(SimConfig(envelope=FlightEnvelope(max_tilt_deg=89.0)))  # the widest envelope: about the Euler singularity
+    assert sim.outcome is Outcome.VEHICLE_LOST and sim.lost_reason and sim.finished
+    with pytest.raises(RuntimeError, match="has ended"):
+        sim.advance()
+
+
+def test_the_envelope_loses_the_vehicle_where_full_thrust_no_longer_holds_its_weight():
+    params = VehicleParams()
+    limit = FlightEnvelope().tilt_limit_rad(params)
+    assert math.degrees(limit) == pytest.approx(math.degrees(math.acos(0.468 * 9.81 / 20.0)))  # 76.7 deg, Table 4.1
+    assert FlightEnvelope().tilt_limit_rad(VehicleParams(max_rotor_force=1.2)) < math.radians(17.0)  # little thrust to spare
+    sim = flip(SimConfig())
+    stamp = sim.stamp_ns
+    assert sim.outcome is Outcome.VEHICLE_LOST and "beyond the envelope's 76.7 deg" in sim.lost_reason
+    assert math.hypot(*sim.plant.state[:2]) > limit and stamp == sim.stamp_ns  # the last sample is the last inside
+    assert flip(SimConfig(envelope=FlightEnvelope(max_tilt_deg=30.0))).stamp_ns < stamp
+
+
+def test_the_envelope_loses_a_vehicle_that_falls_or_climbs_away():
+    for forces, speed in (((0.0,) * 4, 3.0), ((5.0,) * 4, 4.0)):  # rotors off: falls; full thrust: climbs
+        sim = Simulation(SimConfig(envelope=FlightEnvelope(max_speed_m_s=speed)))
+        while sim.outcome is Outcome.RUNNING:
+            sim.submit(sim.stamp_ns, forces)
+            sim.advance()
+        assert sim.outcome is Outcome.VEHICLE_LOST and f"beyond the envelope's {speed:g} m/s" in sim.lost_reason
+        assert np.linalg.norm(sim.plant.state[9:12]) > speed > np.linalg.norm(sim.sample().true_state[9:12]) - 0.5
+
+
+@pytest.mark.parametrize("kwargs", [{"max_tilt_deg": 0.0}, {"max_tilt_deg": 90.0}, {"max_speed_m_s": 0.0}, {"max_speed_m_s": math.inf}])
+def test_a_bad_envelope_is_refused(kwargs):
+    with pytest.raises(ParameterError, match="FlightEnvelope"):
+        FlightEnvelope(**kwargs)
 
 
 def test_sensor_delay_in_whole_periods():
