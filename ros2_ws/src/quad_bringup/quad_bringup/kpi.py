@@ -41,11 +41,13 @@ Fault events
       ``hold_s`` (default 1 s), the hold ending inside the window. Otherwise
       ``"not_recovered"``, or ``"lost"`` if the window ends with the loss of the
       vehicle.
-False alarms and wrong isolations
+False alarms, wrong isolations and spurious recoveries
     A rising edge of motor m's decision flag (False to True; a flag True at the
     first decision counts as one) while motor m is healthy is a *false alarm* if
     every motor is healthy then, and a *wrong isolation* if another motor is
-    faulty then. Rising edges on a faulty motor are detections.
+    faulty then. Rising edges on a faulty motor are detections. A falling edge
+    (True to False) while motor m is still faulty is a *spurious recovery*: the
+    controller goes back to its healthy design in the middle of the fault.
 Switching
     A switch is a change of the controller index between consecutive controller
     samples: their number (chattering), the number per second of the controller
@@ -73,7 +75,10 @@ Flight
     ``duration_s``: the last sample's time; ``lost_at_s``: the simulator's
     ``sim_time_s`` when the vehicle was lost, or the start of the diverged
     stretch; ``lost_reason``: why, in one line ("" when not lost);
-    ``max_abs_roll_rad``, ``max_abs_pitch_rad``: the largest true |phi|, |theta|.
+    ``max_abs_roll_rad``, ``max_abs_pitch_rad``: the largest true |phi|, |theta|;
+    ``unrecoverable``: the controller's unrecoverable verdicts (its status key
+    ``unrecoverable``: a set of faulty motors no scheme of the flight recovers,
+    with the motors and why), "" when none.
 """
 
 from __future__ import annotations
@@ -118,6 +123,7 @@ HEADLINE_HEADERS = {
     "missed_detections": "missed",
     "false_alarms": "false alarms",
     "wrong_isolations": "wrong isolations",
+    "spurious_recoveries": "spurious recoveries",
     "switches": "switches",
     "violations": "violations",
     "saturated_s": "saturated [s]",
@@ -191,7 +197,7 @@ class FaultEvent:
 
 @dataclass(frozen=True)
 class Alarm:
-    """A rising edge of a detector flag on a healthy motor.
+    """An edge of a detector flag no fault explains: rising on a healthy motor, or falling on a faulty one.
 
     Attributes
     ----------
@@ -215,10 +221,14 @@ class DetectorKpis:
     Attributes
     ----------
     false_alarms, wrong_isolations : tuple of Alarm
+    spurious_recoveries : tuple of Alarm
+        The flag of a faulty motor dropped while it was still faulty (``faulty_motors``:
+        every motor faulty then).
     """
 
     false_alarms: tuple[Alarm, ...]
     wrong_isolations: tuple[Alarm, ...]
+    spurious_recoveries: tuple[Alarm, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -272,6 +282,8 @@ class FlightKpis:
         Recovery band [m/s] and hold time [s] used.
     lost_reason : str
         Why the vehicle was lost ("" when it was not).
+    unrecoverable : str
+        The controller's unrecoverable verdicts, "; "-separated ("" when none).
     """
 
     source: str
@@ -292,6 +304,7 @@ class FlightKpis:
     band_m_s: float
     hold_s: float
     lost_reason: str = ""
+    unrecoverable: str = ""
 
     def to_dict(self) -> dict:
         """JSON-ready form: nested dicts and lists, ``None`` for n/a and non-finite numbers."""
@@ -318,6 +331,7 @@ class FlightKpis:
             "missed_detections": sum(e.detection == "missed" for e in self.events) if det else None,
             "false_alarms": len(det.false_alarms) if det else None,
             "wrong_isolations": len(det.wrong_isolations) if det else None,
+            "spurious_recoveries": len(det.spurious_recoveries) if det else None,
             "switches": sw.count if sw else None,
             "violations": len(sw.violations) if sw and sw.violations is not None else None,
             "saturated_s": self.saturated_s,
@@ -527,15 +541,19 @@ def _detector(log: FlightLog, conditions: _Conditions) -> DetectorKpis | None:
     if not log.decisions.shape[0]:
         return None
     flags = log.decisions
-    rising = flags & ~np.vstack([np.zeros((1, 4), bool), flags[:-1]])
+    before = np.vstack([np.zeros((1, 4), bool), flags[:-1]])
+    rising, falling = flags & ~before, ~flags & before
     truth = conditions.at(log.decision_t)
+
+    def faulty(k: int) -> tuple[int, ...]:
+        return tuple(int(i) + 1 for i in np.flatnonzero(truth[k] != HEALTHY))
+
     false_alarms, wrong = [], []
     for k, m in zip(*np.nonzero(rising)):
-        if truth[k, m] != HEALTHY:
-            continue
-        faulty = tuple(int(i) + 1 for i in np.flatnonzero(truth[k] != HEALTHY))
-        (wrong if faulty else false_alarms).append(Alarm(float(log.decision_t[k]), int(m) + 1, faulty))
-    return DetectorKpis(tuple(false_alarms), tuple(wrong))
+        if truth[k, m] == HEALTHY:
+            (wrong if faulty(k) else false_alarms).append(Alarm(float(log.decision_t[k]), int(m) + 1, faulty(k)))
+    spurious = [Alarm(float(log.decision_t[k]), int(m) + 1, faulty(k)) for k, m in zip(*np.nonzero(falling)) if truth[k, m] != HEALTHY]
+    return DetectorKpis(tuple(false_alarms), tuple(wrong), tuple(spurious))
 
 
 def _switching(p: _Paired, conditions: _Conditions, certificate: SwitchingCertificate | None) -> SwitchingKpis:
@@ -630,6 +648,7 @@ def flight_kpis(
         band_m_s=band_m_s,
         hold_s=hold_s,
         lost_reason=lost_reason,
+        unrecoverable=log.node_status.get("quad_control", {}).get("unrecoverable", ""),
     )
 
 

@@ -184,6 +184,7 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
         ["duration [s]", kpis.duration_s],
         ["vehicle lost at [s]", kpis.lost_at_s],
         *([["why lost", kpis.lost_reason]] if kpis.lost_reason else []),
+        *([["unrecoverable", kpis.unrecoverable]] if kpis.unrecoverable else []),
         ["max abs roll [rad]", kpis.max_abs_roll_rad],
         ["max abs pitch [rad]", kpis.max_abs_pitch_rad],
         ["time saturated [s]", kpis.saturated_s],
@@ -209,7 +210,8 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
     if kpis.detector is None:
         lines.append("n/a: the bag has no detector decisions.")
     else:
-        for name, alarms in (("False alarms", kpis.detector.false_alarms), ("Wrong isolations", kpis.detector.wrong_isolations)):
+        for name, alarms in (("False alarms", kpis.detector.false_alarms), ("Wrong isolations", kpis.detector.wrong_isolations),
+                             ("Spurious recoveries", kpis.detector.spurious_recoveries)):
             listed = ", ".join(f"M{a.motor} at {a.t_s:.3f} s" for a in alarms)
             lines.append(f"- {name}: {len(alarms)}" + (f" ({listed})" if alarms else ""))
     lines += ["", f"{heading} Switching", ""]

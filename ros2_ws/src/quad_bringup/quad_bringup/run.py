@@ -35,6 +35,7 @@ EXIT_COMPLETED = 0  # flown to the end, every sample in the bag
 EXIT_FAILED = 1  # the run could not be made or checked: launch failure, samples lost, unreadable bag
 EXIT_USAGE = 2  # bad arguments or a bad scenario; nothing was started
 EXIT_VEHICLE_LOST = 3  # the vehicle was lost: out of the flight envelope, or diverged (quad_bringup.kpi)
+EXIT_UNRECOVERABLE = 4  # the controller declared the fault unrecoverable (whatever happened to the vehicle then)
 EXIT_ABORTED = 5  # a node the flight needs ended, a foreign publisher stopped it, or --timeout ran out
 EXIT_INTERRUPTED = 130  # SIGINT / SIGTERM
 
@@ -276,6 +277,7 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
     notes += [f"node ended during the flight: {e.describe()}" for e in result.exits if result.aborted is None or e != result.aborted]
     notes += [f"VEHICLE LOST: {kpis.lost_reason}"] if kpis.lost_reason else []
+    notes += [f"UNRECOVERABLE: {v}" for v in kpis.unrecoverable.split("; ") if v]
     notes += [f"SAMPLES LOST: {c.describe()}" for c in lost]
     notes += [f"FOREIGN PUBLISHER: {f}" for f in log.sim_status.get("foreign_publishers", "").split("; ") if f]
     notes += [f"messages left out of {topic} (foreign, malformed or duplicated): {n}" for topic, n in sorted(log.rejected.items())]
@@ -294,6 +296,8 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     if lost:
         print(f"quad run: FAILED: {len(lost)} stream(s) lost samples (see {report_md})", file=sys.stderr)
         return EXIT_FAILED
+    if kpis.unrecoverable:
+        return EXIT_UNRECOVERABLE
     return EXIT_VEHICLE_LOST if kpis.outcome == "vehicle_lost" else EXIT_COMPLETED
 
 

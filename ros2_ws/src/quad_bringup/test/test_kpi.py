@@ -183,6 +183,25 @@ def test_a_fault_that_ends_with_the_vehicle_lost_is_reported_lost():
     assert kpis.outcome == "vehicle_lost" and kpis.headline()["not_recovered"] == 1
 
 
+def test_a_flag_dropped_while_the_motor_is_still_faulty_is_a_spurious_recovery():
+    log = make_log(changes=[(2.0, 3, LOM), (6.0, 3, "healthy")])
+    log.decisions[span(log, 2.05, 4.0), 2] = True
+    log.decisions[span(log, 4.2, 6.05), 2] = True  # dropped for 0.2 s mid-fault; dropped again 50 ms after the fault ends
+    detector = flight_kpis(log).detector
+    assert [(a.t_s, a.motor, a.faulty_motors) for a in detector.spurious_recoveries] == [(pytest.approx(4.0), 3, (3,))]
+    assert not detector.false_alarms and flight_kpis(log).headline()["spurious_recoveries"] == 1
+    assert "Spurious recoveries: 1 (M3 at 4.000 s)" in "\n".join(kpi_markdown(flight_kpis(log)))
+
+
+def test_the_controllers_unrecoverable_verdict_is_a_kpi_and_in_the_report():
+    log = make_log()
+    verdict = "t = 5.092 s: motors 2, 3: two adjacent motors faulty"
+    log = replace(log, node_status={"quad_control": {"yaw_reference": "angle", "unrecoverable": verdict}})
+    kpis = flight_kpis(log)
+    assert kpis.unrecoverable == verdict and f"| unrecoverable | {verdict} |" in "\n".join(kpi_markdown(kpis))
+    assert flight_kpis(make_log()).unrecoverable == ""
+
+
 def test_a_flight_whose_tracking_error_stays_above_the_bound_diverged_and_is_lost():
     log = make_log(duration_s=31.0)
     log.truth[span(log, 12.0, 31.1), 9] = 1.5  # drifts away in x from 12 s, never comes back

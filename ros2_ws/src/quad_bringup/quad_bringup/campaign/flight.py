@@ -99,7 +99,7 @@ def check_status(checked: Checked) -> tuple[str, str]:
 
 
 def _verdicts(kpis: FlightKpis, violations: int | None) -> tuple[bool, bool]:
-    tracked = kpis.outcome == "completed" and all(e.recovery == "recovered" for e in kpis.events)
+    tracked = kpis.outcome == "completed" and not kpis.unrecoverable and all(e.recovery == "recovered" for e in kpis.events)
     return tracked and not violations, tracked
 
 
@@ -128,6 +128,7 @@ def kpi_record(kpis: FlightKpis) -> dict[str, Any]:
         "yaw_rms": yaw.rms if yaw else None, "yaw_peak": yaw.peak if yaw else None,
         "detection_latency_mean_s": head["detection_latency_mean_s"], "detection_latency_max_s": head["detection_latency_max_s"],
         "missed_detections": head["missed_detections"], "false_alarms": head["false_alarms"], "wrong_isolations": head["wrong_isolations"],
+        "spurious_recoveries": head["spurious_recoveries"], "lost_reason": kpis.lost_reason, "unrecoverable": kpis.unrecoverable,
         "switches": head["switches"], "switches_per_s": sw.per_s if sw else None, "min_switch_interval_s": sw.min_interval_s if sw else None,
         "certificate": sw.certificate if sw else None, "violations": head["violations"],
         **{f"violations_{k}": n for k, n in by_kind.items()},

@@ -314,8 +314,8 @@ def write_report(directory: Path, out: Path, command: str) -> Path:
             statuses["refused"], statuses["error"], statuses["lost"], statuses["pending"],
         ]]), "",
         f"Recovery band {cell(flown[0]['band_m_s']) if flown else '?'} m/s held {cell(flown[0]['hold_s']) if flown else '?'} s. "
-        "*Recovered*: completed, every fault event recovered (velocity error inf-norm back within the band for the hold, "
-        "before the next fault change), no certificate violation. *Tracked*: the same without the certificate condition. "
+        "*Recovered*: completed (inside the flight envelope, not diverged), no unrecoverable verdict, every fault event "
+        "recovered (velocity error inf-norm back within the band for the hold, before the next fault change), no certificate violation. *Tracked*: the same without the certificate condition. "
         "*Survived*: completed. Refused (no gains for the case), error and lost flights count as not recovered.", "",
     ]
     flying = [h for h in summary.get("history", []) if h.get("flights_per_s")]

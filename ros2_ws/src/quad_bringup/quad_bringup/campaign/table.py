@@ -74,6 +74,7 @@ KPI_FIELDS: tuple[tuple[str, pa.DataType], ...] = (
     ("yaw_rms", pa.float64()), ("yaw_peak", pa.float64()),
     ("detection_latency_mean_s", pa.float64()), ("detection_latency_max_s", pa.float64()),
     ("missed_detections", pa.int64()), ("false_alarms", pa.int64()), ("wrong_isolations", pa.int64()),
+    ("spurious_recoveries", pa.int64()), ("lost_reason", pa.string()), ("unrecoverable", pa.string()),
     ("switches", pa.int64()), ("switches_per_s", pa.float64()), ("min_switch_interval_s", pa.float64()),
     ("certificate", pa.string()), ("violations", pa.int64()),
     ("violations_dwell_time", pa.int64()), ("violations_average_dwell_time", pa.int64()), ("violations_detection_delay", pa.int64()),
