@@ -9,8 +9,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "ros2_ws" / "src"
-# Modules allowed to import rclpy: the thin ROS edge (nodes, the recorder node) only.
-ROS_EDGE = {"node.py", "recorder.py", "feedforward_node.py", "in_process.py"}
+# Modules allowed to import rclpy: the thin ROS edge (nodes, the recorder node) only. The
+# command-source node wraps the pure quad_bringup.command_source, the live view
+# (foxglove_bridge) the pure quad_msgs_py.views; quad run's progress bar (progress_monitor) only reads the graph.
+ROS_EDGE = {"node.py", "recorder.py", "feedforward_node.py", "in_process.py", "command_source_node.py", "foxglove_bridge.py", "progress_monitor.py"}
 
 
 def core_modules() -> list[str]:

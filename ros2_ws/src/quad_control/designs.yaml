@@ -239,10 +239,15 @@ designs:
         = 1.', gamma: Grid edge (see J).}
   ch7_robust_h2_constant:
     motors: [1, 2, 3, 4]
-    design: {faulty_motor: 3, degraded_effectiveness: 0.5, h2_disturbance: column, f_reading: repeat, pole_radius: 200.0,
-      weights_mode: degraded, decay_rate: 4.0}
-    notes: {h2_norm: 'Reported as an H2 norm, as msfsyn''s h2opt is, with the degraded-mode H2 weights (healthy
-        weights give 6.58); pole region Re < -4 1/s. 1.7 % above the seed with Clarabel''s tolerances.'}
+    design: {faulty_motor: 3, degraded_effectiveness: 0.5, h2_disturbance: column, f_reading: repeat, pole_radius: 60.0,
+      weights_mode: healthy, decay_rate: 4.0}
+    notes: {h2_norm: 'Departs from the seed on purpose (+134 %). Reported as an H2 norm, as msfsyn''s h2opt is; pole
+        region Re < -4 1/s and pole modulus < 60 rad/s. The seed''s "suitable weighting matrices" are not printed: the
+        degraded-mode H2 weights reproduce its 2.82 (2.87, the synthesis default, tested) but their one gain pushes motor 3
+        so hard (up to 1085 N per rad s) that the seed''s sensor noise drives it bang-bang and the vehicle is lost 2.1 s
+        into Fig. 7.10. The healthy-mode weights (6.61) with the modulus bound give gains of <= 67 that fly the whole of
+        Fig. 7.10 (frozen loops with the compensated rotor lag: radius 0.991), attitude within 2.3 deg, but with a heave
+        error RMS of 0.88 m/s (switched designs 0.15): the conservative baseline, more degraded than the seed''s.'}
   ch7_switched_hinf_output_feedback:
     motors: [1, 2, 3, 4]
     design:

@@ -11,13 +11,13 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     python_requires='>=3.11',
-    install_requires=['numpy', 'scipy'],
+    install_requires=['numpy', 'scipy', 'pyyaml', 'numba'],
     zip_safe=True,
     maintainer='quadft maintainers',
     maintainer_email='maintainers@quadft.invalid',
     description='Actuator fault detection and diagnosis (FDD) nodes for quadft.',
     license='Apache-2.0',
-    extras_require={'test': ['pytest']},
+    extras_require={'test': ['pytest', 'pytest-timeout']},
     entry_points={
         'console_scripts': [
             'fdd_node = quad_fdd.node:main',

@@ -8,20 +8,27 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <!-- Every message package of the topic table (quad_msgs_py.topics). -->
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
-  <!-- Python libraries. In this repository they are installed from PyPI
-       (requirements/ + ./quad); the keys below are for rosdep users. -->
+  <!-- Python libraries, as rosdep keys (in this repository they come from PyPI, pinned in
+       requirements/, and ./quad installs them). backports.zstd (Python < 3.14, quad_msgs_py.bag)
+       has no rosdep key; rosbags pulls it in. -->
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pytest-timeout</test_depend>
+  <!-- test/test_contract.py and test/test_transport.py also import quad_sim and quad_bringup,
+       which depend on this package: as test_depend they would make a dependency cycle, which
+       colcon refuses ("Unable to order packages topologically"). Build the workspace first. -->
 
   <export>
     <build_type>ament_python</build_type>

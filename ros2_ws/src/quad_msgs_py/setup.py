@@ -13,13 +13,13 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     python_requires='>=3.11',
-    install_requires=['numpy', 'scipy', 'pyyaml', 'rosbags'],
+    install_requires=['numpy', 'rosbags', 'backports.zstd; python_version < "3.14"'],
     zip_safe=True,
     maintainer='quadft maintainers',
     maintainer_email='maintainers@quadft.invalid',
     description='Shared message helpers for quadft: topic names, QoS profiles and conversions between numpy state and ROS 2 messages, plus rosbag I/O.',
     license='Apache-2.0',
-    extras_require={'test': ['pytest']},
+    extras_require={'test': ['pytest', 'pytest-timeout']},
     entry_points={
         'console_scripts': [
         ],

@@ -11,13 +11,13 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     python_requires='>=3.11',
-    install_requires=['numpy', 'scipy', 'pyyaml', 'numba'],
+    install_requires=['numpy', 'pyyaml', 'numba'],
     zip_safe=True,
     maintainer='quadft maintainers',
     maintainer_email='maintainers@quadft.invalid',
     description='Quadcopter rigid-body simulator node with actuator fault injection for quadft.',
     license='Apache-2.0',
-    extras_require={'test': ['pytest']},
+    extras_require={'test': ['pytest', 'pytest-timeout']},
     entry_points={
         'console_scripts': [
             'sim_node = quad_sim.node:main',

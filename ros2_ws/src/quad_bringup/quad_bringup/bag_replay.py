@@ -13,6 +13,12 @@ has that topic (every quadft bag does: the simulator publishes it), otherwise
 one synthesised ``rosgraph_msgs/Clock`` at each distinct bag timestamp, just
 before the first message of that timestamp. Either way a subscriber with
 ``use_sim_time`` follows the bag's time axis.
+
+The views every quadft bag holds (:data:`quad_msgs_py.topics.VIEW_TOPICS`: ``/tf``, the
+named references, ...) are not replayed: they are never on the graph (``/tf`` cannot be,
+no ``tf2_msgs`` type support comes with the ROS 2 wheels), and whoever records or shows
+the replay derives them again from the replayed streams, byte for byte
+(:mod:`quad_msgs_py.views`).
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ NS_PER_S = 1_000_000_000
 DEFAULT_QOS = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1000)
 _CLOCK_TYPE = topics.CLOCK.type_name
 _CONTRACT = {t.name: t for t in topics.ALL_TOPICS}
+_VIEWS = {t.name: t for t in topics.VIEW_TOPICS}
 _BAG_ERRORS = BAG_READ_ERRORS
 
 
@@ -125,7 +132,7 @@ class ReplayBag:
     path : path-like
         Bag directory (or a single ``.mcap`` / ``.db3`` file).
     select : sequence of str, optional
-        Topics to replay (bag names); empty = every topic. ``/clock`` is always replayed.
+        Topics to replay (bag names); empty = every topic but the views. ``/clock`` is always replayed.
     remap : mapping of str to str, optional
         Bag topic name -> published name.
 
@@ -133,7 +140,7 @@ class ReplayBag:
     ------
     BagReplayError
         The path is missing, not a ROS 2 bag or unreadable; a selected or
-        remapped topic is not in the bag; two topics of different types would
+        remapped topic is not in the bag or is a view; two topics of different types would
         be published under one name; the selected topics hold no messages.
     """
 
@@ -141,10 +148,14 @@ class ReplayBag:
         self.path = Path(path)
         self.remap = MappingProxyType(dict(remap or {}))
         connections, self.start_ns, self.end_ns = self._read_connections()
+        views = sorted((set(select) | set(self.remap)) & set(_VIEWS))
+        if views:
+            derived = sorted({_VIEWS[v].derived_from for v in views})
+            raise BagReplayError(f"{self.path}: topic(s) {views} are views, not replayed: replay {derived}, from which they are derived")
         unknown = sorted((set(select) | set(self.remap)) - set(connections) - {topics.CLOCK.name})
         if unknown:
             raise BagReplayError(f"{self.path}: topic(s) {unknown} are not in the bag (it has {sorted(connections)})")
-        chosen = sorted((set(select) if select else set(connections)) | {topics.CLOCK.name})
+        chosen = sorted((set(select) if select else set(connections) - set(_VIEWS)) | {topics.CLOCK.name})
         replayed = tuple(self._replay_topic(name, connections.get(name)) for name in chosen)
         self._check_targets(replayed)
         self.topics: tuple[ReplayTopic, ...] = replayed

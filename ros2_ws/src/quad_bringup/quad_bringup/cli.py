@@ -211,6 +211,7 @@ COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     'report': (_module_main('quad_bringup.report', 'report'), 'KPI table of one or more bags (markdown and JSON)'),
     'recover': (_module_main('quad_bringup.recording', 'recover'), 'rebuild a readable bag from one whose recorder was killed'),
     'campaign': (_module_main('quad_bringup.campaign.cli', 'campaign'), 'fly a campaign spec on a Dask cluster; campaign report DIR, campaign reflight DIR ROW'),
+    'thesis': (_module_main('quad_bringup.thesis', 'thesis'), "fly the thesis's scenarios; write docs/fidelity.md and the figure replicas (--check)"),
     'test': (_guarded('test', _cmd_test), 'run the test suite with pytest (extra args go to pytest)'),
     'synth': (_guarded('synth', _cmd_synth), 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
@@ -231,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
                f'{EXIT_INTERNAL}: an unexpected error (a bug). Each command lists its others in its --help.',
     )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign'):
+    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign', 'thesis'):
         passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
                                      description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
         passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')

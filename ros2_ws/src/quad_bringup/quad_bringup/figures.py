@@ -20,6 +20,9 @@ builder                   content                                             se
                                                                               7.15, 7.16, 7.18
 ``fault_and_controller``  true mode of the faulty motor, detector decision,   6.13, 6.22, 7.10
                           controller index; its effectiveness if given
+``replica``               the panels of one thesis figure: any of the series  6.13-6.24, 7.10-7.18
+                          of :func:`series` of several flights, one panel per   (``quad thesis``)
+                          quantity, optionally one column per flight ((a)/(b))
 ========================  ==================================================  =============================
 
 A builder draws into a new :class:`matplotlib.figure.Figure`, or into the
@@ -30,6 +33,7 @@ display is needed.
 
 from __future__ import annotations
 
+import textwrap
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -401,4 +405,153 @@ def fault_and_controller(
         _plot_series(axes[1], names, "effectiveness", held, drawstyle="steps-post")
         axes[1].set_ylim(-0.05, 1.05)
     _legends(axes)
+    return fig
+
+
+# --- replicas of the thesis's figures (``quad thesis``) ---------------------------------------------
+
+#: Quantities :func:`series` draws: name -> (y label, unit conversion of the recorded value).
+_QUANTITIES = {
+    "vx": "x' [m/s]", "vy": "y' [m/s]", "vz": "z' [m/s]",
+    "phi": "phi [deg]", "theta": "theta [deg]", "psi": "psi [deg]", "r": "r [deg/s]",
+    "f1": "f1 [N]", "f2": "f2 [N]", "f3": "f3 [N]", "f4": "f4 [N]",
+    "index": "mode, controller index", "loe": "loss of effectiveness",
+}
+
+
+@dataclass(frozen=True)
+class Series:
+    """One line of a replica panel.
+
+    Attributes
+    ----------
+    label : str
+        Legend text.
+    t, y : numpy.ndarray
+        Time [s] and values, in the panel's unit.
+    style : str
+        ``"solid"``; ``"dashed"`` (a reference common to every flight: black), ``"reference"`` (one
+        flight's reference or demand: dashed, thin, in that flight's colour), ``"dotted"`` (controller
+        index, steps) or ``"steps"``.
+    """
+
+    label: str
+    t: np.ndarray
+    y: np.ndarray
+    style: str = "solid"
+
+
+def quantity_label(name: str) -> str:
+    """The y label of quantity `name` (:data:`_QUANTITIES`)."""
+    if name not in _QUANTITIES:
+        raise ValueError(f"quantity {name!r}: expected one of {list(_QUANTITIES)}")
+    return _QUANTITIES[name]
+
+
+def series(log: FlightLog, name: str, label: str, *, reference: bool = True) -> list[Series]:
+    """The lines of quantity `name` for one flight: its value and, where the controller has one (and
+    `reference`), its reference or demand, drawn dashed after it.
+
+    ``vx``/``vy``/``vz`` [m/s] with ``*_ref`` dashed; ``phi``/``theta`` [deg] with their
+    references; ``psi`` [deg] unwrapped (its reference for a yaw-angle loop); ``r``
+    [deg/s] with ``r_ref`` for a yaw-rate (ILOM) loop; ``f1``..``f4`` delivered [N] with
+    the demand dashed; ``index``: the true mode of the faulty motor (1 fault-free, 2
+    faulty; solid steps) and the controller index (dotted steps).
+    """
+    lines = _series(log, name, label)
+    return lines if reference else [line for line in lines if line.style != "dashed"]
+
+
+def _series(log: FlightLog, name: str, label: str) -> list[Series]:
+    quantity_label(name)
+    if name in ("vx", "vy", "vz"):
+        i = "xyz".index(name[1])
+        return [Series(label, log.t, log.truth[:, 9 + i]), Series(f"{name}_ref", log.control_t, log.control[:, _CONTROL[f"{name}_ref"]], "dashed")]
+    if name in ("phi", "theta"):
+        i, ref = (0, "roll_ref") if name == "phi" else (1, "pitch_ref")
+        return [Series(label, log.t, np.degrees(log.truth[:, i])), Series(f"{label}: {name}_ref", log.control_t, np.degrees(log.control[:, _CONTROL[ref]]), "reference")]
+    if name == "psi":
+        out = [Series(label, log.t, _unwrapped_degrees(log.truth[:, 2]))]
+        if yaw_reference_of(log) == "angle" and log.control.size:
+            out.append(Series(f"{label}: psi_ref", log.control_t, _unwrapped_degrees(log.control[:, _CONTROL["yaw_ref"]]), "reference"))
+        return out
+    if name == "r":
+        out = [Series(label, log.t, np.degrees(log.truth[:, 5]))]
+        if yaw_reference_of(log) == "rate" and log.control.size:
+            out.append(Series(f"{label}: r_ref", log.control_t, np.degrees(log.control[:, _CONTROL["yaw_ref"]]), "reference"))
+        return out
+    if name in ("f1", "f2", "f3", "f4"):
+        i = int(name[1]) - 1
+        return [Series(label, log.t, log.rotor_forces[:, i]), Series(f"{label}: demand", log.command_t, log.commands[:, i], "reference")]
+    if name == "index":
+        t, mode = fault_mode(log, faulty_motor([log]))
+        return [Series(f"{label}: mode", t, mode, "steps"), Series(f"{label}: controller", log.control_t, log.control[:, _CONTROL["controller"]], "dotted")]
+    raise ValueError(f"quantity {name!r} has no flight series; give its values directly")
+
+
+def replica(
+    panels: Sequence[tuple[str, Sequence[Series]]],
+    title: str,
+    *,
+    columns: Sequence[str] | None = None,
+    xlim: tuple[float, float] | None = None,
+    fig=None,
+):
+    """A thesis figure: one row per quantity, each panel the given series (legend in the panel).
+
+    Parameters
+    ----------
+    panels : sequence of (str, sequence of Series)
+        Per panel its quantity (:data:`_QUANTITIES`, for the y label) and lines; with
+        `columns`, the panels fill the grid row by row.
+    title : str
+        The figure's title (the thesis's caption, shortened).
+    columns : sequence of str, optional
+        Column titles, e.g. ``["(a) without (6.61)", "(b) with (6.61)"]``.
+    xlim : (float, float), optional
+        Time range [s] of every panel.
+    fig : Figure or SubFigure, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure or SubFigure
+    """
+    ncol = len(columns) if columns else 1
+    if not panels or len(panels) % ncol:
+        raise ValueError(f"replica: {len(panels)} panels do not fill {ncol} column(s)")
+    nrow = len(panels) // ncol
+    if fig is None:
+        fig = Figure(figsize=(6.0 * ncol + 1.0, 1.0 + 2.2 * nrow), layout="constrained")
+    axes = fig.subplots(nrow, ncol, sharex=True, squeeze=False)
+    styles = {
+        "solid": {"ls": "-", "lw": 1.2}, "dashed": {"ls": "--", "lw": 1.0, "color": "k"}, "reference": {"ls": "--", "lw": 0.8},
+        "dotted": {"ls": ":", "lw": 1.8, "drawstyle": "steps-post"}, "steps": {"ls": "-", "lw": 1.2, "drawstyle": "steps-post"},
+    }
+    for k, (quantity, lines) in enumerate(panels):
+        ax = axes[k // ncol, k % ncol]
+        ax.set_ylabel(quantity_label(quantity))
+        ax.grid(True, alpha=0.3)
+        colour = 0
+        for line in lines:
+            if not len(line.t):
+                continue
+            style = dict(styles[line.style])
+            if line.style == "reference":  # the flight drawn just before it
+                style["color"] = f"C{max(colour - 1, 0)}"
+            elif line.style != "dashed":
+                style["color"] = f"C{colour}"
+                colour += 1
+            ax.plot(line.t, line.y, label=line.label, **style)
+        if quantity == "index":
+            ax.set_yticks([1, 2])
+            ax.set_ylim(0.8, 2.2)
+        if xlim is not None:
+            ax.set_xlim(*xlim)
+        if ax.lines:
+            ax.legend(loc="best", fontsize=7)
+    for j, name in enumerate(columns or ()):
+        axes[0, j].set_title(name)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("\n".join(textwrap.wrap(title, width=90 * ncol)), fontsize=10)  # the thesis's captions are long
     return fig

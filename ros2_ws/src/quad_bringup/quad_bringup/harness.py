@@ -19,7 +19,7 @@ bit for bit (``test_harness.py`` compares every per-sample stream of a multi-pro
 flight's bag with this). Messages carry float64 numbers exactly, except the sensor
 and ground-truth states, which cross the wire as position, quaternion and
 body-frame velocity: :func:`wire_state` applies that round trip, as the nodes'
-decoders see it.
+decoders see it (compiled, :mod:`quad_bringup.wire_kernel`, the same numbers).
 
 The result is a :class:`~quad_bringup.flight_log.FlightLog`, the form ``quad report``
 reads from a bag, so the KPIs of a harness flight are computed by the same code
@@ -35,9 +35,10 @@ from typing import Any
 
 import numpy as np
 
+from quad_bringup import wire_kernel
+from quad_bringup.command_source import controller_pipeline
 from quad_bringup.flight_log import FlightLog
 from quad_bringup.scenario import Scenario
-from quad_control.configuration import build_controller_pipeline, controller_config_from_parameters
 from quad_fdd.pipeline import DetectorPipeline, cores_from_parameters
 from quad_msgs_py.conversions import odometry_fields, state_from_odometry_fields
 from quad_msgs_py.topics import BODY_FRAME, CONTROL_STATE_FIELDS, WORLD_FRAME
@@ -49,6 +50,15 @@ _FRAMES = (WORLD_FRAME, BODY_FRAME)
 
 def wire_state(state: Sequence[float]) -> np.ndarray:
     """A 12-state as a node decodes it from the ``Odometry`` the simulator encodes (see the module docstring)."""
+    x = np.ascontiguousarray(state, dtype=float)
+    out = np.empty(12)
+    if x.shape == (12,) and wire_kernel.round_trip(x, out):
+        return out
+    return _wire_state_readable(state)
+
+
+def _wire_state_readable(state: Sequence[float]) -> np.ndarray:
+    """:func:`wire_state` with the nodes' own conversions (the definition; raises on a state they refuse)."""
     return state_from_odometry_fields(_FRAMES, *odometry_fields(state))
 
 
@@ -114,6 +124,7 @@ class _Tape:
         self.truth: list[Sequence[float]] = []
         self.forces: list[Sequence[float]] = []
         self.fault_events: list[tuple[float, tuple[str, ...]]] = []
+        self._states: tuple | None = None  # the fault states last looked at (the plant keeps one tuple while they hold)
         self._conditions: tuple | None = None
         self.command_stamps: list[int] = []
         self.commands: list[Sequence[float]] = []
@@ -128,7 +139,11 @@ class _Tape:
         self.measured.append(sample.measured)
         self.truth.append(sample.true_state)
         self.forces.append(sample.rotor_forces)
-        conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in sample.fault_states)
+        states = sample.fault_states
+        if states is self._states:
+            return
+        self._states = states
+        conditions = tuple((s.kind.value, s.effectiveness, s.stuck_force) for s in states)
         if conditions != self._conditions:  # the simulator publishes the latched fault state on change
             self.fault_events.append((sample.stamp_ns / NS_PER_S, tuple(c[0] for c in conditions)))
             self._conditions = conditions
@@ -173,7 +188,7 @@ def fly(scenario: Scenario) -> HarnessFlight:
     detector = DetectorPipeline(*cores_from_parameters(params["quad_fdd"], "quad_fdd parameters")) if "quad_fdd" in params else None
     controller = None
     if "quad_control" in params:
-        controller = build_controller_pipeline(controller_config_from_parameters(params["quad_control"]))
+        controller = controller_pipeline(params["quad_control"])  # the thesis's, or the scenario's command_source
     hover = (float(params["feedforward"]["hover_force"]),) * 4 if "feedforward" in params else None
     tape = _Tape()
     while True:
@@ -185,7 +200,7 @@ def fly(scenario: Scenario) -> HarnessFlight:
         if controller is not None:
             answers = controller.add_sensor(stamp, measured)
             for p in processed:
-                answers += controller.add_decision(p.stamp_ns, p.decision.faulty_motors)
+                answers += controller.add_decision(p.stamp_ns, p.decision.faulty_motors, p.estimate.residuals)
             forces = None
             for answer in answers:  # one per sample in lockstep
                 tape.command_stamps.append(answer.stamp_ns)
@@ -229,18 +244,14 @@ def _flight_log(scenario: Scenario, sim: Simulation, controller, detector, tape:
     node_status: dict[str, dict[str, str]] = {"quad_sim": sim_status}
     if controller is not None:
         core = controller.controller
-        node_status["quad_control"] = {
-            "inner_design": core.design_name, "yaw_reference": core.yaw_reference, "switches": str(core.switches),
-            "violations": str(len(core.supervisor.violations)), "samples": str(core.steps),
-            "fallback": "" if core.fallback_at is None else f"t = {core.fallback_at:.3f} s: {core.fallback_reason}",
-        }
+        node_status["quad_control"] = {k: v for k, v in core.status().items() if k != "mode"}
     if detector is not None:
         node_status["quad_fdd"] = {"samples_processed": str(detector.processed), "inputs_rejected": "0"}
     decisions = np.array([[m in faulty for m in (1, 2, 3, 4)] for faulty in streams.faulty], dtype=bool).reshape(-1, 4)
     return FlightLog(
         t=streams.stamps_ns / 1e9,
-        truth=np.array([wire_state(x) for x in streams.truth]).reshape(-1, 12),
-        measured=np.array([wire_state(x) for x in streams.measured]).reshape(-1, 12),
+        truth=wire_kernel.wire_states(streams.truth, _wire_state_readable),
+        measured=wire_kernel.wire_states(streams.measured, _wire_state_readable),
         rotor_forces=streams.rotor_forces,
         command_t=streams.command_stamps_ns / 1e9,
         commands=streams.commands,

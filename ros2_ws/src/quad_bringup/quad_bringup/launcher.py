@@ -222,6 +222,11 @@ class Launch:
         self.aborted: NodeExit | None = None
         self.timed_out = False
 
+    @property
+    def domain_id(self) -> int | None:
+        """The ``ROS_DOMAIN_ID`` the graph flies on, once :meth:`start` has leased it (None before)."""
+        return None if self._lease is None else self._lease.domain_id
+
     def start(self) -> None:
         """Lease a domain and start every node."""
         self._lease = lease_domain_id()

@@ -10,6 +10,12 @@ stamp (``header.stamp``, or the clock value for ``/clock``): every contract
 message begins with one, so the bag's time axis is simulated time and two runs
 of one scenario give the same flight streams.
 
+With each ground-truth and controller-state message it writes that message's views
+(:data:`quad_msgs_py.topics.VIEW_TOPICS`: ``/tf``, the world velocity, the Euler
+angles, the references and the controller index under their own names, computed by
+:func:`quad_msgs_py.views.views_of` at the source's stamp): nothing in the graph
+publishes them, so every bag has them at no cost to the lockstep loop.
+
 It also records ``/rosout`` (``rcl_interfaces/msg/Log``, every node's log,
 subscribed transient-local as rcl offers it, so lines logged before the
 recorder matched are kept too). A log's own stamp is the logging node's wall
@@ -60,6 +66,8 @@ from rclpy.node import Node
 from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, DEFAULT_MAX_FILE_BYTES, STORAGES, BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import encode_clock
+from quad_msgs_py.conversions import MessageError
+from quad_msgs_py.views import SOURCES as VIEW_SOURCES, views_of
 from quad_msgs_py.runtime import run_node
 
 __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recover_bag", "stamp_ns_of"]
@@ -133,7 +141,7 @@ class RecorderNode(Node):
             raise RecorderError(f"{NODE_NAME}: parameter 'output' (bag directory) is required")
         extras = [extra_topic(s) for s in self.get_parameter("extra_topics").value if s]
         recorded = [*topics.ALL_TOPICS, ROSOUT, *extras]
-        names = [t.name for t in recorded]
+        names = [t.name for t in (*recorded, *topics.VIEW_TOPICS)]
         doubled = sorted({n for n in names if names.count(n) > 1})
         if doubled:
             raise RecorderError(f"{NODE_NAME}: extra_topics {doubled} are recorded already")
@@ -143,7 +151,7 @@ class RecorderNode(Node):
             raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not recorded topics")
         classes = {t.name: _message_class(t.type_name) for t in recorded}
         self.bag = BagRecorder(
-            output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=recorded,
+            output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=[*recorded, *topics.VIEW_TOPICS],
             compression=self.get_parameter("compression").value or None, max_file_bytes=self.get_parameter("max_file_bytes").value,
         )
         self._closing_file = self.get_parameter("closing_file").value
@@ -184,10 +192,21 @@ class RecorderNode(Node):
                 self._last_stamp[topic] = stamp
             if stamp > self._newest_ns:
                 self._newest_ns = stamp
+            if topic in VIEW_SOURCES:
+                self._write_views(topic, raw)
         except RecorderError as exc:  # not from a contract publisher: keep it, at its arrival time
             self.get_logger().warning(f"{topic}: {exc}; written at its arrival time", throttle_duration_sec=5.0)
             self.bag.write(topic, raw, self.get_clock().now().nanoseconds)
         self._last_write = time.monotonic()
+
+    def _write_views(self, topic: str, raw: bytes) -> None:
+        try:
+            views = views_of(topic, raw)
+        except MessageError as exc:  # not the contract's message (foreign or broken): it has no views
+            self.get_logger().warning(f"{topic}: no views of a message that is not the contract's: {exc}", throttle_duration_sec=5.0)
+            return
+        for name, stamp, view in views:
+            self.bag.write(name, view, stamp)
 
     def _write_log(self, topic: str, raw: bytes) -> None:
         # Not counted as stream activity (_last_write): a node logging on after the flight

@@ -66,12 +66,13 @@ def design_stem(log: FlightLog, run_dir: Path) -> str | None:
     KpiError
         The parameter file exists but has no ``quad_control.ros__parameters.inner_design`` string.
     """
-    stem = log.node_status.get("quad_control", {}).get("inner_design")
+    status = log.node_status.get("quad_control", {})
+    stem = status.get("inner_design")
     if stem:
         return stem
     path, parameters = _run_parameters(run_dir)
-    if not parameters:
-        return None
+    if not parameters or status.get("command_source") or parameters.get("command_source"):
+        return None  # no controller, or an external one (quad_bringup.command_source): no gain file, no certificate
     stem = parameters.get("inner_design")
     if not isinstance(stem, str):
         raise KpiError(f"{path}: key quad_control.ros__parameters.inner_design = {stem!r}: expected a gain-file stem")

@@ -16,6 +16,7 @@ import math
 import os
 import shutil
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from quad_bringup.cli import output_dir_problem
@@ -38,16 +39,15 @@ EXIT_VEHICLE_LOST = 3  # the vehicle was lost: out of the flight envelope, or di
 EXIT_UNRECOVERABLE = 4  # the controller declared the fault unrecoverable (whatever happened to the vehicle then)
 EXIT_ABORTED = 5  # a node the flight needs ended, a foreign publisher stopped it, or --timeout ran out
 EXIT_INTERRUPTED = 130  # SIGINT / SIGTERM
+DEFAULT_FOXGLOVE_PORT = 8765  # Foxglove's own default
 
 
 def scenarios_dir() -> Path:
-    """Directory of the shipped scenario files."""
-    here = Path(__file__).resolve().parent.parent / "scenarios"
-    if here.is_dir():
-        return here
-    from ament_index_python.packages import get_package_share_directory
+    """Directory of the shipped scenario files: ``scenarios/`` of the source package, or of
+    ``share/quad_bringup`` in the ament index (:func:`quad_msgs_py.package_data.package_share`)."""
+    from quad_msgs_py.package_data import package_share
 
-    return Path(get_package_share_directory("quad_bringup")) / "scenarios"
+    return package_share("quad_bringup", Path(__file__).resolve().parents[1]) / "scenarios"
 
 
 def resolve_scenario(arg: str | None) -> Path:
@@ -60,12 +60,34 @@ def resolve_scenario(arg: str | None) -> Path:
     return scenarios_dir() / f"{arg}.yaml"
 
 
+@dataclass(frozen=True)
+class LiveView:
+    """``quad run --foxglove``: where the live view (:mod:`quad_bringup.foxglove_bridge`) serves the flight.
+
+    Attributes
+    ----------
+    port : int
+        TCP port of its WebSocket server (0: any free port).
+    host : str
+        Address it binds: loopback by default, so no other host can connect.
+    wait_for_client : bool
+        The flight starts once a Foxglove client has subscribed (within the launch's connect timeout).
+    """
+
+    port: int = DEFAULT_FOXGLOVE_PORT
+    host: str = "127.0.0.1"
+    wait_for_client: bool = False
+
+
 def graph(
     scenario: Scenario, bag: Path | None, run_dir: Path | None = None, *, storage: str = "mcap", compression: str | None = None,
+    live_view: LiveView | None = None,
 ) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace,
     see :data:`quad_bringup.scenario.RECORDER_LAG_S`); with `bag` None, the flight alone (benchmarks).
-    `storage` and `compression` (None: the storage's default) are the recorder's.
+    `storage` and `compression` (None: the storage's default) are the recorder's. With `live_view`,
+    the Foxglove bridge too: a node of its own, off the lockstep loop, not essential to the flight,
+    connected (serving) before the simulator starts.
 
     The detector, when there is one, is started and connected before the simulator (its ready
     file in `run_dir`, default the bag's directory): a detector that cannot start fails the
@@ -103,6 +125,12 @@ def graph(
         "closing_file": str(bag.parent / "recorder.closing"),  # the launcher waits while it exists (Launch.stop)
     }
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
+    if live_view is not None:
+        bridge = {
+            "host": live_view.host, "port": live_view.port, "wait_for_client": live_view.wait_for_client,
+            "ready_file": str(bag.parent / "foxglove_bridge.ready"),
+        }
+        nodes.append(NodeSpec("foxglove_bridge", "quad_bringup.foxglove_bridge", bridge, ready_file=bridge["ready_file"], finishes_itself=True, essential=False))
     return nodes + flight
 
 
@@ -121,9 +149,49 @@ def trusted_publishers(params: dict, recording: bool) -> list[str]:
     return [f"{topic}={node}" for topic, node in table.items()]
 
 
+def shipped_scenarios() -> dict[str, str]:
+    """Every shipped scenario's name (as ``quad run NAME`` takes it) and its description, shortened to one line."""
+    import textwrap
+
+    import yaml
+
+    root = scenarios_dir()
+    out = {}
+    for path in sorted(root.rglob("*.yaml")):
+        try:
+            data = yaml.safe_load(path.read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            data = None
+        text = " ".join(str(data.get("description", "")).split()) if isinstance(data, dict) else ""
+        out[path.relative_to(root).with_suffix("").as_posix()] = textwrap.shorten(text, 110, placeholder=" ...")
+    return out
+
+
+def _controller_note(scenario: Scenario) -> str:
+    """The report's first note: what flew (the thesis's scheme and its gain file, or the scenario's command source)."""
+    if scenario.controller == "feedforward":
+        return NOT_BUILT
+    if scenario.controller == "external":
+        return f"controller: external (command source {scenario.controller_parameters['command_source']})"
+    return f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"
+
+
+def _port(text: str) -> int:
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a TCP port 0..65535 (0: any free port)")
+    return port
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="quad run", description=__doc__.splitlines()[0])
+    names = ", ".join(shipped_scenarios())
+    parser = argparse.ArgumentParser(prog="quad run", description=__doc__.splitlines()[0],
+                                     epilog=f"shipped scenarios: {names} (quad run --list says what each flies)")
     parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
+    parser.add_argument("--list", action="store_true", help="list the shipped scenarios with what each flies, and exit")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
     parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit of the flight [s] from the simulator's start (default 600); a flight it stops is reported as aborted, with its report")
     placement = parser.add_mutually_exclusive_group()
@@ -134,7 +202,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--compression", choices=COMPRESSIONS, default=None, help="MCAP chunk compression (default zstd; sqlite3 bags are uncompressed)")
     parser.add_argument("--check", action="store_true", help="validate the scenario (and --out) completely and print what it resolves to "
                         "(every node's parameters, the gain files, simulated and design vehicle, the faults); start nothing. Exit 0 valid, 2 not")
+    parser.add_argument("--foxglove", nargs="?", type=_port, const=DEFAULT_FOXGLOVE_PORT, default=None, metavar="PORT",
+                        help=f"serve the live flight to Foxglove (WebSocket, default port {DEFAULT_FOXGLOVE_PORT}; layouts/ has a layout for it)")
+    parser.add_argument("--foxglove-host", default="127.0.0.1", metavar="HOST", help="address the live view binds (default 127.0.0.1: this machine only)")
+    parser.add_argument("--foxglove-wait", action="store_true", help="start the flight once a Foxglove client subscribes (within 120 s)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="a progress bar (simulated time, real-time factor, ETA) with faults and switches as they happen "
+                             "(default: when stderr is a terminal; not with --in-process)")
     args = parser.parse_args(argv)
+    if args.list:
+        for name, description in shipped_scenarios().items():
+            print(f"{name:26s} {description}")
+        return EXIT_COMPLETED
+    if args.foxglove is None and (args.foxglove_wait or args.foxglove_host != "127.0.0.1"):
+        parser.error("argument --foxglove-host/--foxglove-wait: only with --foxglove")
+    if args.progress and args.in_process:
+        parser.error("argument --progress: the bar follows a graph of node processes; not with --in-process")
+    if args.foxglove is not None and args.in_process:
+        parser.error("argument --foxglove: the live view runs in a process of its own, off the flight; not with --in-process")
+    live_view = None if args.foxglove is None else LiveView(args.foxglove, args.foxglove_host, args.foxglove_wait)
     if not (math.isfinite(args.timeout) and args.timeout > 0):
         parser.error(f"argument --timeout: {args.timeout:g}: expected a finite number of seconds > 0")
     if args.storage == "sqlite3" and args.compression not in (None, "none"):
@@ -171,18 +257,27 @@ def main(argv: list[str] | None = None) -> int:
 
         launch = InProcessLaunch(graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
-        nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression)
+        nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression, live_view=live_view)
         try:
             nodes = pinned(nodes) if args.pin else nodes
         except LaunchError as exc:
             print(f"quad run: --pin: {exc}", file=sys.stderr)
             return EXIT_USAGE
         launch = Launch(nodes, primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+    progress = None
+    if not args.in_process and (args.progress or (args.progress is None and sys.stderr.isatty())):
+        from quad_bringup.progress_monitor import FlightProgress
+
+        progress = FlightProgress(launch, scenario.sim.duration_s, sys.stderr)
+        progress.start()
     try:
         result = launch.run()
     except LaunchError as exc:
         print(f"quad run: FAILED: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    finally:
+        if progress is not None:
+            progress.stop()
     if result.interrupted:
         print("quad run: interrupted; every node stopped", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -274,7 +369,7 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     plot = run_dir / "plots" / "flight.png"
     plot_flight(log, plot, f"{scenario.name}: {scenario.description}".strip(": "))
     report_md, report_json = run_dir / "report.md", run_dir / "report.json"
-    notes = [NOT_BUILT] if scenario.controller == "feedforward" else [f"controller: {scenario.controller} ({scenario.inner_design}, re-initialisation {scenario.reinitialise})"]
+    notes = [_controller_note(scenario)]
     notes += [f"node ended during the flight: {e.describe()}" for e in result.exits if result.aborted is None or e != result.aborted]
     notes += [f"VEHICLE LOST: {kpis.lost_reason}"] if kpis.lost_reason else []
     notes += [f"UNRECOVERABLE: {v}" for v in kpis.unrecoverable.split("; ") if v]

@@ -31,6 +31,9 @@ Schema (every key optional except ``name``)::
                                  # motors, this late [s] (switched only; for studies of the controllers alone)
     node_modules: {}             # run a node from another importable module: {quad_fdd|quad_control|feedforward: module}
                                  # (your own node on the contract topics, with the node's name and parameters)
+    command_source: ""           # controller external: your controller, 'package.module:factory' (quad_bringup.command_source);
+                                 # it flies in every kind of flight, with the detector when it reads its decisions
+    command_source_options: {}   # any mapping, handed to that factory
 
 A scenario file is a regular UTF-8 file of at most :data:`MAX_SCENARIO_BYTES`,
 one YAML mapping in which no key is given twice (``1e9`` reads as a number, as in
@@ -65,8 +68,10 @@ from quad_sim.sensors import NoiseSpec
 from quad_sim.sim_parameters import sim_config_from_parameters
 from quad_sim.simulation import SimConfig
 
-CONTROLLERS = ("switched", "healthy_only", "min_switching", "feedforward")
-DEFAULT_INNER = {"switched": "ch6_ilom_inner", "healthy_only": "ch6_ilom_inner", "min_switching": "ch7_switched_hinf_min", "feedforward": ""}
+CONTROLLERS = ("switched", "healthy_only", "min_switching", "feedforward", "external")
+DEFAULT_INNER = {"switched": "ch6_ilom_inner", "healthy_only": "ch6_ilom_inner", "min_switching": "ch7_switched_hinf_min", "feedforward": "", "external": ""}
+#: The node that flies an ``external`` controller (``command_source``) under the controller's name.
+COMMAND_SOURCE_NODE = "quad_bringup.command_source_node"
 #: Scenario keys that are quad_control parameters of the same name.
 CONTROLLER_KEYS = ("inner_design", "reinitialise", "switching_rule", "fallback_design")
 #: quad_control parameters a scenario may set through ``controller_options``.
@@ -76,7 +81,7 @@ _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
     "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "envelope", "faults", "controller",
     "inner_design", "reinitialise", "switching_rule", "fallback_design", "gains_dir", "controller_options",
-    "reference", "detector", "ideal_detector_delay_s", "node_modules",
+    "reference", "detector", "ideal_detector_delay_s", "node_modules", "command_source", "command_source_options",
 }
 #: The module each node runs by default (``node_modules`` replaces them).
 NODE_MODULES = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node", "quad_sim": "quad_sim.node"}
@@ -127,6 +132,8 @@ class Scenario:
     gain_files : mapping of str to Path
         The gain file each design parameter (``inner_design``, ``outer_design``, ``fallback_design``)
         resolved to, as validated (empty for ``feedforward``).
+    command_source_reads_decisions : bool
+        ``external``: the command source reads the detector's decisions (a detector flies), as built at load.
     """
 
     name: str
@@ -142,6 +149,7 @@ class Scenario:
     ideal_detector_delay_s: float | None = None
     node_modules: Mapping[str, str] = field(default_factory=lambda: dict(NODE_MODULES))
     gain_files: Mapping[str, Path] = field(default_factory=dict)
+    command_source_reads_decisions: bool = False
 
     @property
     def inner_design(self) -> str:
@@ -155,8 +163,14 @@ class Scenario:
 
     @property
     def reads_detector(self) -> bool:
-        """The flight has a detector node (the chapter-6 switched scheme)."""
-        return self.controller == "switched"
+        """The flight has a detector node (the chapter-6 switched scheme, or a command source reading its decisions)."""
+        return self.controller == "switched" or (self.controller == "external" and self.command_source_reads_decisions)
+
+    @property
+    def replaced_nodes(self) -> tuple[str, ...]:
+        """The nodes that run another module than the scenario's own (``node_modules``), sorted."""
+        own = _default_modules(self.controller)
+        return tuple(sorted(n for n, m in self.node_modules.items() if own.get(n) != m))
 
     def node_parameters(self, recording: bool) -> dict[str, dict[str, Any]]:
         """``{node_name: {"ros__parameters": {...}}}`` for the simulator, the detector and the command source.
@@ -390,8 +404,10 @@ def scenario_from_mapping(data: Any, source: str, *, base_dir: Path | None = Non
         controller_parameters=_controller_parameters(data, controller, source, base_dir, typed, mapping),
         detector=_detector(mapping("detector"), source),
         ideal_detector_delay_s=_optional_delay(data, "ideal_detector_delay_s", source),
-        node_modules=_node_modules(mapping("node_modules"), source),
+        node_modules=_node_modules(mapping("node_modules"), source, controller),
     )
+    if controller == "external":
+        scenario = replace(scenario, command_source_reads_decisions=_command_source(scenario).reads_decisions)
     for key in ("detector", "ideal_detector_delay_s"):
         if data.get(key) is not None and not scenario.reads_detector:
             raise ScenarioError(f"{source}: key '{key}': the {controller!r} controller reads no detector; remove the key")
@@ -438,8 +454,24 @@ def _refuse_huge_integers(value: Any, source: str, key: str = "") -> None:
         raise ScenarioError(f"{source}: key '{key}' = {'-' if value < 0 else ''}{digits[:6]}...({len(digits)} digits): beyond the 64-bit integer range")
 
 
-def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:
-    """:data:`NODE_MODULES` with the scenario's replacements, each an importable module."""
+def _default_modules(controller: str) -> dict[str, str]:
+    """The module each node runs unless ``node_modules`` says otherwise: an external controller flies in the generic node."""
+    return {**NODE_MODULES, **({"quad_control": COMMAND_SOURCE_NODE} if controller == "external" else {})}
+
+
+def _command_source(scenario: Scenario):
+    """The scenario's command source, built from the very parameters its node gets (the first refusal is the scenario's error)."""
+    from quad_bringup.command_source import build_command_source, parameters_from_values
+
+    values = scenario.node_parameters(recording=False)["quad_control"]["ros__parameters"]
+    try:
+        return build_command_source(parameters_from_values(values, scenario.source, noun="key"), f"{scenario.source}: key 'command_source'")
+    except ParameterError as exc:
+        raise ScenarioError(_keyed(str(exc), scenario.source)) from None
+
+
+def _node_modules(given: Mapping[str, Any], source: str, controller: str = "switched") -> dict[str, str]:
+    """The scenario's default modules (:func:`_default_modules`) with its replacements, each an importable module."""
     import importlib.util
 
     unknown = sorted(set(given) - (set(NODE_MODULES) - {"quad_sim"}))
@@ -454,7 +486,7 @@ def _node_modules(given: Mapping[str, Any], source: str) -> dict[str, str]:
             found = False
         if not found:
             raise ScenarioError(f"{source}: key 'node_modules.{node}' = {module!r}: no such importable module here")
-    return {**NODE_MODULES, **given}
+    return {**_default_modules(controller), **given}
 
 
 def _sim_parameters(values: dict[str, Any], source: str) -> dict[str, Any]:
@@ -472,11 +504,28 @@ def _sim_parameters(values: dict[str, Any], source: str) -> dict[str, Any]:
 
 def _controller_parameters(data, controller: str, source: str, base_dir: Path | None, typed, mapping) -> dict[str, Any]:
     """The quad_control parameters the scenario's keys give (type-checked here, range-checked with the node's table)."""
+    stray = sorted(k for k in ("command_source", "command_source_options") if k in data and controller != "external")
+    if stray:
+        raise ScenarioError(f"{source}: key(s) {stray}: only with 'controller: external' (controller is {controller!r})")
     if controller == "feedforward":
         given = sorted(k for k in (*CONTROLLER_KEYS, "gains_dir", "controller_options", "reference") if k in data)
         if given:
             raise ScenarioError(f"{source}: key(s) {given}: the open-loop 'feedforward' controller takes none")
         return {}
+    if controller == "external":
+        given = sorted(k for k in (*CONTROLLER_KEYS, "gains_dir", "controller_options") if k in data)
+        if given:
+            raise ScenarioError(f"{source}: key(s) {given}: the 'external' controller (command_source) takes none")
+        spec = typed("command_source", str, "")
+        if not spec:
+            raise ScenarioError(f"{source}: key 'command_source': 'controller: external' needs one ('package.module:factory')")
+        options = mapping("command_source_options")
+        params = {"command_source": spec, "command_source_options": yaml.safe_dump(dict(options), default_flow_style=True, width=1 << 16).strip()}
+        reference = data.get("reference", [[0.0, 0.0, 0.0, 0.0]])
+        if not isinstance(reference, list) or any(not isinstance(r, list) for r in reference):
+            raise ScenarioError(f"{source}: key 'reference' = {reference!r}: expected a list of [t, vx, vy, vz] rows")
+        params["reference"] = yaml.safe_dump(reference, default_flow_style=True, width=1 << 16).strip()
+        return params
     params: dict[str, Any] = {
         "inner_design": typed("inner_design", str, DEFAULT_INNER[controller]),
         "reinitialise": typed("reinitialise", bool, True),
@@ -514,7 +563,8 @@ def _check_nodes(scenario: Scenario) -> dict[str, Path]:
     params = {name: p["ros__parameters"] for name, p in scenario.node_parameters(recording=False).items()}
     gain_files: dict[str, Path] = {}
     try:
-        config = controller_config_from_parameters(params["quad_control"], where=source, noun="key") if "quad_control" in params else None
+        external = scenario.controller == "external"  # its command source was built at load (_command_source)
+        config = controller_config_from_parameters(params["quad_control"], where=source, noun="key") if "quad_control" in params and not external else None
         if "quad_fdd" in params:
             cores_from_parameters(params["quad_fdd"], source, noun="key")
         if config is not None:
@@ -523,6 +573,8 @@ def _check_nodes(scenario: Scenario) -> dict[str, Path]:
             if chapter7 != (scenario.controller == "min_switching"):
                 want = "a chapter-7 design (ch7_*)" if scenario.controller == "min_switching" else "a chapter-6 design (ch6_*_inner)"
                 raise ScenarioError(f"{source}: key 'inner_design' = {config.inner_design!r}: controller {scenario.controller!r} needs {want}")
+            if scenario.reads_detector and not chapter7:
+                _check_gains_cover_faults(scenario, config.inner_design, controller.inner.motors)
             for key in ("inner_design", "outer_design", "fallback_design"):
                 if getattr(config, key):
                     gain_files[key] = design_path(getattr(config, key), config.gains_dir, source, key, "key").resolve()
@@ -531,6 +583,16 @@ def _check_nodes(scenario: Scenario) -> dict[str, Path]:
     except ParameterError as exc:
         raise ScenarioError(_keyed(str(exc), source)) from None
     return gain_files
+
+
+def _check_gains_cover_faults(scenario: Scenario, design: str, motors: tuple[int, ...]) -> None:
+    """A chapter-6 controller flies the gain set of the motor its detector isolates: every faulted motor needs one."""
+    missing = sorted({f.motor for f in scenario.sim.faults.faults} - set(motors))
+    if missing:
+        raise ScenarioError(
+            f"{scenario.source}: key 'faults': a fault on motor(s) {missing}, but inner design {design!r} has gain files for "
+            f"motor(s) {list(motors)} only ({design}_m<k>.yaml; `quad synth` makes them)"
+        )
 
 
 #: How the cores name a value (``Class.field``) -> the scenario key it comes from (prefix of the field).

@@ -3,14 +3,16 @@
 # heave-velocity profile approximating Fig. 6.14 (climb at 0.5 m/s over 5-15 s, hover,
 # descend at -0.5 m/s from 30 s; quad_control.flight.FIG_6_14_HEAVE).
 name: iloc_switched
-description: "loss of control of motor 3 from 5 s, switched recovery with the detector (T_D = 500 ms)"
+description: "loss of control of motor 3 from 5 s, switched recovery on the ideal detector (T_D = 500 ms)"
 duration_s: 40.0
 seed: 1
 controller: switched
 inner_design: ch6_iloc_inner
 reinitialise: true
 reference: [[0, 0, 0, 0], [5, 0, 0, 0.5], [15, 0, 0, 0], [30, 0, 0, -0.5]]
-detector: {decision_delay_s: 0.5}
+# The seed's ideal FDD with T_D = 500 ms (6.4.2), as Fig. 6.14 assumes: a motor stuck at its hover trim shows no
+# residual until the demand drifts 0.2 N away from it (the residual detector decides 3.5 s after the onset here).
+ideal_detector_delay_s: 0.5
 faults:
   - type: loss_of_control
     motor: 3

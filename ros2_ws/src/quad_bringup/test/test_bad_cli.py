@@ -316,7 +316,7 @@ COMMAND_LINES = [
     ("fdd_set_malformed", ["replay", "--through", "fdd", "--set", "threshold", "{bag}"], ["--set 'threshold': expected NAME=VALUE"], False),
     ("fdd_set_unknown", ["replay", "--through", "fdd", "--set", "detector.nope=1", "{bag}"], ["--set detector.nope=1", "'detector.nope'"], False),
     ("fdd_set_wrong_type", ["replay", "--through", "fdd", "--set", "detector.threshold_n=abc", "{bag}"], ["detector.threshold_n = 'abc'"], False),
-    ("fdd_set_refused_by_the_detector", ["replay", "--through", "fdd", "--set", "detector.decision_delay_s=-1", "{bag}"], ["decision_delay_s = -1.0"], False),
+    ("fdd_set_refused_by_the_detector", ["replay", "--through", "fdd", "--set", "detector.decision_delay_s=-1", "{bag}"], ["'detector.decision_delay_s' = -1.0: expected a number in [0, 10]"], False),
     ("fdd_set_not_finite", ["replay", "--through", "fdd", "--set", "detector.threshold_n=.inf", "{bag}"], ["'detector.threshold_n' = inf"], False),
     ("plot_no_bag", ["plot"], ["the following arguments are required: BAG"], True),
     ("plot_label_count", ["plot", "{bag}", "--labels", "a", "b"], ["--labels: 2 names for 1 bags"], True),

@@ -37,7 +37,8 @@ CASES = [
     ("control_design_path", "quad_control.node", ["-p", "inner_design:=../../elsewhere/ch6_ilom_inner"],
      ["quad_control parameters: parameter 'inner_design' = '../../elsewhere/ch6_ilom_inner'"]),
     ("control_reference_nan", "quad_control.node", ["-p", "reference:='[[0, 0, 0, .nan]]'"], ["quad_control parameters: parameter 'reference'"]),
-    ("fdd_decision_delay_negative", "quad_fdd.node", ["-p", "detector.decision_delay_s:=-1.0"], ["quad_fdd parameters", "decision_delay_s = -1.0"]),
+    # Declared with DetectorConfig's range: rclpy refuses it, as the simulator's ranged parameters.
+    ("fdd_decision_delay_negative", "quad_fdd.node", ["-p", "detector.decision_delay_s:=-1.0"], ["detector.decision_delay_s", "out of range", "Min: 0.0"]),
     ("fdd_decision_delay_text", "quad_fdd.node", ["-p", "detector.decision_delay_s:=x"], ["'detector.decision_delay_s'", "expecting type 'DOUBLE'"]),
 ]
 

@@ -154,12 +154,14 @@ SCENARIOS = [
     ("reference_text", "reference: fast", "key 'reference'"),
     ("reference_bool", "reference: [[0, true, 0, 0]]", "key 'reference': row 0"),
     # detector
-    ("detector_delay_negative", "detector: {decision_delay_s: -1}", "key 'detector.decision_delay_s' = -1.0"),
+    # The detector's parameter table carries DetectorConfig's ranges: refused by the range check, which echoes the YAML value.
+    ("detector_delay_negative", "detector: {decision_delay_s: -1}", "key 'detector.decision_delay_s' = -1: expected a number in [0, 10]"),
     ("detector_delay_text", "detector: {decision_delay_s: x}", "key 'detector.decision_delay_s' = 'x'"),
     ("detector_unknown_key", "detector: {sensitivity: 3}", "unknown key(s) ['detector.sensitivity']"),
     ("detector_threshold_zero", "detector: {threshold_n: 0}", "key 'detector.threshold_n'"),
     ("detector_threshold_inf", "detector: {threshold_n: .inf}", "key 'detector.threshold_n' = inf: expected a finite number"),
-    ("detector_hysteresis_inverted", "detector: {clear_threshold_n: 9.0}", "key 'detector.clear_threshold_n' = 9.0 must not exceed threshold_n"),
+    # Inside clear_threshold_n's range (9.0 is now refused by the range), above the default threshold_n = 0.2.
+    ("detector_hysteresis_inverted", "detector: {clear_threshold_n: 0.3}", "key 'detector.clear_threshold_n' = 0.3 must not exceed threshold_n"),
     ("detector_recovery_unknown", "detector: {recovery: guess}", "key 'detector.recovery' = 'guess'"),
     ("detector_max_faulty_5", "detector: {max_faulty_motors: 5}", "key 'detector.max_faulty_motors'"),
     ("detector_list", "detector: [1]", "key 'detector'"),
@@ -420,3 +422,12 @@ def test_a_swapped_pair_of_discrete_controllers_resealed_is_refused_by_the_seman
     scenario = gains.parent / "scenario.yaml"
     scenario.write_text("name: x\ngains_dir: gains\n")
     refused(["run", "--check", scenario], scenario, "key 'inner_design' = 'ch6_ilom_inner'", gains / "ch6_ilom_inner.yaml")
+
+
+def test_a_fault_on_a_motor_without_gains_is_refused_in_one_line(refused, gains):
+    # The gains directory holds the motor-3 files only (the fixture): a fault on motor 1 has no gain set to fly.
+    scenario = gains.parent / "scenario.yaml"
+    scenario.write_text("name: x\ngains_dir: gains\nfaults: [{type: loss_of_motor, motor: 1, intervals: [[1, 2]]}]\n")
+    refused(["run", "--check", scenario], scenario, "key 'faults': a fault on motor(s) [1], but inner design 'ch6_ilom_inner' has gain files for motor(s) [3] only")
+    scenario.write_text("name: x\ngains_dir: gains\nfaults: [{type: loss_of_motor, motor: 3, intervals: [[1, 2]]}]\n")
+    assert load_scenario(scenario).gain_files["inner_design"] == (gains / "ch6_ilom_inner.yaml").resolve()

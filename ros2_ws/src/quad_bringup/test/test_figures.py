@@ -172,6 +172,36 @@ def test_effectiveness_profile_panel_fig_7_10(runs):
         figures.effectiveness_profiles([loe])
 
 
+def test_replica_panels_draw_the_recorded_series_in_a_grid(runs):
+    """``quad thesis``'s replicas: one panel per quantity, one column per compared flight, the recorded values."""
+    a, b = runs
+    vz = figures.series(a, "vz", "A") + figures.series(b, "vz", "B", reference=False)
+    assert [line.label for line in vz] == ["A", "vz_ref", "B"]  # the common demand once, black dashed
+    theta = figures.series(b, "theta", "B")
+    expected = [(b.t, np.degrees(b.truth[:, 1])), (b.control_t, np.degrees(b.control[:, figures._CONTROL["pitch_ref"]]))]
+    for (t, y), line in zip(expected, theta):
+        np.testing.assert_array_equal(line.t, t)
+        np.testing.assert_array_equal(line.y, y)
+    f3 = figures.series(a, "f3", "A")
+    np.testing.assert_array_equal(f3[0].y, a.rotor_forces[:, 2])
+    np.testing.assert_array_equal(f3[1].y, a.commands[:, 2])
+    fig = figures.replica([("vz", figures.series(a, "vz", "A")), ("vz", figures.series(b, "vz", "B")), ("f3", f3), ("theta", theta)],
+                          "Fig. 6.19: a caption long enough to be wrapped over two lines of the figure's title, as the thesis's are",
+                          columns=["(a) without (6.61)", "(b) with (6.61)"])
+    assert len(fig.axes) == 4 and [ax.get_title() for ax in fig.axes[:2]] == ["(a) without (6.61)", "(b) with (6.61)"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["z' [m/s]", "z' [m/s]", "f3 [N]", "theta [deg]"]
+    found = {line.get_label(): line for line in fig.axes[1].get_lines()}
+    assert_line(found["B"], b.t, b.truth[:, 11])
+    assert found["vz_ref"].get_linestyle() == "--" and found["vz_ref"].get_color() == "k"
+    caption = "Fig. 6.14: heave velocity tracking, intermittent LOC of motor 3, a caption as long as the thesis's longest ones"
+    assert fig.get_suptitle() == "Fig. 6.19: a caption long enough to be wrapped over two lines of the figure's title, as the thesis's are"
+    assert "\n" in figures.replica([("vz", vz)], caption).get_suptitle()  # one column: wrapped to fit
+    with pytest.raises(ValueError, match="3 panels do not fill 2 column"):
+        figures.replica([("vz", vz)] * 3, "t", columns=["a", "b"])
+    with pytest.raises(ValueError, match="quantity 'speed'"):
+        figures.series(a, "speed", "A")
+
+
 def test_runs_without_controller_state_or_detector_omit_those_series(runs):
     open_loop = flight("feedforward", 3, control=False, decisions=False)
     logs = [runs[0], open_loop]

@@ -129,8 +129,10 @@ def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(fligh
     minimum, relaxed = flights["loe_min_switching"][1], flights["loe_relaxed"][1]
     assert relaxed.switching.count < 0.2 * minimum.switching.count  # the relaxed rule (7.28) switches far less
     constant = flights["loe_constant_h2"][1]
-    # One robust H2 gain does not hold the 0.2 s rotor lag at LOE 0.4: it falls out of the flight envelope.
-    assert constant.outcome == "vehicle_lost" and "envelope" in constant.lost_reason
+    # One robust H2 gain (healthy-mode weights, see designs.yaml) holds the attitude but not the lift under each loss
+    # of effectiveness: measured vz RMS 0.878 m/s against 0.151 for both switched rules (7.27)/(7.28).
+    switched = max(minimum.velocity_error["vz"].rms, relaxed.velocity_error["vz"].rms)
+    assert constant.outcome == "completed" and constant.velocity_error["vz"].rms > 4.0 * switched
 
 
 def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):

@@ -26,6 +26,7 @@ from quad_msgs_py import topics
 from quad_msgs_py.bag import jazzy_typestore
 from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.testing import isolated_graph
+from quad_msgs_py.views import views_of
 
 pytestmark = [pytest.mark.ros, pytest.mark.multiprocess]
 
@@ -95,8 +96,30 @@ def replay_into(bag: ReplayBag, rate=0.0, recorder=None, extra=None):
         return collector, result, others
 
 
+VIEWS = {t.name for t in topics.VIEW_TOPICS}
+
+
+def without_views(messages):
+    """A bag's {topic: [(stamp, raw)]} without the views (derived by the recorder, never replayed)."""
+    return {t: m for t, m in messages.items() if t not in VIEWS}
+
+
+def test_the_bag_holds_every_view_of_its_sources_and_a_replay_none(bag):
+    # The recorder writes each source message's views at its stamp (quad_msgs_py.views); a
+    # replay publishes the graph's streams only, from which a recorder derives them again.
+    everything = bag_messages(bag)
+    assert VIEWS <= set(everything)
+    for view in topics.VIEW_TOPICS:
+        expected = [(stamp, data) for source_stamp, raw in everything[view.derived_from]
+                    for name, stamp, data in views_of(view.derived_from, raw) if name == view.name]
+        assert everything[view.name] == expected and len(expected) == len(everything[view.derived_from]), view.name
+    assert not VIEWS & {t.source for t in ReplayBag(bag).topics}
+    with pytest.raises(BagReplayError, match=r"\['/tf'\] are views, not replayed: replay \['/quad/ground_truth/odom'\]"):
+        ReplayBag(bag, [topics.TF.name])
+
+
 def test_replay_core_yields_the_bag_in_bag_time_order_every_time(bag):
-    reference = bag_messages(bag)
+    reference = without_views(bag_messages(bag))
     replayed = ReplayBag(bag)
     first, second = list(replayed.messages()), list(replayed.messages())
     assert first == second
@@ -133,7 +156,7 @@ def test_rate_factor_schedules_wall_time():
 def test_two_replays_record_the_same_bag_as_the_source(bag, tmp_path):
     # Determinism over ROS: each replay is re-recorded by the recorder core into a new
     # bag; per contract topic, both copies hold the source's messages, byte for byte, in order.
-    everything = bag_messages(bag)
+    everything = without_views(bag_messages(bag))
     reference = {t: m for t, m in everything.items() if t != "/rosout"}
     copies = []
     for name in ("first", "second"):

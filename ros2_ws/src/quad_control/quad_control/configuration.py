@@ -33,6 +33,7 @@ from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, M
 from quad_control.outer_loop import VelocityLoop
 from quad_control.pipeline import ControllerPipeline, PipelineTiming
 from quad_control.reference import VelocityReference
+from quad_control.synthesis.catalogue import MOTORS
 from quad_control.synthesis.cli import GAINS_DIR
 from quad_control.synthesis.design import Design
 from quad_control.synthesis.gainfile import load_gain_file
@@ -65,7 +66,7 @@ CONTROLLER_PARAMETERS = parameter_table([
     ParameterSpec("reinitialise", True, "bumpless re-initialisation (6.61) at each switch"),
     ParameterSpec("rotor_lag_compensation_s", 0.05, "chapter 6: target rotor time constant [s]; 0 = off (chapter 7 decides itself)", 0.0, 1.0),
     ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
-    ParameterSpec("lost_motor_probe_n", 0.3, "ILOM faulty mode: force [N] still commanded to the lost motor so the detector sees it return; 0 = off", 0.0, 2.0),
+    ParameterSpec("lost_motor_probe_n", 0.3, "chapter-6 faulty mode: margin [N] by which a faulty motor is commanded above what it delivers, so the detector sees it return; 0 = off", 0.0, 2.0),
     ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
     ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]; must be the rate the gain files were discretised for", 1, 10000),
     ParameterSpec("timing", PipelineTiming.LOCKSTEP.value, "lockstep: each sample waits for the decision on the previous one; realtime: never waits"),
@@ -180,13 +181,31 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
     )
 
 
-def _load(config: ControllerConfig, key: str, where: str, noun: str) -> Design:
-    path = design_path(getattr(config, key), config.gains_dir, where, key, noun)
+def _load(config: ControllerConfig, key: str, where: str, noun: str, name: str | None = None) -> Design:
+    name = getattr(config, key) if name is None else name
+    path = design_path(name, config.gains_dir, where, key, noun)
     try:
         return load_gain_file(path, config.vehicle)
     except ValueError as exc:  # GainFileError (or a decoding error): blame the parameter that named this file
         detail = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
         raise ParameterError(f"{where}: {noun} '{key}' = {getattr(config, key)!r}: {detail}") from None
+
+
+def _load_by_motor(config: ControllerConfig, key: str, where: str, noun: str) -> dict[int, Design]:
+    """The design `key` names for a fault of each motor it has a gain file for: ``<name>.yaml`` for its own
+    ``faulty_motor``, ``<name>_m<k>.yaml`` for motor k (:mod:`quad_control.synthesis.catalogue`); each loaded and re-certified."""
+    base = _load(config, key, where, noun)
+    own = int(base.model_args.get("faulty_motor", 3))
+    designs = {own: base}
+    for motor in MOTORS:
+        variant = f"{getattr(config, key)}_m{motor}"
+        if motor != own and (config.gains_dir / f"{variant}.yaml").is_file():
+            design = _load(config, key, where, noun, variant)
+            designed_for = int(design.model_args.get("faulty_motor", 3))
+            if designed_for != motor:
+                raise ParameterError(f"{where}: {noun} '{key}' = {getattr(config, key)!r}: {variant}.yaml is for faulty_motor = {designed_for}, not {motor}")
+            designs[motor] = design
+    return dict(sorted(designs.items()))
 
 
 def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME} parameters", *, noun: str = "parameter") -> FlightController:
@@ -203,15 +222,19 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
         inner_design, outer = _load(config, "inner_design", where, noun), _load(config, "outer_design", where, noun)
         rule = config.switching_rule.value if config.switching_rule else None
         ch7 = MinSwitchingOptions(rule=rule)
+        certificate = FlightController.certificate_of(inner_design)
         if inner_design.model == AUGMENTED_MODEL:
             inner = MinSwitchingInnerLoop(inner_design, config.vehicle, ch7)
         else:
-            inner = InnerLoop(inner_design, config.vehicle, config.inner_options)
+            designs = _load_by_motor(config, "inner_design", where, noun) if config.mode_source is ModeSource.FDD else {int(inner_design.model_args.get("faulty_motor", 3)): inner_design}
+            inner = InnerLoop(designs, config.vehicle, config.inner_options, motor=int(inner_design.model_args.get("faulty_motor", 3)))
+            certificate = {m: FlightController.certificate_of(d) for m, d in designs.items()}
         fallback = None
         if config.fallback_design and inner.reads_fault_mode and config.mode_source is ModeSource.FDD:
-            fallback = _load(config, "fallback_design", where, noun)
-            if fallback.model != AUGMENTED_MODEL:
-                raise ParameterError(f"{where}: {noun} 'fallback_design' = {config.fallback_design!r}: the fallback must be a chapter-7 design (model {fallback.model!r})")
+            fallback = _load_by_motor(config, "fallback_design", where, noun)
+            for design in fallback.values():
+                if design.model != AUGMENTED_MODEL:
+                    raise ParameterError(f"{where}: {noun} 'fallback_design' = {config.fallback_design!r}: the fallback must be a chapter-7 design ({design.name}: model {design.model!r})")
         period = 1.0 / config.control_rate_hz
         if abs(inner.dt - period) > 1e-12:
             raise ParameterError(
@@ -220,7 +243,7 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
             )
         return FlightController(
             VelocityLoop(outer.discrete_controllers["healthy"], config.vehicle), inner, config.reference, config.vehicle,
-            FlightController.certificate_of(inner_design), fallback, ch7, config.lost_motor_probe_n,
+            certificate, fallback, ch7, config.lost_motor_probe_n,
         )
     except ParameterError:
         raise

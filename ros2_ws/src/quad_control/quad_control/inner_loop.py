@@ -57,12 +57,15 @@ from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
+from types import MappingProxyType
 from typing import NamedTuple
 
-from quad_control.outer_loop import AttitudeSetpoint, lost_motor_yaw_rate_reference
+import numpy as np
+
+from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.switched_controller import SwitchedController
 from quad_control.synthesis.design import Design
 from quad_sim.dynamics import forces_from_speeds, speeds_from_forces
@@ -147,6 +150,8 @@ class InnerCommand(NamedTuple):
         Active controller's mode, ``"healthy"`` or ``"faulty"``.
     saturated : int
         How many of the 4 demands were clipped at a rotor force limit.
+    motor : int
+        The motor (1..4) whose faulty controller flew; 0 in healthy mode.
     """
 
     forces: tuple[float, float, float, float]
@@ -155,6 +160,7 @@ class InnerCommand(NamedTuple):
     deviation: tuple[float, float, float, float]
     mode: str
     saturated: int = 0
+    motor: int = 0
 
 
 def clip_to_limits(wanted: Sequence[float], low: float, high: float) -> tuple[list[float], int]:
@@ -212,45 +218,96 @@ class RotorLagCompensator:
         """Estimated delivered forces f1..f4 [N]."""
         return forces_from_speeds(self._speeds)
 
-    def command(self, wanted: Sequence[float]) -> tuple[list[float], int]:
-        """Rotor demands [N] (clipped) for the wanted delivered forces, and how many were clipped; advances the estimate."""
+    def command(self, wanted: Sequence[float], fixed: Mapping[int, float] | None = None) -> tuple[list[float], int]:
+        """Rotor demands [N] (clipped) for the wanted delivered forces, and how many were clipped; advances the estimate.
+
+        `fixed` maps rotor indices (0..3) to demands [N] sent as they are (clipped, not
+        compensated): a faulty motor's held command; the estimate follows what was sent.
+        """
         gain, decay = self._gain, self._decay
         targets = speeds_from_forces([float(w) for w in wanted])
         out, clipped = clip_to_limits(forces_from_speeds([s + gain * (w - s) for s, w in zip(self._speeds, targets)]), self._low, self._high)
+        if fixed:
+            for i, force in fixed.items():
+                out[i] = clip(float(force), self._low, self._high)
         sent = speeds_from_forces(out)
         self._speeds = [u + (s - u) * decay for s, u in zip(self._speeds, sent)]
         return out, clipped
 
 
-def rotor_demands(compensator: RotorLagCompensator | None, wanted: Sequence[float], params: VehicleParams) -> tuple[list[float], int]:
-    """Rotor demands [N] for wanted delivered forces, through `compensator` if any, and how many were clipped."""
+def rotor_demands(compensator: RotorLagCompensator | None, wanted: Sequence[float], params: VehicleParams, fixed: Mapping[int, float] | None = None) -> tuple[list[float], int]:
+    """Rotor demands [N] for wanted delivered forces, through `compensator` if any, and how many were clipped.
+
+    `fixed` (rotor index 0..3 -> demand [N]) overrides the demands of those rotors (see :meth:`RotorLagCompensator.command`).
+    """
     if compensator is not None:
-        return compensator.command(wanted)
-    return clip_to_limits(wanted, params.min_rotor_force, params.max_rotor_force)
+        return compensator.command(wanted, fixed)
+    out, clipped = clip_to_limits(wanted, params.min_rotor_force, params.max_rotor_force)
+    if fixed:
+        for i, force in fixed.items():
+            out[i] = clip(float(force), params.min_rotor_force, params.max_rotor_force)
+    return out, clipped
+
+
+def opposite(motor: int) -> int:
+    """The motor (1..4) on the same arm axis as `motor` (M1-M3, M2-M4)."""
+    return (motor + 1) % 4 + 1
+
+
+def spin_rate_reference(u_z: float, params: VehicleParams, motor: int, pair_force: float = 0.0) -> float:
+    """r_ref [rad/s]: the steady spin at which the two carrying rotors lift ``m g + u_z - pair_force`` (seed 6.3.1, Case B).
+
+    `motor` (1..4) is the faulty motor; `pair_force` [N] is what it and its opposite
+    deliver together (0 with a lost motor: the seed's ``-(m g + u_z) d / k_r``). The yaw
+    torque ``d (f1 - f2 + f3 - f4)`` of the trim :meth:`InnerLoop.trim` is balanced by the
+    rotational drag ``k_r r``: r = -(m g + u_z - 2 pair_force) d / k_r with M1 or M3
+    faulty, the opposite sign with M2 or M4.
+    """
+    if motor not in (1, 2, 3, 4):
+        raise ValueError(f"motor = {motor!r}: expected 1..4")
+    sign = -1.0 if motor in (1, 3) else 1.0
+    return sign * (params.weight + u_z - 2.0 * pair_force) * params.yaw_moment_coefficient / params.rotational_drag
+
+
+def _faulty_key(motor: int) -> str:
+    """The switched controller's mode name of the faulty controller for `motor`."""
+    return f"{FAULTY}_m{motor}"
 
 
 class InnerLoop:
-    """Inner switched attitude loop of one chapter-6 problem (seed Figs. 6.4, 6.6).
+    """Inner switched attitude loop of one chapter-6 problem (seed Figs. 6.4, 6.6), for a fault of any motor it has gains for.
+
+    The healthy controller is shared by every motor's design (the catalogue's per-motor
+    chapter-6 files keep it, :mod:`quad_control.synthesis.catalogue`); the faulty mode
+    flies the faulty controller of the motor the detector isolates, about the trim of
+    :meth:`trim` built from the force that motor is estimated to deliver.
 
     Parameters
     ----------
-    design : Design
+    design : Design or mapping of int to Design
         ``ch6_iloc_inner`` or ``ch6_ilom_inner`` gain file contents with discrete
-        controllers for ``"healthy"`` and ``"faulty"`` (error (3) -> delta_f (4) [N]).
+        controllers for ``"healthy"`` and ``"faulty"`` (error (3) -> delta_f (4) [N]);
+        or such designs by faulty motor (1..4), e.g.
+        :func:`~quad_control.synthesis.catalogue.designs_by_motor`.
     params : VehicleParams
         Vehicle (m g, d, k_r, rotor lag and limits).
     options : InnerLoopOptions
         Re-initialisation and compensation settings.
     initial_forces : sequence of 4 float, optional
         Delivered rotor forces at the start [N]; hover m g / 4 by default.
+    motor : int, optional
+        The motor the faulty mode assumes until told otherwise (default: the single
+        design's, or motor 3 if given, else the lowest one given).
 
     Attributes
     ----------
     problem : Problem
+    motors : tuple of int
+        Motors with a faulty controller, ascending.
     faulty_motor : int
-        The motor (1..4) the faulty-mode controller assumes stuck or lost.
+        The motor (1..4) the faulty-mode controller assumes stuck or lost (the last one flown).
     controller : SwitchedController
-        The two discrete controllers and their (re-initialised) state.
+        The controllers and their (re-initialised) state; modes ``healthy`` and ``faulty_m<k>``.
     dt : float
         Control period [s] (the controllers' sample time).
     """
@@ -260,22 +317,34 @@ class InnerLoop:
 
     def __init__(
         self,
-        design: Design,
+        design: Design | Mapping[int, Design],
         params: VehicleParams,
         options: InnerLoopOptions = InnerLoopOptions(),
         initial_forces: Sequence[float] | None = None,
+        motor: int | None = None,
     ) -> None:
-        self.problem = Problem.of_design(design)
-        if set(design.discrete_controllers) != set(MODES):
-            raise ValueError(f"design {design.name}: expected discrete controllers for {list(MODES)}, got {list(design.discrete_controllers)}")
-        self.faulty_motor = int(design.model_args.get("faulty_motor", 3))
-        if self.faulty_motor not in (1, 2, 3, 4):
-            raise ValueError(f"design {design.name}: faulty_motor = {self.faulty_motor!r}, expected 1..4")
+        designs = _by_motor(design)
+        problems = {Problem.of_design(d) for d in designs.values()}
+        if len(problems) != 1:
+            raise ValueError(f"InnerLoop: designs {[d.name for d in designs.values()]} solve different problems {sorted(p.value for p in problems)}")
+        self.problem = problems.pop()
+        self.motors = tuple(sorted(designs))
+        self.designs = MappingProxyType(designs)
+        self.faulty_motor = motor if motor is not None else (3 if 3 in designs else self.motors[0])
+        if self.faulty_motor not in designs:
+            raise ValueError(f"InnerLoop: motor = {motor!r}: no design for it among motors {list(self.motors)}")
+        healthy = designs[self.faulty_motor].discrete_controllers[HEALTHY]
+        controllers = {HEALTHY: healthy}
+        for m, d in designs.items():
+            other = d.discrete_controllers[HEALTHY]
+            if not all(np.array_equal(getattr(other, x), getattr(healthy, x)) for x in ("a", "b", "c", "d")) or other.dt != healthy.dt:
+                raise ValueError(f"design {d.name}: its healthy controller differs from {designs[self.faulty_motor].name}'s; the per-motor designs must share one healthy controller")
+            controllers[_faulty_key(m)] = d.discrete_controllers[FAULTY]
         self.params = params
         self.options = options
-        self.controller = SwitchedController(dict(design.discrete_controllers), HEALTHY, reinitialise=options.reinitialise)
-        if self.controller.controllers[HEALTHY].shape != (4, 3):
-            raise ValueError(f"design {design.name}: expected controllers with 3 inputs and 4 outputs, got shape {self.controller.controllers[HEALTHY].shape}")
+        self.controller = SwitchedController(controllers, HEALTHY, reinitialise=options.reinitialise)
+        if healthy.shape != (4, 3):
+            raise ValueError(f"design {designs[self.faulty_motor].name}: expected controllers with 3 inputs and 4 outputs, got shape {healthy.shape}")
         self.dt = float(self.controller.dt)
         forces = [params.hover_force] * 4 if initial_forces is None else [float(f) for f in initial_forces]
         lag = options.rotor_lag_compensation_s
@@ -283,33 +352,55 @@ class InnerLoop:
         tc = options.yaw_rate_reference_time_constant_s
         self._r_ref_gain = 1.0 if tc is None else 1.0 - math.exp(-self.dt / tc)
         self._r_ref = 0.0
-        lost = self.faulty_motor - 1
-        self._off = (lost, (lost + 2) % 4)  # a lost motor and its opposite (ILOM faulty trim)
 
     @property
     def mode(self) -> str:
-        """Mode of the active controller."""
-        return self.controller.mode
+        """Mode of the active controller, ``"healthy"`` or ``"faulty"``."""
+        return HEALTHY if self.controller.mode == HEALTHY else FAULTY
 
     @property
     def delivered_estimate(self) -> list[float] | None:
         """The compensator's estimate of the delivered rotor forces [N] (None without compensation)."""
         return None if self._compensator is None else list(self._compensator.estimate)
 
-    def trim(self, mode: str, thrust: float) -> tuple[float, float, float, float]:
+    def assumed_delivery(self, thrust: float) -> float:
+        """What the design assumes a faulty motor delivers [N] when no estimate is given: 0 (ILOM, lost) or ``u_f / 4`` (ILOC, stuck at its trim)."""
+        return 0.0 if self.problem is Problem.ILOM else 0.25 * thrust
+
+    def trim(self, mode: str, thrust: float, motor: int | None = None, delivered: Mapping[int, float] | None = None) -> tuple[float, float, float, float]:
         """Rotor forces [N] about which mode `mode` adds delta_f, for total thrust `thrust` = u_f [N].
 
-        ``u_f / 4`` each, except ILOM's faulty mode: ``u_f / 2`` on the two rotors
-        that carry the vehicle, 0 on the lost motor and its opposite (the spinning
-        trim the faulty controller was designed about, seed 6.2.2).
+        ``u_f / 4`` each in healthy mode. In faulty mode, with `motor` (default
+        :attr:`faulty_motor`) delivering F [N] (`delivered`, else :meth:`assumed_delivery`):
+        F on it and on its opposite (whose pitch or roll torque balances it; the opposite's own
+        estimate if it is faulty too) and the rest shared by the other pair, which carries the
+        vehicle. F = 0 is the seed's ILOM spinning trim (6.2.2: the lost motor and its opposite
+        off, ``u_f / 2`` each on the pair); F = ``u_f / 4`` its ILOC trim (6.2.1, every rotor at
+        ``u_f / 4``). The two forces are clipped so that the pair never goes negative.
         """
-        if mode == FAULTY and self.problem is Problem.ILOM:
-            half = 0.5 * thrust
-            return tuple(0.0 if i in self._off else half for i in range(4))
-        quarter = 0.25 * thrust
-        return (quarter, quarter, quarter, quarter)
+        if mode == HEALTHY:
+            quarter = 0.25 * thrust
+            return (quarter, quarter, quarter, quarter)
+        m = self.faulty_motor if motor is None else motor
+        o = opposite(m)
+        given = delivered or {}
+        f_m = max(0.0, float(given.get(m, self.assumed_delivery(thrust))))
+        f_o = max(0.0, float(given.get(o, f_m)))
+        if f_m + f_o > thrust:
+            scale = max(thrust, 0.0) / (f_m + f_o)
+            f_m, f_o = f_m * scale, f_o * scale
+        pair = 0.5 * (thrust - f_m - f_o)
+        return tuple(f_m if i == m - 1 else f_o if i == o - 1 else pair for i in range(4))
 
-    def step(self, setpoint: AttitudeSetpoint, measured: Sequence[float], mode: str) -> InnerCommand:
+    def step(
+        self,
+        setpoint: AttitudeSetpoint,
+        measured: Sequence[float],
+        mode: str,
+        motor: int | None = None,
+        delivered: Mapping[int, float] | None = None,
+        held: Mapping[int, float] | None = None,
+    ) -> InnerCommand:
         """One control period.
 
         Parameters
@@ -317,9 +408,16 @@ class InnerLoop:
         setpoint : AttitudeSetpoint
             The outer loop's latest ``phi_d``, ``theta_d``, ``u_f`` and virtual input.
         measured : sequence of 12 float
-            Measured state, DESIGN.md order (phi, theta, psi [rad]; r [rad/s] at index 5).
+            Measured 12-state in the order of :mod:`quad_sim.dynamics` (phi, theta, psi [rad]; r [rad/s] at index 5).
         mode : str
             Mode the fault detection reports for this sample, ``"healthy"`` or ``"faulty"``.
+        motor : int, optional
+            Faulty mode: the motor (1..4) to fly the faulty controller of (default :attr:`faulty_motor`).
+        delivered : mapping of int to float, optional
+            Faulty mode: estimated force [N] each faulty motor delivers (see :meth:`trim`).
+        held : mapping of int to float, optional
+            Faulty mode: demand [N] sent to each faulty motor as it is (it does not follow its
+            command; what it is sent is for the detector to see its return).
 
         Returns
         -------
@@ -327,19 +425,46 @@ class InnerLoop:
         """
         if mode not in MODES:
             raise ValueError(f"InnerLoop.step: mode {mode!r}, expected one of {list(MODES)}")
+        if mode == FAULTY:
+            motor = self.faulty_motor if motor is None else motor
+            if motor not in self.designs:
+                raise ValueError(f"InnerLoop.step: no faulty controller for motor {motor!r}; motors {list(self.motors)}")
+            self.faulty_motor = motor
         phi, theta, psi, r = float(measured[0]), float(measured[1]), float(measured[2]), float(measured[5])
+        trim = self.trim(mode, setpoint.thrust, motor, delivered)
         if self.problem is Problem.ILOC:
             third_ref = self.options.heading if mode == HEALTHY else psi
             third_err = math.remainder(third_ref - psi, 2.0 * math.pi)
         else:
-            raw = 0.0 if mode == HEALTHY else lost_motor_yaw_rate_reference(setpoint.virtual_input[2], self.params, self.faulty_motor)
+            raw = 0.0
+            if mode == FAULTY:
+                raw = spin_rate_reference(setpoint.virtual_input[2], self.params, motor, trim[motor - 1] + trim[opposite(motor) - 1])
             self._r_ref += self._r_ref_gain * (raw - self._r_ref)
             third_ref = self._r_ref
             third_err = third_ref - r
         error = (setpoint.roll - phi, setpoint.pitch - theta, third_err)
-        if mode != self.controller.mode:
-            self.controller.switch(mode, error)
+        key = HEALTHY if mode == HEALTHY else _faulty_key(motor)
+        if key != self.controller.mode:
+            self.controller.switch(key, error)
         deviation = self.controller.step(error).tolist()
-        wanted = [b + d for b, d in zip(self.trim(mode, setpoint.thrust), deviation)]
-        forces, clipped = rotor_demands(self._compensator, wanted, self.params)
-        return InnerCommand(tuple(forces), (setpoint.roll, setpoint.pitch, third_ref), error, tuple(deviation), mode, clipped)
+        wanted = [b + d for b, d in zip(trim, deviation)]
+        fixed = {m - 1: f for m, f in held.items()} if (held and mode == FAULTY) else None
+        forces, clipped = rotor_demands(self._compensator, wanted, self.params, fixed)
+        return InnerCommand(tuple(forces), (setpoint.roll, setpoint.pitch, third_ref), error, tuple(deviation), mode, clipped, motor if mode == FAULTY else 0)
+
+
+def _by_motor(design: Design | Mapping[int, Design]) -> dict[int, Design]:
+    """Designs by the motor (1..4) their faulty mode is for; one design is keyed by its own ``faulty_motor``."""
+    designs = {int(design.model_args.get("faulty_motor", 3)): design} if isinstance(design, Design) else dict(design)
+    if not designs:
+        raise ValueError("InnerLoop: no design")
+    for m, d in designs.items():
+        if m not in (1, 2, 3, 4):
+            raise ValueError(f"design {d.name}: faulty_motor = {m!r}, expected 1..4")
+        Problem.of_design(d)  # refuses a design that is no chapter-6 inner loop, before its controllers are looked at
+        own = int(d.model_args.get("faulty_motor", 3))
+        if own != m:
+            raise ValueError(f"design {d.name} is for a fault of motor {own}, given as the design for motor {m}")
+        if set(d.discrete_controllers) != set(MODES):
+            raise ValueError(f"design {d.name}: expected discrete controllers for {list(MODES)}, got {list(d.discrete_controllers)}")
+    return designs

@@ -49,27 +49,29 @@ when it lowers the worst frozen-loop radius (the slowest mode then decays faster
 Measured on the committed files (``test/test_flight_ch7.py``): the switched H-inf
 gains tolerate the 0.2 s lag (worst radius 0.9991) but decay faster compensated
 (0.9904); the switched H2 gains need it (1.0042 without); the constant robust H2
-gain is unstable on both vertices without it and still on the degraded one at
-0.05 s (radius 1.0089; 0.02 s would be stable). So every committed design is
-compensated. The flights agree: uncompensated, the barely damped H-inf loops keep
-the rotors dithering, and a rotor whose speed lags (f = s^2, seed 4.2) delivers the
-square of its mean speed, less than its mean demand: ~0.15-0.2 N of lift lost and
-0.47 m/s of heave error at the end of a level, against 0.16 m/s compensated. (On a
-first-order force lag the compensator's gain of ~3.9 had instead amplified the
-seed's sensor noise into the rotor limits until the relaxed H-inf loop was lost.)
+gain is unstable on both vertices without it (1.0068) and stable at 0.05 s (0.9906).
+So every committed design is compensated. The flights agree: uncompensated, the
+barely damped H-inf loops keep the rotors dithering, and a rotor whose speed lags (f
+= s^2, seed 4.2) delivers the square of its mean speed, less than its mean demand:
+~0.15-0.2 N of lift lost and 0.47 m/s of heave error at the end of a level, against
+0.16 m/s compensated. (On a first-order force lag the compensator's gain of ~3.9 had
+instead amplified the seed's sensor noise into the rotor limits until the relaxed
+H-inf loop was lost.)
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
 
+from quad_control import kernels
 from quad_control.inner_loop import COMMON, RotorLagCompensator, rotor_demands
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.synthesis.design import Design, DesignKind
@@ -224,6 +226,22 @@ def frozen_loop_radius(gain: np.ndarray, vertex: LinearModel, params: VehiclePar
     return float(np.abs(np.linalg.eigvals(loop)).max())
 
 
+@functools.lru_cache(maxsize=256)
+def _auto_compensation(gains: tuple[bytes, ...], model: str, model_args: tuple[tuple[str, Any], ...], params: VehicleParams, dt: float) -> float | None:
+    """:data:`AUTO`: :data:`AUTO_COMPENSATION_S` if it lowers the worst frozen-loop radius of these gains on the model's vertices, else None.
+
+    Keyed on the gains' bytes (each (4, 9) float64), the model, its arguments and the period:
+    the eigenvalue problems are solved once per process for each design flown.
+    """
+    vertices = build_model(model, params, **dict(model_args)).models
+    ks = [np.frombuffer(k, dtype=float).reshape(4, STATE_SIZE) for k in gains]
+
+    def worst(compensation: float | None) -> float:
+        return max(frozen_loop_radius(k, v, params, dt, compensation) for k in ks for v in vertices)
+
+    return AUTO_COMPENSATION_S if worst(AUTO_COMPENSATION_S) < worst(None) else None
+
+
 def design_rule(design: Design) -> SwitchingRule:
     """The switching rule a chapter-7 state-feedback design was solved for (see :class:`MinSwitchingOptions`)."""
     if design.kind is DesignKind.STATE_FEEDBACK:
@@ -324,16 +342,26 @@ class MinSwitchingInnerLoop:
         self.switches = 0
         lag = options.rotor_lag_compensation_s
         if lag == AUTO:
-            vertices = build_model(design.model, params, **dict(design.model_args)).models
-
-            def worst(compensation: float | None) -> float:
-                return max(frozen_loop_radius(k, v, params, self.dt, compensation) for k in self.gains for v in vertices)
-
-            lag = AUTO_COMPENSATION_S if worst(AUTO_COMPENSATION_S) < worst(None) else None
+            key = (tuple(k.tobytes() for k in self.gains), design.model, tuple(sorted(design.model_args.items())), params, self.dt)
+            try:
+                lag = _auto_compensation(*key)
+            except TypeError:  # an unhashable model argument: decide without the cache
+                lag = _auto_compensation.__wrapped__(*key)
         #: Target rotor time constant [s] in use (None: uncompensated).
         self.rotor_lag_compensation_s = lag
         forces = [params.hover_force] * 4 if initial_forces is None else [float(f) for f in initial_forces]
         self._compensator = None if lag is None else RotorLagCompensator(params, lag, self.dt, forces)
+        self._compiled = self._kernel_arguments() if kernels.ENABLED else None
+
+    def _kernel_arguments(self) -> tuple | None:
+        """Gains, Lyapunov matrices and their dgemv arguments for :func:`quad_control.kernels.min_switching_step`; None: numpy form."""
+        gains = np.array(self.gains, dtype=float)
+        lyapunov = np.array(self.lyapunov, dtype=float).reshape(-1, STATE_SIZE, STATE_SIZE)
+        gain_calls = kernels.calls_for(*self.gains)
+        lyapunov_calls = kernels.calls_for(*self.lyapunov, transposed=True) if self.lyapunov else np.zeros((0, 4), dtype=np.int64)
+        if gain_calls is None or lyapunov_calls is None:  # the stacked copies are C-ordered, as calls_for requires
+            return None
+        return gains, gain_calls, lyapunov, lyapunov_calls
 
     @property
     def mode(self) -> str | None:
@@ -345,13 +373,8 @@ class MinSwitchingInnerLoop:
         phi, theta, psi = float(measured[0]), float(measured[1]), float(measured[2])
         heading = self.options.heading
         error = (setpoint.roll - phi, setpoint.pitch - theta, math.remainder(heading - psi, 2.0 * math.pi))
-        x = np.empty(STATE_SIZE)
-        if self.options.error_coordinates:
-            x[0:3] = (-error[0], -error[1], -error[2])
-        else:
-            x[0:3] = (phi, theta, psi)
-        x[3:6] = (float(measured[3]), float(measured[4]), float(measured[5]))
-        x[6:9] = self.integrals
+        angles = (-error[0], -error[1], -error[2]) if self.options.error_coordinates else (phi, theta, psi)
+        x = np.array([*angles, float(measured[3]), float(measured[4]), float(measured[5]), *self.integrals.tolist()])
         return x, error
 
     def select(self, x: np.ndarray) -> tuple[int, tuple[float, ...]]:
@@ -387,12 +410,19 @@ class MinSwitchingInnerLoop:
         if len(measured) != 12:
             raise ValueError(f"MinSwitchingInnerLoop.step: expected a 12-entry measured state, got {len(measured)}")
         x, error = self.augmented_state(setpoint, measured)
-        index, values = self.select(x)
+        if self._compiled is None:
+            index, values = self.select(x)
+            deviation = (self.gains[index] @ x).tolist()
+            self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
+        else:
+            lyapunov, index, deviation, self.integrals = kernels.min_switching_step(
+                *self._compiled, self.integrals, x, error, self.dt,
+                -1 if self.active is None else self.active, self.rule is SwitchingRule.RELAXED, self.mu,
+            )
+            values, deviation = tuple(lyapunov.tolist()), deviation.tolist()
         if self.active is not None and index != self.active:
             self.switches += 1
         self.active = index
-        deviation = (self.gains[index] @ x).tolist()
-        self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
         quarter = 0.25 * setpoint.thrust
         wanted = [quarter + d for d in deviation]
         forces, clipped = rotor_demands(self._compensator, wanted, self.params)

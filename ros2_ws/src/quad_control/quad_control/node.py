@@ -39,7 +39,7 @@ from sensor_msgs.msg import JointState
 from quad_control.configuration import CONTROLLER_PARAMETERS, NODE_NAME, build_controller_pipeline, controller_config_from_parameters
 from quad_control.pipeline import NS_PER_S, Answer
 from quad_msgs_py import intra_process, topics
-from quad_msgs_py.cdr import decode_decision, decode_odometry, encode_joint_state, encode_rotor_forces
+from quad_msgs_py.cdr import decode_decision_residuals, decode_odometry, encode_joint_state, encode_rotor_forces
 from quad_msgs_py.conversions import MessageError, status_message
 from quad_msgs_py.graph_guard import trusted_publishers
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
@@ -114,11 +114,11 @@ class ControllerNode(Node):
         if self._unknown_input():
             return
         try:
-            stamp, faulty = decode_decision(raw)
+            stamp, faulty, residuals = decode_decision_residuals(raw)
         except MessageError as exc:
             self.get_logger().warn(f"ignored decision: {exc}", throttle_duration_sec=1.0)
             return
-        self._send(self.pipeline.add_decision(stamp, faulty))
+        self._send(self.pipeline.add_decision(stamp, faulty, residuals))
 
     def _watch(self) -> None:
         """Release the readings held at the start once the gate opens; notice the detector's departure."""
@@ -145,22 +145,22 @@ class ControllerNode(Node):
                 self._pub_state.publish(encode_joint_state(stamp, CONTROL_STATE_FIELDS, position=out.state, frame=WORLD_FRAME))
             if out.switched:
                 self.switch_log.append((stamp, out.mode))
-                self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: switched to the {out.mode} controller")
+                which = f" of motor {out.motor} ({self.core.design_name})" if out.motor else ""
+                self.get_logger().info(f"t = {stamp / NS_PER_S:.3f} s: switched to the {out.mode} controller{which}")
             for violation in out.violations:
                 self.get_logger().warn(f"switching certificate violated: {violation.message}")
                 self._publish_status(stamp, DiagnosticStatus.WARN, violation.message)
+            for verdict in out.unrecoverable:
+                text = f"UNRECOVERABLE: {verdict.describe()}"
+                self.get_logger().error(text)
+                self._publish_status(stamp, DiagnosticStatus.ERROR, text)
             if stamp % NS_PER_S == 0:
                 warn = self.core.supervisor.violations or self.core.fallback_at is not None
-                self._publish_status(stamp, DiagnosticStatus.WARN if warn else DiagnosticStatus.OK, "running")
+                level = DiagnosticStatus.ERROR if self.core.verdicts else DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+                self._publish_status(stamp, level, "running")
 
     def _publish_status(self, stamp: int, level, message: str) -> None:
-        core = self.core
-        values = {
-            "mode": core.inner.mode or "", "inner_design": core.design_name, "yaw_reference": core.yaw_reference,
-            "switches": core.switches, "violations": len(core.supervisor.violations), "samples": core.steps,
-            "fallback": "" if core.fallback_at is None else f"t = {core.fallback_at:.3f} s: {core.fallback_reason}",
-        }
-        self._pub_diag.publish(status_message(NODE_NAME, level, message, values, stamp))
+        self._pub_diag.publish(status_message(NODE_NAME, level, message, self.core.status(), stamp))
 
 
 #: The node class, for :mod:`quad_bringup.in_process`.

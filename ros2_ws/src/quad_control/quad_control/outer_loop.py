@@ -10,6 +10,10 @@ integration) so the loop does not wind up during a fault.
 With a lost motor the heave is controlled through the yaw rate: the inner loop
 tracks r_ref = -(m g + u_z) d / k_r (6.3.1, Case B) — the spin rate at which the
 remaining pair carries m g + u_z.
+
+:meth:`VelocityLoop.step` is written with numpy (:meth:`~VelocityLoop._step_numpy`) and
+runs compiled (:func:`quad_control.kernels.velocity_step`, the same numbers bit for bit)
+whenever the kernels are on.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from quad_control import kernels
 from quad_control.synthesis.design import StateSpace
 from quad_sim.kinematics import attitude_from_virtual_input, clip
 from quad_sim.params import VehicleParams
@@ -82,9 +87,25 @@ class VelocityLoop:
         self.state = np.zeros(pi.order)
         # The lift can never exceed what four saturated rotors give, nor drop below zero.
         self._uz_range = (-params.weight + 1e-3, 4.0 * params.max_rotor_force - params.weight)
+        calls = kernels.calls_for(pi.a, pi.b, pi.c, pi.d) if kernels.ENABLED else None
+        self._compiled = None if calls is None else (pi.a, pi.b, pi.c, pi.d, calls)
+        self._limits = (params.weight, self.max_tilt, *self._uz_range)
 
     def step(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:
         """One sample: world velocity reference and measurement [m/s], current yaw [rad]."""
+        if self._compiled is not None:
+            values, saturated, state = kernels.velocity_step(
+                *self._compiled, self.state, np.ascontiguousarray(v_ref, dtype=float), np.ascontiguousarray(v_measured, dtype=float),
+                float(psi), self._limits,
+            )
+            if state.size == self.state.size:  # else u_z + m g <= 0: the numpy form raises
+                self.state = state
+                phi, theta, thrust, u_x, u_y, u_z = values
+                return AttitudeSetpoint(phi, theta, thrust, (u_x, u_y, u_z), saturated)
+        return self._step_numpy(v_ref, v_measured, psi)
+
+    def _step_numpy(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:
+        """:meth:`step` readably."""
         pi = self.pi
         e = np.asarray(v_ref, dtype=float) - np.asarray(v_measured, dtype=float)
         u_x, u_y, u_wanted = (pi.c @ self.state + pi.d @ e).tolist()

@@ -99,8 +99,8 @@ class ControllerPipeline:
         self._reads = reads_decisions
         self._timeout = detector_timeout_samples
         self._samples: dict[int, Sequence[float]] = {}
-        self._decisions: dict[int, tuple[int, ...]] = {}
-        self._held: tuple[int, ...] = ()  # realtime: the newest decision received, and its stamp
+        self._decisions: dict[int, tuple[tuple[int, ...], tuple[float, ...] | None]] = {}
+        self._held: tuple[tuple[int, ...], tuple[float, ...] | None] = ((), None)  # realtime: the newest decision received, and its stamp
         self._held_ns = -1
         self._missed = 0  # realtime: samples in a row answered without their decision
         self._gone = ""  # why the detector is gone, once it is
@@ -125,14 +125,15 @@ class ControllerPipeline:
             del self._samples[min(self._samples)]
         return self._drain()
 
-    def add_decision(self, stamp_ns: int, faulty_motors: tuple[int, ...]) -> list[Answer]:
-        """Take the detector's decision on the sample stamped `stamp_ns` [ns] (motors 1..4 declared faulty)."""
+    def add_decision(self, stamp_ns: int, faulty_motors: tuple[int, ...], residuals: tuple[float, ...] | None = None) -> list[Answer]:
+        """Take the detector's decision on the sample stamped `stamp_ns` [ns] (motors 1..4 declared faulty, and its residuals d_1..d_4 [N])."""
         if self.reads_decisions:
-            self._decisions[stamp_ns] = faulty_motors
+            decision = (faulty_motors, residuals)
+            self._decisions[stamp_ns] = decision
             if len(self._decisions) > MAX_PENDING:
                 del self._decisions[min(self._decisions)]
             if stamp_ns > self._held_ns:
-                self._held, self._held_ns = faulty_motors, stamp_ns
+                self._held, self._held_ns = decision, stamp_ns
         return self._drain()
 
     def detector_gone(self, reason: str) -> list[Answer]:
@@ -149,35 +150,35 @@ class ControllerPipeline:
         while self._samples:
             stamp = min(self._samples)
             fallback = ""
-            faulty: tuple[int, ...] = ()
+            decision: tuple[tuple[int, ...], tuple[float, ...] | None] = ((), None)
             if self.reads_decisions:
-                faulty_or_none = self._decision_for(stamp)
-                if faulty_or_none is None:
+                decision_or_none = self._decision_for(stamp)
+                if decision_or_none is None:
                     reason = self._gone or self._realtime_timeout()
                     if not (reason and self.controller.fall_back(stamp / NS_PER_S, reason)):
                         if self.timing is PipelineTiming.LOCKSTEP:
                             return answers
-                        faulty_or_none = self._held
+                        decision_or_none = self._held
                     else:
                         fallback = reason
-                faulty = faulty_or_none or ()
-            answers.append(Answer(stamp, self.controller.step(stamp / NS_PER_S, self._samples.pop(stamp), faulty), fallback))
+                decision = decision_or_none or ((), None)
+            answers.append(Answer(stamp, self.controller.step(stamp / NS_PER_S, self._samples.pop(stamp), *decision), fallback))
         return answers
 
-    def _decision_for(self, stamp: int) -> tuple[int, ...] | None:
-        """The decision on the sample before `stamp` (popped, older ones dropped); () before the first answer; None while missing."""
+    def _decision_for(self, stamp: int) -> tuple[tuple[int, ...], tuple[float, ...] | None] | None:
+        """The decision (faulty motors, residuals) on the sample before `stamp` (popped, older ones dropped); healthy before the first answer; None while missing."""
         if self.controller.steps == 0:
-            return ()
+            return ((), None)
         previous = stamp - self.period_ns
         decisions = self._decisions
         if previous not in decisions:
             return None
-        faulty = decisions.pop(previous)
+        decision = decisions.pop(previous)
         if decisions:
             for old in [s for s in decisions if s < previous]:
                 del decisions[old]
         self._missed = 0
-        return faulty
+        return decision
 
     def _realtime_timeout(self) -> str:
         """Realtime: count a sample without its decision; the reason to fall back once too many came in a row."""

@@ -10,6 +10,11 @@ Remark 4: the controllers share one state) or re-initialises it by eq. (6.61)::
 so the control output does not jump (C_j^+ is the Moore-Penrose inverse; the
 seed's right inverse C'(CC')^-1 when C_j has full row rank). Remark 6: the
 re-initialisation improves the transient but voids the dwell-time guarantee.
+
+:meth:`SwitchedController.step` runs per sample: written here with numpy
+(:meth:`~SwitchedController._step_numpy`), it runs compiled
+(:func:`quad_control.kernels.state_space_step`, the same numbers bit for bit) whenever
+the kernels are on and numpy would multiply every mode's matrices through BLAS.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from quad_control import kernels
 from quad_control.synthesis.design import StateSpace
 
 
@@ -53,6 +59,13 @@ class SwitchedController:
         self.reinitialise = reinitialise
         self.dt = steps.pop()
         self._pinv = {m: np.linalg.pinv(c.c) for m, c in self.controllers.items()}
+        # Per mode: (A, B, C, D, their dgemv arguments) for the kernel; None runs the numpy form.
+        self._compiled = None
+        if kernels.ENABLED:
+            calls = {m: kernels.calls_for(c.a, c.b, c.c, c.d) for m, c in self.controllers.items()}
+            if all(call is not None for call in calls.values()):
+                self._compiled = {m: (c.a, c.b, c.c, c.d, calls[m]) for m, c in self.controllers.items()}
+                self._scratch = np.empty(max(c.shape[0] + 2 * c.order for c in self.controllers.values()))
         self.mode = mode
         self.state = np.zeros(self.controllers[mode].order)
         self.switches = 0
@@ -63,11 +76,17 @@ class SwitchedController:
         return k.c @ self.state + k.d @ np.asarray(error, dtype=float)
 
     def step(self, error: Sequence[float]) -> np.ndarray:
-        """Output for this sample's error e, then advance the state one sample."""
-        e = np.asarray(error, dtype=float)
+        """Output for this sample's error e, then advance the state one sample (:attr:`state`, in place)."""
+        e = np.ascontiguousarray(error, dtype=float)
+        if self._compiled is None:
+            return self._step_numpy(e)
+        return kernels.state_space_step(*self._compiled[self.mode], self.state, e, self._scratch)
+
+    def _step_numpy(self, e: np.ndarray) -> np.ndarray:
+        """:meth:`step` readably: ``u = C x + D e``, ``x = A x + B e``."""
         k = self.controllers[self.mode]
         u = k.c @ self.state + k.d @ e
-        self.state = k.a @ self.state + k.b @ e
+        self.state[:] = k.a @ self.state + k.b @ e
         return u
 
     def switch(self, mode: str, error: Sequence[float]) -> None:

@@ -41,6 +41,8 @@ class ViolationKind(Enum):
     DWELL_TIME = "dwell_time"
     AVERAGE_DWELL_TIME = "average_dwell_time"
     DETECTION_DELAY = "detection_delay"
+    #: A switch no certificate covers: from one motor's faulty controller straight to another's.
+    UNCERTIFIED_TRANSITION = "uncertified_transition"
 
 
 @dataclass(frozen=True)
@@ -190,6 +192,60 @@ class SwitchingSupervisor:
         count, span = k - start + 1, t_s - times[start]
         allowed = n0 + span / t_a
         return (SwitchingViolation(ViolationKind.AVERAGE_DWELL_TIME, t_s, float(count), allowed, f"t = {t_s:.3f} s: {count} switches in [{times[start]:.3f}, {t_s:.3f}] s; (6.64) allows N_0 + span / T_a* = {allowed:.3g} (T_a* = {t_a:.4g} s)"),)
+
+
+class MotorPairSupervisor:
+    """Online check of a chapter-6 loop with a faulty controller per motor.
+
+    Each per-motor design certifies its own pair (healthy, faulty for motor m)
+    (:mod:`quad_control.synthesis.catalogue`): a switch into or out of motor m's faulty
+    mode is checked against m's certificate, with m's earlier switches. A switch from
+    one motor's faulty controller straight to another's (the detector moved its
+    isolation) is in no pair: it is reported as :attr:`ViolationKind.UNCERTIFIED_TRANSITION`
+    and counted in the new pair.
+
+    Parameters
+    ----------
+    certificates : mapping of int to SwitchingCertificate
+        By faulty motor (1..4).
+    motor : int
+        The pair in force at the start (its certificate is :attr:`certificate` until a fault).
+
+    Attributes
+    ----------
+    violations : list of SwitchingViolation
+        Of every pair, in time order.
+    """
+
+    def __init__(self, certificates: Mapping[int, SwitchingCertificate], motor: int) -> None:
+        if motor not in certificates:
+            raise ValueError(f"MotorPairSupervisor: motor {motor!r} has no certificate; motors {sorted(certificates)}")
+        self.pairs = {m: SwitchingSupervisor(c) for m, c in certificates.items()}
+        self.motor = motor
+        self.violations: list[SwitchingViolation] = []
+
+    @property
+    def certificate(self) -> SwitchingCertificate:
+        """The certificate of the pair in force (the last motor whose faulty mode flew)."""
+        return self.pairs[self.motor].certificate
+
+    @property
+    def switch_times(self) -> list[float]:
+        """Times [s] of every switch so far."""
+        return sorted(t for s in self.pairs.values() for t in s.switch_times)
+
+    def switch(self, t_s: float, motor: int, from_motor: int | None = None) -> tuple[SwitchingViolation, ...]:
+        """A switch at `t_s` [s] into or out of `motor`'s faulty mode; `from_motor`: it left that motor's faulty mode straight for `motor`'s."""
+        found: tuple[SwitchingViolation, ...] = ()
+        if from_motor is not None and from_motor != motor:
+            found = (SwitchingViolation(
+                ViolationKind.UNCERTIFIED_TRANSITION, t_s, float(from_motor), float(motor),
+                f"t = {t_s:.3f} s: switched from the faulty controller of motor {from_motor} straight to motor {motor}'s; no certificate covers it",
+            ),)
+        self.motor = motor
+        found += self.pairs[motor].switch(t_s)
+        self.violations.extend(found)
+        return found
 
 
 def mode_mismatches(t: Sequence[float], plant_mode: Sequence[int], controller_mode: Sequence[int]) -> tuple[tuple[float, float], ...]:

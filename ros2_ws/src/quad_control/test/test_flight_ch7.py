@@ -95,10 +95,9 @@ def test_rotor_lag_decides_which_designs_need_compensation(designs, vertices):
     for name in H2:  # unstable on the 0.2 s rotors (1.0042), stable once compensated to 0.05 s (0.9968)
         assert max(radii(designs[name], vertices, None)) > 1.003 and max(radii(designs[name], vertices, tau_c)) < 0.998
     healthy, degraded = radii(designs[CONSTANT], vertices, None)[:2]
-    assert healthy > 1.01 and degraded > 1.02  # constant robust H2: 1.016, 1.024
-    healthy, degraded = radii(designs[CONSTANT], vertices, tau_c)[:2]
-    assert healthy < 1.0 < 1.005 < degraded  # still unstable on the degraded vertex at 0.05 s (1.0089)
-    assert max(radii(designs[CONSTANT], vertices, 0.02)) < 0.99  # a harder inversion would do (0.982)
+    assert healthy > 1.005 and degraded > 1.005  # constant robust H2 (healthy-mode weights): 1.0061, 1.0068
+    assert max(radii(designs[CONSTANT], vertices, tau_c)) < 0.995  # stable on both vertices once compensated (0.9906)
+    assert max(radii(designs[CONSTANT], vertices, 0.02)) < max(radii(designs[CONSTANT], vertices, tau_c)) - 0.005  # 0.979
     chosen = {name: MinSwitchingInnerLoop(designs[name], P).rotor_lag_compensation_s for name in SWITCHED + (CONSTANT,)}
     assert chosen == {n: tau_c for n in SWITCHED + (CONSTANT,)}  # "auto": compensation lowers every worst radius
 
@@ -329,17 +328,35 @@ def test_relaxed_rule_switches_far_less(flights):
     assert switches["hinf_relaxed"] > 0 and switches["h2_relaxed"] > 0  # the relaxed rule does switch
 
 
-def test_constant_robust_h2_baseline_is_lost(flights):
+def test_constant_robust_h2_baseline_holds_attitude_but_loses_lift(flights):
+    """The seed's conservative baseline (7.6): one robust H2 gain for the whole LOE polytope.
+
+    The committed gain file uses the healthy-mode H2 weights with poles inside |s| < 60 rad/s,
+    not the weights that reproduce the seed's H2 norm 2.82 (gains/REPORT.md, designs.yaml
+    say why: that gain, up to 1085 N per rad s on motor 3, turned the seed's sensor noise into
+    bang-bang on M3 and lost the vehicle 2.1 s into the flight). This one flies the whole of
+    Fig. 7.10 and holds the attitude, but under each loss of effectiveness the rotors do not
+    deliver the thrust the outer loop asks for, and heave tracking is far worse than any
+    switched design's: more degraded than the seed's "about 4 %".
+    """
     noisy, quiet, harder = flights["constant"], flights["constant_noise_free"], flights["constant_noise_free_tau_c_0.02"]
     assert np.all(noisy.controller == 1) and len(noisy.switch_indices()) == 0
-    # Under the seed's sensor noise it departs before any fault: its motor-3 gains (up to 1085 N per rad s)
-    # turn the noise into bang-bang on M3, and the vehicle spins up (|r| 6.2 rad/s in 2 s) ...
-    first = window(noisy, 0.0, 2.0)
-    assert np.mean((noisy.commands[first, 2] <= P.min_rotor_force) | (noisy.commands[first, 2] >= P.max_rotor_force)) > 0.9
-    assert np.abs(noisy.state[first, 5]).max() > 2.0 and noisy.lost_at is not None  # lost at 2.1 s
-    # ... noise-free it flies the LOE steps at 10, 25 and 32 s, then is lost after the step to the
-    # degraded vertex (40 s), on which its loop with the compensated rotor lag is unstable (radius 1.0089).
-    assert quiet.lost_at is not None and 40.0 < quiet.lost_at < 45.0  # 41.0 s
-    assert tilt_deg(quiet)[quiet.time < 40.0].max() < 3.0  # 1.3 deg
-    # A harder lag inversion (tau_c = 0.02 s, linearly stable) flies the whole noise-free scenario.
-    assert harder.lost_at is None and tilt_deg(harder).max() < 3.0 and np.all(rms(attitude_error_deg(harder)) < 0.5)
+    assert noisy.lost_at is None and len(noisy.time) == round(CH7_DURATION_S / DT)
+    assert tilt_deg(noisy).max() < 3.0 and np.all(rms(attitude_error_deg(noisy)) < 0.5)  # 2.2 deg; 0.14/0.32/0.18 deg
+    saturated = (noisy.commands[:, 2] <= P.min_rotor_force) | (noisy.commands[:, 2] >= P.max_rotor_force)
+    assert saturated.mean() < 0.05 and np.abs(noisy.state[:, 5]).max() < 0.5  # M3 on its limits 0.7 % of the time; |r| <= 0.19 rad/s
+
+    def deficit(record, start, end):  # thrust demanded but not delivered [N]
+        span = window(record, start, end)
+        return np.mean(record.thrust[span] - record.forces[span].sum(axis=1))
+
+    for start, end in ((10.0, 25.0), (40.0, 50.0)):  # LOE 0.4 and 0.5: 0.74 and 1.09 N; the switched designs <= 0.14 N
+        assert deficit(noisy, start, end) > 0.5 > 0.2 > max(deficit(flights[k], start, end) for k in ("hinf_min", "h2_min", "hinf_relaxed", "h2_relaxed"))
+    assert deficit(noisy, 0.0, 10.0) < 0.1  # fault-free, it delivers (0.03 N)
+    switched = max(rms(heave_error(flights[k])) for k in ("hinf_min", "h2_min", "hinf_relaxed", "h2_relaxed"))
+    assert rms(heave_error(noisy)) > 4.0 * switched  # 0.875 vs at most 0.165 m/s
+    assert max(abs(heave_error(noisy)[window(noisy, t - 1.0, t)].mean()) for t in (15.0, 44.0)) > 1.0  # 1.43, 2.10 m/s at the ends of the faulty climbs
+    # Neither the noise nor the rotor-lag compensation causes it: noise-free, and with a harder lag
+    # inversion (tau_c = 0.02 s), the heave error is the same (0.879, 0.875 m/s).
+    for record in (quiet, harder):
+        assert record.lost_at is None and rms(heave_error(record)) == pytest.approx(rms(heave_error(noisy)), rel=0.05)

@@ -1,30 +1,61 @@
 """Fault decisions from the observer's residuals (seed Remark 2) and the yaw-rate rule (Remark 3).
 
-Per motor, a two-state machine with hysteresis:
+The residual of motor i is d_i [N], the input it delivers minus its command
+(:mod:`quad_fdd.observer`). Per motor, a two-state machine with hysteresis:
 
-- HEALTHY -> FAULTY when |residual| >= ``threshold_n`` continuously for
-  ``persistence_s`` (Remark 2: "greater than a set threshold for longer than
-  some minimum time");
-- FAULTY -> HEALTHY when |residual| < ``clear_threshold_n`` for ``clear_persistence_s``,
-  or, with ``recovery = "yaw_rate"``, by Remark 3's rule.
+- HEALTHY -> FAULTY when |d_i| >= the detection threshold continuously for
+  ``persistence_s`` (Remark 2: "greater than a set threshold for longer than some
+  minimum time"). The threshold adapts to the noise: ``max(threshold_n,
+  noise_sigmas * rms_i)``, rms_i the residual's root mean square over the healthy
+  samples (an exponential average over ``noise_time_constant_s``, from
+  ``noise_rms_n``), so the sensors' noise can be larger than the observer was
+  designed for without false alarms (but a fault whose residual grows slowly from 0,
+  a motor stuck at its hover trim while the demand drifts away from it, is learned as
+  noise with it and may go undetected: the shipped ILOC scenarios fly the seed's
+  ideal detector with T_D); for ``guard_s`` after a recovery it is
+  ``guard_factor`` times higher (the switch back to the healthy controller and the
+  spin-down after a lost motor are the largest unmodelled transients, the more so
+  with a measurement delay).
+- FAULTY -> HEALTHY by a sequential test between two hypotheses: still faulty, the
+  motor delivering what it delivered while the fault was evident (``delivered_i``, so
+  d_i ~ e_i = delivered_i - demand_i), or back (d_i moving to 0). Its statistic is the
+  return fraction ``rho_i = 1 - d_i / e_i`` (0 still faulty, 1 working), whose noise is
+  rms_i / |e_i|; a CUSUM of the log-likelihood ratio for a return past
+  ``clear_fraction`` reaches ``clear_evidence`` after a sample or two at the seed's noise
+  and after several at three times it (a returning rotor spins up from rest: its force
+  rises as (1 - e^(-t/tau))^2, so the residual takes ~0.1 s to come half way back; the
+  test decides as soon as the noise allows, not at a fixed fraction). While rho_i is
+  below ``clear_fraction`` the estimate ``delivered_i`` follows the residual (low-passed;
+  after ``settle_s`` only as the fault grows clearly worse, and not for ``settle_s`` after a
+  step of the demand, while the residual lags it). The two hypotheses must be told
+  apart: ``|e_i| >= max(clear_threshold_n, clear_sigmas * rms_i)`` (the demand away from
+  what the motor delivers). A motor stuck at F and demanded about F shows
+  d ~ 0 whether it works or not (seed ILOC: the faulty controller leaves a stuck
+  motor near its trim), so then the fault is held. A faulty-mode controller that
+  commands a faulty motor a margin away from what it delivers (the probe of
+  :mod:`quad_control.flight_controller`) makes every return visible. Or, with
+  ``recovery = "yaw_rate"``, by Remark 3's rule.
 
-Remark 3 (loss of a motor): the vehicle spins near r_eq when a motor is lost,
-so |r| > J_th1 marks the fault and a drop of |r| by more than J_th2 within t_d
-marks the motor's return. Here the onset is detected by the residual (faster:
-the spin takes I_zz / k_r ~ 0.15 s to build) and |r| > J_th1 arms the recovery rule. The rule is read directionally — the *magnitude* of
-the yaw rate must fall — because the spin-up at the fault onset is itself a
-large change of r and must not count as a recovery. Residual-based recovery
-cannot see a lost motor come back while the faulty-mode controller commands it
-to zero; the yaw rule can.
+Remark 3 (loss of a motor): the vehicle spins near r_eq when a motor is lost, so
+|r| > J_th1 marks the fault and a drop of |r| by more than J_th2 within t_d marks
+the motor's return. Here the onset is detected by the residual (faster: the spin
+takes I_zz / k_r ~ 0.15 s to build) and |r| > J_th1 arms the recovery rule. The
+rule is read directionally — the *magnitude* of the yaw rate must fall — because
+the spin-up at the fault onset is itself a large change of r and must not count as
+a recovery. It needs no probe, but it is slow: the spin decays with I_zz / k_r.
+
+Isolation: while the estimates settle, a fault on M1 also shows (with the opposite
+sign, smaller) on M3, since the pitch torque first reveals only f3 - f1. Only the
+largest residual of the healthy motors (the first of equals) may start a
+detection; with a motor already faulty, a second one only with a residual of the
+same sign as the first's fault (two lost motors, or a lost and a weakened one),
+held for ``second_persistence_s``, and up to ``max_faulty_motors``.
 
 The published decision lags the decision machines by ``decision_delay_s`` for a
 motor declared faulty and by ``recovery_delay_s`` (default: the same) for a motor
-declared healthy again, each beyond its persistence time, through a delay line:
-the seed's detection delay T_D is the latency of the whole detector, and a lost
-motor's return takes the residual longer to show than its loss (the rotor has to
-spin up and the estimate to follow), so one delay cannot put both near T_D. The
-changes are published in the order they were decided; a fault shorter than the
-difference of the two delays is not published at all.
+declared healthy again, each beyond its persistence time, through a delay line.
+The changes are published in the order they were decided; a fault shorter than
+the difference of the two delays is not published at all.
 """
 
 from __future__ import annotations
@@ -48,26 +79,88 @@ class Recovery(Enum):
     YAW_RATE = "yaw_rate"
 
 
+#: Valid range of each :class:`DetectorConfig` number (inclusive), also the ROS parameters' ranges.
+CONFIG_RANGES = {
+    "threshold_n": (1e-3, 5.0),
+    "noise_sigmas": (0.0, 20.0),
+    "noise_rms_n": (0.0, 1.0),
+    "noise_time_constant_s": (1e-3, 1000.0),
+    "persistence_s": (0.0, 5.0),
+    "second_persistence_s": (0.0, 5.0),
+    "clear_threshold_n": (1e-3, 5.0),
+    "clear_sigmas": (0.0, 20.0),
+    "clear_fraction": (0.01, 0.95),
+    "return_sigmas": (0.0, 50.0),
+    "clear_evidence": (0.0, 1e6),
+    "settle_s": (0.0, 10.0),
+    "clear_persistence_s": (0.0, 5.0),
+    "estimate_time_constant_s": (0.0, 10.0),
+    "guard_s": (0.0, 10.0),
+    "guard_factor": (1.0, 10.0),
+    "decision_delay_s": (0.0, 10.0),
+    "recovery_delay_s": (0.0, 10.0),
+    "yaw_fault_rate": (1e-3, 100.0),
+    "yaw_recovery_drop": (1e-3, 100.0),
+    "yaw_window_s": (1e-3, 10.0),
+}
+
+
 @dataclass(frozen=True)
 class DetectorConfig:
-    """Decision thresholds and times.
+    """Decision thresholds and times (ranges: :data:`CONFIG_RANGES`).
 
     Parameters
     ----------
     threshold_n : float
-        |residual| [N] that counts as faulty.
+        Least |residual| [N] that counts as faulty.
+    noise_sigmas : float
+        The detection threshold is at least this many residual rms (0: the fixed ``threshold_n``).
+    noise_rms_n : float
+        Residual rms [N] assumed before any is measured (the seed's sensor noise gives ~0.033 N).
+    noise_time_constant_s : float
+        Time constant [s] of the residual rms average over the healthy samples.
     persistence_s : float
-        How long it must hold [s].
+        How long the threshold must be exceeded [s].
+    second_persistence_s : float
+        The same for a second faulty motor [s]: longer, since the faulty-mode controller's
+        first commands step the healthy motors' demands by up to ~2 N, whose residuals then
+        show a transient of the first fault's sign for ~0.07 s (a motor stuck at 0.5 m g / 4).
     clear_threshold_n : float
-        |residual| [N] below which a faulty motor counts as recovered (<= threshold_n).
+        Least return [N] that can show a recovery (<= threshold_n): a faulty motor whose
+        expected residual e (still faulty) is smaller than this over ``1 - clear_fraction``
+        is held faulty (no evidence either way).
+    clear_sigmas : float
+        The same in residual rms (the larger of the two counts).
+    clear_fraction : float
+        Least return fraction r0: the recovery evidence grows while the residual has come
+        back from e towards 0 by more than r0 (``rho = 1 - d / e > r0``), shrinks below.
+    return_sigmas : float
+        r0 is at least this many times the noise of rho (rms / |e|): a large expected
+        residual (a large probe) is seen returning early, a small one only once clear.
+    clear_evidence : float
+        Evidence h (a log-likelihood ratio) at which a faulty motor is declared working: the
+        CUSUM ``S = max(0, S + (2 r0 / s^2) (rho - r0))``, s = rms / |e| the noise of rho, so a
+        noisier residual needs more samples past r0, a quiet one hardly any.
     clear_persistence_s : float
-        How long that must hold [s].
-    latch_settle_s : float
-        How long after a motor is declared faulty [s] the input it delivers (demand +
-        residual, what its demand is compared with before a small residual counts as a
-        recovery) keeps being re-estimated, on the samples whose |residual| is still
-        >= ``threshold_n``. At the decision the residual is still converging (a lost
-        rotor spins down over ~0.2 s); the estimate is taken once it has settled.
+        Least time [s] the evidence must have been growing, on top.
+    estimate_time_constant_s : float
+        Low-pass [s] of the delivered-input estimate of a faulty motor (0: the latest sample).
+    settle_s : float
+        For this long after its decision [s] the estimate follows the residual either way (it
+        is still converging); afterwards only as the fault grows clearly worse: a motor coming
+        back must not drag its own "still faulty" hypothesis with it. No recovery evidence is
+        gathered for this long after the decision, nor after a step of its demand by
+        ``clear_threshold_n`` or more (the residual of a motor that does not follow its demand
+        steps with it, and the observer takes ~0.1 s to follow); after such a step (past the
+        first ``settle_s``) the estimate holds still for as long (demand + lagging residual is
+        off by the step: followed, it let a motor stuck at hover pass for recovered).
+    guard_s : float
+        How long after a recovery [s] the detection thresholds are raised.
+    guard_factor : float
+        By how much (>= 1). With a 20 ms measurement delay the de-spin after a lost motor's
+        return gives residuals past twice the threshold on every motor; each false alarm then
+        flies another motor's faulty controller, whose transient gives the next (the
+        controller flies the motor the detector isolates): 4 keeps them below.
     decision_delay_s : float
         Extra latency of a published fault [s] (healthy -> faulty); with the
         detection latency of the residual it makes the seed's T_D.
@@ -84,39 +177,47 @@ class DetectorConfig:
     yaw_window_s : float
         t_d [s] of Remark 3.
     max_faulty_motors : int
-        How many motors may be declared faulty at once (1..4); 1 is the seed's
-        single-fault assumption and gives the cleanest isolation.
+        How many motors may be declared faulty at once (1..4): 2 isolates two
+        simultaneous faults (two opposite motors, which the chapter-6 schemes fly, or two
+        adjacent ones, which no scheme does); 1 is the seed's single-fault assumption.
     """
 
     threshold_n: float = 0.2
+    noise_sigmas: float = 5.0
+    noise_rms_n: float = 0.035
+    noise_time_constant_s: float = 2.0
     persistence_s: float = 0.02
+    second_persistence_s: float = 0.15
     clear_threshold_n: float = 0.1
-    clear_persistence_s: float = 0.05
-    latch_settle_s: float = 0.25
+    clear_sigmas: float = 2.5
+    clear_fraction: float = 0.1
+    return_sigmas: float = 4.0
+    clear_evidence: float = 40.0
+    clear_persistence_s: float = 0.0
+    estimate_time_constant_s: float = 0.02
+    settle_s: float = 0.3
+    guard_s: float = 0.5
+    guard_factor: float = 4.0
     decision_delay_s: float = 0.0
     recovery_delay_s: float | None = None
     recovery: Recovery = Recovery.RESIDUAL
     yaw_fault_rate: float = 1.5
     yaw_recovery_drop: float = 0.5
     yaw_window_s: float = 0.1
-    max_faulty_motors: int = 1
+    max_faulty_motors: int = 2
 
     def __post_init__(self) -> None:
-        for name in ("threshold_n", "clear_threshold_n", "yaw_fault_rate", "yaw_recovery_drop", "yaw_window_s"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite value > 0")
-        for name in ("persistence_s", "clear_persistence_s", "latch_settle_s", "decision_delay_s", "recovery_delay_s"):
+        for name, (low, high) in CONFIG_RANGES.items():
             value = getattr(self, name)
             if name == "recovery_delay_s" and value is None:
                 continue
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite time >= 0 s")
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite number in [{low:g}, {high:g}]")
         if self.clear_threshold_n > self.threshold_n:
             raise ValueError(
                 f"DetectorConfig: clear_threshold_n = {self.clear_threshold_n} must not exceed threshold_n = {self.threshold_n} (hysteresis)"
             )
-        if self.max_faulty_motors not in (1, 2, 3, 4):
+        if isinstance(self.max_faulty_motors, bool) or self.max_faulty_motors not in (1, 2, 3, 4):
             raise ValueError(f"DetectorConfig.max_faulty_motors = {self.max_faulty_motors!r}: expected 1..4")
         if not isinstance(self.recovery, Recovery):
             raise ValueError(f"DetectorConfig.recovery = {self.recovery!r}: expected a Recovery")
@@ -152,8 +253,15 @@ class FaultDetector:
         self.config = cfg = config or DetectorConfig()
         self._faulty = [False] * MOTOR_COUNT
         self._faulty_motors: tuple[int, ...] = ()  # the motors of _faulty, ascending (kept with it)
-        self._latched: list[float | None] = [None] * MOTOR_COUNT  # input [N] the motor delivers while faulty (settled estimate)
-        self._latched_until: list[int] = [0] * MOTOR_COUNT  # ns up to which the latched input is still re-estimated
+        self._delivered: list[float | None] = [None] * MOTOR_COUNT  # input [N] a faulty motor delivers (with commands)
+        self._level: list[float] = [0.0] * MOTOR_COUNT  # residual [N] of a faulty motor while still faulty
+        self._evidence = [0.0] * MOTOR_COUNT  # recovery CUSUM of each faulty motor
+        self._decided_ns = [0] * MOTOR_COUNT  # when each motor was last declared faulty
+        self._demand: list[float | None] = [None] * MOTOR_COUNT  # a faulty motor's demand last sample [N]
+        self._stepped_ns = [0] * MOTOR_COUNT  # when a faulty motor's demand last stepped
+        self._side = [0.0] * MOTOR_COUNT  # sign of its residual then (-1: it delivers less than demanded)
+        self._sign = 0.0  # sign of the first faulty motor's residual at its decision
+        self._variance = [cfg.noise_rms_n**2] * MOTOR_COUNT  # residual mean square over healthy samples [N^2]
         self._since: list[int | None] = [None] * MOTOR_COUNT  # ns when the current transition condition began
         self._armed = [False] * MOTOR_COUNT  # yaw-rate recovery: |r| has exceeded J_th1 in this fault
         self._yaw_history: deque[tuple[int, float]] = deque()
@@ -162,27 +270,39 @@ class FaultDetector:
         self._shown = [False] * MOTOR_COUNT  # the published verdict per motor
         self._shown_motors: tuple[int, ...] = ()
         self._last_ns: int | None = None
+        self._guard_until = -1
+        self._dt_s = 0.0
         self._delay_ns = round(cfg.decision_delay_s * NS_PER_S)
         self._recovery_delay_ns = self._delay_ns if cfg.recovery_delay_s is None else round(cfg.recovery_delay_s * NS_PER_S)
         self._window_ns = round(cfg.yaw_window_s * NS_PER_S)
         self._persistence_ns = round(cfg.persistence_s * NS_PER_S)
+        self._second_ns = round(cfg.second_persistence_s * NS_PER_S)
         self._clear_persistence_ns = round(cfg.clear_persistence_s * NS_PER_S)
-        self._latch_settle_ns = round(cfg.latch_settle_s * NS_PER_S)
+        self._guard_ns = round(cfg.guard_s * NS_PER_S)
+        self._settle_ns = round(cfg.settle_s * NS_PER_S)
         self._yaw_recovery = cfg.recovery is Recovery.YAW_RATE
+
+    @property
+    def residual_rms(self) -> tuple[float, ...]:
+        """Residual root mean square [N] per motor over the healthy samples (what the thresholds scale with)."""
+        return tuple(math.sqrt(v) for v in self._variance)
+
+    @property
+    def delivered(self) -> tuple[float | None, ...]:
+        """Estimated input [N] each faulty motor delivers (None: healthy, or no commands given)."""
+        return tuple(d if f else None for d, f in zip(self._delivered, self._faulty))
+
+    def threshold(self, motor: int) -> float:
+        """The detection threshold of `motor` (1..4) now [N] (without the guard after a recovery)."""
+        return max(self.config.threshold_n, self.config.noise_sigmas * math.sqrt(self._variance[motor - 1]))
 
     def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
         """Feed one sample: residuals d_1..d_4 [N] and the measured yaw rate r [rad/s].
 
         `commands` are the rotor demands f1..f4 [N] the residuals are relative to
-        (the last ones the observer predicted with). With them, a motor declared
-        faulty is cleared by the residual rule only while its demand is
-        *informative*: at least ``threshold_n`` away from the input it was delivering
-        when declared faulty (demand + residual, re-estimated over ``latch_settle_s``
-        while the residual stays evident). A motor stuck at F and demanded
-        about F shows a zero residual whether it works or not (seed ILOC: the faulty
-        controller leaves a stuck motor near its trim), so a small residual alone is
-        no evidence of recovery and the fault is held. Without `commands` every small
-        residual counts.
+        (the last ones the observer predicted with). With them, a faulty motor is
+        expected to keep delivering its estimated input whatever it is demanded (see the
+        module docstring); without them, to keep its residual.
 
         Returns the decision to publish at `stamp_ns` (changes delayed by
         ``decision_delay_s`` / ``recovery_delay_s``).
@@ -191,24 +311,21 @@ class FaultDetector:
             raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}")
         if self._last_ns is not None and stamp_ns <= self._last_ns:
             raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
+        if self._last_ns is not None:
+            self._dt_s = (stamp_ns - self._last_ns) / NS_PER_S
         self._last_ns = stamp_ns
         spin_drop = self._yaw_drop(stamp_ns, yaw_rate)
         values = tuple(map(float, residuals))
         faulty = self._faulty
-        # Single-fault isolation: while the estimates settle, a fault on M1 also shows
-        # (with the opposite sign, smaller) on M3, since the pitch torque first reveals
-        # only f3 - f1. Only the largest healthy residual (the first of equals) may start
-        # a detection, and only while fewer than max_faulty_motors are faulty.
-        candidate = None
-        if len(self._faulty_motors) < self.config.max_faulty_motors:
-            largest = 0.0
-            for i in range(MOTOR_COUNT):
-                if not faulty[i] and (candidate is None or abs(values[i]) > largest):
-                    candidate, largest = i, abs(values[i])
+        guarded = stamp_ns < self._guard_until
+        self._learn_noise(values, guarded)
+        candidate = self._candidate(values)
         for i in range(MOTOR_COUNT):
-            if faulty[i] or i == candidate:
+            if faulty[i]:
                 demand = None if commands is None else float(commands[i])
-                self._step_motor(i, stamp_ns, values[i], demand, abs(yaw_rate), spin_drop)
+                self._step_faulty(i, stamp_ns, values[i], demand, abs(yaw_rate), spin_drop)
+            elif i == candidate:
+                self._step_healthy(i, stamp_ns, values[i], guarded)
             else:
                 self._since[i] = None
         changes = self._changes
@@ -218,6 +335,29 @@ class FaultDetector:
                 self._shown[i] = faulty_now
             self._shown_motors = tuple(m + 1 for m, f in enumerate(self._shown) if f)
         return Decision(stamp_ns, self._shown_motors)
+
+    def _learn_noise(self, values: tuple[float, ...], guarded: bool) -> None:
+        """Average d_i^2 over samples on which no motor is faulty or recovering and d_i is below its threshold."""
+        if self._faulty_motors or guarded or self._dt_s <= 0.0:
+            return
+        gain = 1.0 - math.exp(-self._dt_s / self.config.noise_time_constant_s)
+        for i, d in enumerate(values):
+            if abs(d) < self.threshold(i + 1):
+                self._variance[i] += gain * (d * d - self._variance[i])
+
+    def _candidate(self, values: tuple[float, ...]) -> int | None:
+        """The one healthy motor that may start a detection this sample (see the module docstring), or None."""
+        if len(self._faulty_motors) >= self.config.max_faulty_motors:
+            return None
+        candidate, largest = None, -1.0
+        for i in range(MOTOR_COUNT):
+            if self._faulty[i]:
+                continue
+            if self._faulty_motors and values[i] * self._sign <= 0.0:
+                continue  # a second fault shows with the sign of the first
+            if abs(values[i]) > largest:
+                candidate, largest = i, abs(values[i])
+        return candidate
 
     def _yaw_drop(self, stamp_ns: int, yaw_rate: float) -> float:
         """Fall of |r| over the last yaw_window_s [rad/s] (positive when the spin slows)."""
@@ -229,33 +369,91 @@ class FaultDetector:
         oldest_ns, oldest = history[0]
         return oldest - abs(yaw_rate) if oldest_ns <= start_ns else 0.0
 
-    def _step_motor(self, i: int, now_ns: int, residual: float, demand: float | None, spin: float, spin_drop: float) -> None:
+    def _step_healthy(self, i: int, now_ns: int, residual: float, guarded: bool) -> None:
+        threshold = self.threshold(i + 1) * (self.config.guard_factor if guarded else 1.0)
+        hold_ns = self._second_ns if self._faulty_motors else self._persistence_ns
+        if self._held(i, now_ns, abs(residual) >= threshold, hold_ns):
+            side = 1.0 if residual > 0.0 else -1.0
+            if not self._faulty_motors:
+                self._sign = side
+            self._side[i] = side
+            self._decided_ns[i] = now_ns
+            self._level[i] = residual
+            self._delivered[i] = None
+            self._change(i, now_ns, faulty=True)
+
+    def _step_faulty(self, i: int, now_ns: int, residual: float, demand: float | None, spin: float, spin_drop: float) -> None:
         cfg = self.config
-        magnitude = abs(residual)
-        if not self._faulty[i]:
-            condition, hold_ns = magnitude >= cfg.threshold_n, self._persistence_ns
-        elif self._yaw_recovery:
+        if self._yaw_recovery:
             self._armed[i] = self._armed[i] or spin > cfg.yaw_fault_rate
-            condition, hold_ns = self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0
-        else:
-            latched = self._latched[i]
-            if demand is not None and now_ns <= self._latched_until[i] and magnitude >= cfg.threshold_n:
-                latched = self._latched[i] = demand + residual  # still settling; only while the fault is evident
-            informative = demand is None or latched is None or abs(demand - latched) >= cfg.threshold_n
-            condition, hold_ns = magnitude < cfg.clear_threshold_n and informative, self._clear_persistence_ns
+            if self._held(i, now_ns, self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0):
+                self._change(i, now_ns, faulty=False)
+            return
+        expected = self._level[i] if demand is None or self._delivered[i] is None else self._delivered[i] - demand
+        if demand is not None:
+            if self._demand[i] is not None and abs(demand - self._demand[i]) >= cfg.clear_threshold_n:
+                self._stepped_ns[i] = now_ns
+            self._demand[i] = demand
+        rms = math.sqrt(self._variance[i])
+        informative = abs(expected) >= max(cfg.clear_threshold_n, cfg.clear_sigmas * rms)
+        rho = 1.0 - residual / expected if informative else 0.0
+        spread = max(rms, 1e-3) / abs(expected) if informative else 1.0
+        r0 = min(0.5, max(cfg.clear_fraction, cfg.return_sigmas * spread))
+        # No evidence while the residual is still converging: after the decision, and after a step of
+        # the demand (the residual of a motor that does not follow it steps too, and the estimate lags).
+        quiet = now_ns - max(self._decided_ns[i], self._stepped_ns[i]) >= self._settle_ns
+        if rho < r0:  # still faulty: follow what it delivers
+            self._follow(i, now_ns, residual, demand, expected, spread, quiet)
+        self._evidence[i] = max(0.0, self._evidence[i] + 2.0 * r0 / (spread * spread) * (rho - r0)) if (informative and quiet) else 0.0
+        if self._held(i, now_ns, self._evidence[i] > 0.0, self._clear_persistence_ns) and self._evidence[i] >= cfg.clear_evidence:
+            self._change(i, now_ns, faulty=False)
+
+    def _follow(self, i: int, now_ns: int, residual: float, demand: float | None, expected: float, spread: float, quiet: bool) -> None:
+        """Low-pass the faulty motor's residual and, with its demand, the input it delivers.
+
+        For ``settle_s`` after the decision either way (the estimate is converging); then not
+        at all for ``settle_s`` after a step of the demand (not `quiet`: the observer's residual
+        lags the step, so demand + residual is off by the step until it has followed), and
+        otherwise only when the residual is beyond the expected one, away from 0, by more than
+        three times its noise and half the expected residual (the fault grew worse): a motor
+        coming back must not drag its own "still faulty" hypothesis with it, and noise must not
+        ratchet it.
+        """
+        if now_ns - self._decided_ns[i] >= self._settle_ns:
+            if not quiet:
+                return
+            beyond = (residual - expected) * self._side[i]
+            if beyond <= max(3.0 * spread * abs(expected), 0.5 * abs(expected)):
+                return
+        tc = self.config.estimate_time_constant_s
+        gain = 1.0 if tc <= 0.0 or self._dt_s <= 0.0 else 1.0 - math.exp(-self._dt_s / tc)
+        self._level[i] += gain * (residual - self._level[i])
+        if demand is not None:
+            raw = max(0.0, demand + residual)  # a rotor delivers no negative force (a motor at rest hides its input from the observer)
+            previous = self._delivered[i]
+            self._delivered[i] = raw if previous is None else previous + gain * (raw - previous)
+
+    def _held(self, i: int, now_ns: int, condition: bool, hold_ns: int) -> bool:
+        """True once `condition` has held for `hold_ns` [ns] (its timer restarts when it fails)."""
         if not condition:
             self._since[i] = None
-            return
+            return False
         if self._since[i] is None:
             self._since[i] = now_ns
-        if now_ns - self._since[i] >= hold_ns:
-            self._faulty[i] = not self._faulty[i]
-            self._faulty_motors = tuple(m + 1 for m, f in enumerate(self._faulty) if f)
-            due_ns = now_ns + (self._delay_ns if self._faulty[i] else self._recovery_delay_ns)
-            if self._changes:
-                due_ns = max(due_ns, self._changes[-1][0])  # in the order decided
-            self._changes.append((due_ns, i, self._faulty[i]))
-            self._since[i] = None
-            self._armed[i] = False
-            self._latched[i] = demand + residual if self._faulty[i] and demand is not None else None
-            self._latched_until[i] = now_ns + self._latch_settle_ns
+        return now_ns - self._since[i] >= hold_ns
+
+    def _change(self, i: int, now_ns: int, *, faulty: bool) -> None:
+        """Decide motor i's new state and queue its publication after its delay."""
+        self._faulty[i] = faulty
+        self._faulty_motors = tuple(m + 1 for m, f in enumerate(self._faulty) if f)
+        due_ns = now_ns + (self._delay_ns if faulty else self._recovery_delay_ns)
+        if self._changes:
+            due_ns = max(due_ns, self._changes[-1][0])  # in the order decided
+        self._changes.append((due_ns, i, faulty))
+        self._since[i] = None
+        self._armed[i] = False
+        self._evidence[i] = 0.0
+        self._demand[i] = None
+        if not faulty:
+            self._delivered[i] = None
+            self._guard_until = now_ns + self._guard_ns

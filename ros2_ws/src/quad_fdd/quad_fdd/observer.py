@@ -29,6 +29,7 @@ intensity of d sets how fast faults are tracked (the detector's bandwidth).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -37,6 +38,8 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
+from quad_fdd import observer_kernel
+from quad_sim import blas_kernel
 from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE, forces_from_speeds, speeds_from_forces
 from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
@@ -75,11 +78,13 @@ class ObserverTuning:
                 raise ValueError(f"ObserverTuning.{name} = {value!r}: expected a finite value > 0")
 
 
+@functools.lru_cache(maxsize=64)
 def observer_gain(params: VehicleParams, noise: NoiseSpec, tuning: ObserverTuning, dt: float) -> np.ndarray:
-    """Steady-state Kalman gain of the discretised 20-state hover model, shape (20, 12).
+    """Steady-state Kalman gain of the discretised 20-state hover model, shape (20, 12), read-only.
 
     Measurement noise: `noise`'s variances (a variance of 0 is floored at 1e-10 so
-    the Riccati equation stays well posed).
+    the Riccati equation stays well posed). Solved once per process and arguments (a
+    campaign builds every flight's observer, and validates every flight, from a few).
     """
     a16, b16 = full_jacobians(params, hover_trim(params))
     n = OBSERVER_STATES
@@ -96,7 +101,9 @@ def observer_gain(params: VehicleParams, noise: NoiseSpec, tuning: ObserverTunin
     c[:, :STATE_SIZE] = np.eye(STATE_SIZE)
     r = np.diag(np.maximum(noise.variances(), 1e-10))
     p = scipy.linalg.solve_discrete_are(ad.T, c.T, qd, r)
-    return p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
+    gain = p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
+    gain.setflags(write=False)  # shared by every observer of these arguments
+    return gain
 
 
 class ObserverEstimate(NamedTuple):
@@ -120,8 +127,11 @@ class ObserverEstimate(NamedTuple):
 class ActuatorObserver:
     """Runs the observer at a fixed sample time.
 
-    The 20-entry estimate is a list of Python floats: per sample only the gain
-    product is worth numpy's per-call overhead.
+    The 20-entry estimate ``z = [x (12), f (4), d (4)]`` is a float64 array. Per sample
+    the compiled kernels of :mod:`quad_fdd.observer_kernel` do the arithmetic when numpy's
+    BLAS can be bound (``observer_kernel.ENABLED``, read at construction); otherwise the
+    readable numpy form below (:meth:`_correct_numpy`, :meth:`_predict_numpy`) runs, which
+    is the definition of the numbers: both give the same estimate bit for bit.
 
     Parameters
     ----------
@@ -146,7 +156,12 @@ class ActuatorObserver:
         self.gain = observer_gain(params, noise, self.tuning, dt)
         self._integrate = make_rk4_integrator(params)
         self._steps = int(physics_steps)
+        self._h = self.dt / self._steps
         self._low, self._high = params.min_rotor_force, params.max_rotor_force
+        call = blas_kernel.gemv_call(self.gain) if observer_kernel.ENABLED and self.gain.flags.c_contiguous else None
+        self._gain_call = call
+        if call is not None:
+            self._innovation, self._correction = np.empty(STATE_SIZE), np.empty(OBSERVER_STATES)  # kernel scratch
         self.reset()
 
     def reset(self, state: Sequence[float] | None = None) -> None:
@@ -154,32 +169,52 @@ class ActuatorObserver:
         x = np.zeros(STATE_SIZE) if state is None else np.asarray(state, dtype=float)
         if x.shape != (STATE_SIZE,):
             raise ValueError(f"ActuatorObserver.reset: expected a state of shape ({STATE_SIZE},), got {x.shape}")
-        self._z = x.tolist() + [self.params.hover_force] * ROTOR_COUNT + [0.0] * ROTOR_COUNT
+        self._z = np.array(x.tolist() + [self.params.hover_force] * ROTOR_COUNT + [0.0] * ROTOR_COUNT)
 
     def correct(self, measurement: Sequence[float]) -> ObserverEstimate:
         """Correct the prediction with the measurement (12,) of the current sample; returns the estimate."""
-        y = np.asarray(measurement, dtype=float)
+        y = np.ascontiguousarray(measurement, dtype=float)
         if y.shape != (STATE_SIZE,):
             raise ValueError(f"ActuatorObserver.correct: expected a measurement of shape ({STATE_SIZE},), got {y.shape}")
-        z = np.array(self._z)
-        innovation = y - z[:STATE_SIZE]
+        if self._gain_call is None:
+            z = self._correct_numpy(y)
+        else:
+            z = observer_kernel.correct(self.gain, self._gain_call, self._z, y, self._innovation, self._correction)
+        return ObserverEstimate(z[:STATE_SIZE], z[STATE_SIZE:FULL_STATE_SIZE], z[FULL_STATE_SIZE:])
+
+    def _correct_numpy(self, y: np.ndarray) -> tuple[float, ...]:
+        """The correction, readably: ``z + K (y - z[:12])``, the yaw innovation wrapped; the new z as a tuple."""
+        innovation = y - self._z[:STATE_SIZE]
         innovation[_PSI] = wrap_angle(float(innovation[_PSI]))
-        z = (z + self.gain @ innovation).tolist()
-        self._z = z
-        return ObserverEstimate(tuple(z[:STATE_SIZE]), tuple(z[STATE_SIZE:FULL_STATE_SIZE]), tuple(z[FULL_STATE_SIZE:]))
+        self._z = self._z + self.gain @ innovation
+        return tuple(self._z.tolist())
 
     def predict(self, command: Sequence[float]) -> None:
         """Propagate one sample ahead with the rotor command (4) [N] sent for this period."""
+        if self._gain_call is None:
+            self._predict_numpy(command)
+            return
+        u = tuple(map(float, command))
+        finite = False
+        if len(u) == ROTOR_COUNT:
+            x, u_eff, finite = observer_kernel.prediction_inputs(self._z, u, self._low, self._high)
+        if not finite:
+            raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
+        observer_kernel.store_prediction(self._z, self._integrate(x, u_eff, self._h, self._steps))
+
+    def _predict_numpy(self, command: Sequence[float]) -> None:
+        """The prediction, readably: RK4 on the rotor speeds from the estimate, with the clipped command plus d."""
         low, high = self._low, self._high
         u = [clip(c, low, high) for c in map(float, command)]
         # A finite sum means finite entries; only a sum that overflowed needs each entry checked.
         if len(u) != ROTOR_COUNT or not (math.isfinite(sum(u)) or all(map(math.isfinite, u))):
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
-        z, d = self._z, self._z[FULL_STATE_SIZE:]
+        z = self._z.tolist()
+        d = z[FULL_STATE_SIZE:]
         u_eff = [a + b for a, b in zip(u, d)]
-        x = list(self._integrate(z[:STATE_SIZE] + speeds_from_forces(z[STATE_SIZE:FULL_STATE_SIZE]), u_eff, self.dt / self._steps, self._steps))
+        x = list(self._integrate(z[:STATE_SIZE] + speeds_from_forces(z[STATE_SIZE:FULL_STATE_SIZE]), u_eff, self._h, self._steps))
         x[_PSI] = wrap_angle(x[_PSI])
-        self._z = x[:STATE_SIZE] + forces_from_speeds(x[STATE_SIZE:]) + d
+        self._z = np.array(x[:STATE_SIZE] + forces_from_speeds(x[STATE_SIZE:]) + d)
 
     def update(self, measurement: Sequence[float], command: Sequence[float]) -> ObserverEstimate:
         """:meth:`correct` with the sample's measurement, then :meth:`predict` with its command."""

@@ -28,7 +28,7 @@ from typing import Any, NamedTuple
 
 import yaml
 
-from quad_fdd.detector import Decision, DetectorConfig, FaultDetector, Recovery
+from quad_fdd.detector import CONFIG_RANGES, Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
 from quad_msgs_py.parameters import ParameterSpec, parameter_table
 from quad_sim.errors import ParameterError
@@ -69,6 +69,17 @@ def _detector_default(field) -> Any:
     return SAME_AS_DECISION_DELAY if default is None else default
 
 
+def _detector_range(name: str) -> tuple[float | None, float | None]:
+    """The ROS parameter range of a DetectorConfig field: :data:`quad_fdd.detector.CONFIG_RANGES` (the None sentinel of
+    ``recovery_delay_s`` included), 1..4 motors; none for the recovery rule's name."""
+    if name == "max_faulty_motors":
+        return 1, 4
+    if name not in CONFIG_RANGES:
+        return None, None
+    low, high = CONFIG_RANGES[name]
+    return (SAME_AS_DECISION_DELAY if name == "recovery_delay_s" else low), high
+
+
 #: The detector node's ROS parameters (node-only ones included), declared by :class:`quad_fdd.node.FddNode`
 #: and checked by the scenario loader: ``control_rate_hz`` [Hz] and the ``vehicle.*``, ``noise.*``,
 #: ``observer.*`` and ``detector.*`` fields of :class:`~quad_sim.params.VehicleParams`,
@@ -89,6 +100,7 @@ FDD_PARAMETERS = parameter_table([
         ParameterSpec(
             f"detector.{f.name}", _detector_default(f),
             "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if f.name == "recovery_delay_s" else ""),
+            *_detector_range(f.name),
         )
         for f in fields(DetectorConfig)
     ),

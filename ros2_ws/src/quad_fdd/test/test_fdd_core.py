@@ -104,6 +104,7 @@ def test_a_stuck_motor_demanded_near_its_stuck_force_is_held_faulty():
     assert all(f == (2,) for t, f in zip(held["t"], held["faulty"]) if onset < t < 2.5)  # held through 1.0-2.0 s
     cleared = next(t for t, f in zip(held["t"], held["faulty"]) if t > 2.5 and not f)
     assert cleared < 3.0  # the informative demand shows the recovery
+    assert held["faulty"][round(1.5 / DT)] == (2,)
     naive = fly(fault, 3.2, commands=commands)  # without the demands: the zero residual clears the fault
     assert any(not f for t, f in zip(naive["t"], naive["faulty"]) if 1.0 < t < 2.0)
 
@@ -111,20 +112,23 @@ def test_a_stuck_motor_demanded_near_its_stuck_force_is_held_faulty():
 def test_a_lost_motor_probed_after_the_decision_is_seen_to_return():
     # M3 lost 0.2 - 1.0 s. Once it is declared faulty the controller keeps a 0.3 N probe on it
     # (M1 off, M2/M4 carrying the weight, as the ILOM faulty mode does). At the decision the
-    # residual is still converging (demand + residual ~0.1-0.5 N, near the probe); the input the
-    # motor delivers is re-estimated while it settles (~0 N), so the probe is informative and the
-    # return is seen. Latched at the decision alone, it is not: the motor stays faulty.
+    # residual is still converging (the rotor spins down over ~0.2 s, and the demand steps to the
+    # probe): for settle_s the delivered-input estimate follows it and no recovery evidence is
+    # gathered, so the probe is informative once it has settled (~0 N delivered) and the return
+    # is seen. Without the settle window the converging residual passes for a return: spurious
+    # recoveries while the motor is still lost.
     def commands(t):
         return [0.0, P.weight / 2, 0.3, P.weight / 2] if t >= 0.26 else [H] * 4
 
     fault = [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.2, 1.0]]}]
     settled = fly(fault, 1.4, commands=commands, pass_commands=True)
-    at_decision = fly(fault, 1.4, commands=commands, pass_commands=True, config=DetectorConfig(latch_settle_s=0.0))
-    for run in (settled, at_decision):
+    unsettled = fly(fault, 1.4, commands=commands, pass_commands=True, config=DetectorConfig(settle_s=0.0))
+    for run in (settled, unsettled):
         assert 0.2 < first_time(run, lambda f: f == (3,)) < 0.26
+    assert all(f == (3,) for t, f in zip(settled["t"], settled["faulty"]) if 0.26 < t < 1.0)
     cleared = next(t for t, f in zip(settled["t"], settled["faulty"]) if t > 1.0 and not f)
-    assert cleared < 1.3  # 0.22 s: the probe's force rises as 0.3 (1 - e^(-t/tau))^2 from rest
-    assert all(f == (3,) for t, f in zip(at_decision["t"], at_decision["faulty"]) if t > 0.26)
+    assert cleared < 1.3  # 0.14 s: the probe's force rises as 0.3 (1 - e^(-t/tau))^2 from rest
+    assert any(not f for t, f in zip(unsettled["t"], unsettled["faulty"]) if 0.26 < t < 1.0)  # measured: cleared at 0.288 s
 
 
 def test_yaw_rate_rule_recovers_a_lost_motor_commanded_to_zero():
@@ -223,7 +227,9 @@ def _published_changes(config, pulses, seconds=1.0):
 
 
 def test_recovery_delay_is_separate_from_the_fault_delay_and_keeps_the_order():
-    cfg = dict(persistence_s=0.02, clear_persistence_s=0.0)
+    # No settle window: these residual pulses come without commands and are back to 0 at once (the
+    # window is for the observer's convergence; test_a_lost_motor_probed_... shows it).
+    cfg = dict(persistence_s=0.02, clear_persistence_s=0.0, settle_s=0.0)
     raw = _published_changes(DetectorConfig(**cfg), [(0.2, 0.6)])
     assert raw == [(0.22, (2,)), (0.6, ())]  # persistence on the onset, none on the clear
     same = _published_changes(DetectorConfig(decision_delay_s=0.1, **cfg), [(0.2, 0.6)])
@@ -235,3 +241,26 @@ def test_recovery_delay_is_separate_from_the_fault_delay_and_keeps_the_order():
     assert _published_changes(DetectorConfig(decision_delay_s=0.1, recovery_delay_s=0.0, **cfg), [(0.2, 0.24)]) == []
     with pytest.raises(ValueError, match="recovery_delay_s"):
         DetectorConfig(recovery_delay_s=-0.1)
+
+
+def _healthy_residuals(config, rms, seconds=20.0, seed=4):
+    """Feed residuals of `rms` [N] on every motor, low-passed over 20 ms as the observer's are; return the
+    detector and whether it ever declared a fault."""
+    rng = np.random.default_rng(seed)
+    a = np.exp(-DT / 0.02)
+    detector, alarmed, d = FaultDetector(config), False, np.zeros(4)
+    for k in range(round(seconds / DT)):
+        d = a * d + np.sqrt(1.0 - a * a) * rng.normal(0.0, rms, 4)
+        alarmed |= bool(detector.update(k * 4_000_000, d, 0.0).faulty_motors)
+    return detector, alarmed
+
+
+def test_the_detection_threshold_follows_the_residual_noise():
+    # Residuals 3x the seed's (~0.035 N rms): the fixed 0.2 N threshold alarms, the learnt one (5 rms) does not.
+    rms = 3 * 0.035
+    fixed, fixed_alarmed = _healthy_residuals(DetectorConfig(noise_sigmas=0.0), rms)
+    learnt, learnt_alarmed = _healthy_residuals(DetectorConfig(), rms)
+    assert fixed_alarmed and not learnt_alarmed
+    assert learnt.residual_rms == pytest.approx((rms,) * 4, rel=0.15)
+    assert learnt.threshold(1) == pytest.approx(5 * learnt.residual_rms[0])
+    assert fixed.threshold(1) == DetectorConfig().threshold_n

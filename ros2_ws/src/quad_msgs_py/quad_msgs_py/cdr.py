@@ -403,6 +403,19 @@ def decode_decision(raw: bytes) -> tuple[int, tuple[int, ...]]:
     CdrError, MessageError
         Malformed bytes; the ``quad_fdd`` status or a motor's residual missing or unreadable.
     """
+    ns, faulty, _ = decode_decision_residuals(raw)
+    return ns, faulty
+
+
+def decode_decision_residuals(raw: bytes) -> tuple[int, tuple[int, ...], tuple[float, ...]]:
+    """``(stamp [ns], faulty motors, residuals [N])`` of a serialized ``/quad/fdd/decision``, as
+    :func:`quad_msgs_py.conversions.diagnostics_to_decision` (the residuals read back exactly, ``repr``).
+
+    Raises
+    ------
+    CdrError, MessageError
+        As :func:`decode_decision`.
+    """
     fast = _decision_as_published(raw)
     if fast is not None:
         return fast
@@ -410,11 +423,12 @@ def decode_decision(raw: bytes) -> tuple[int, tuple[int, ...]]:
     ns = reader.stamp_ns()
     reader.string()  # frame_id
     statuses = [reader.status() for _ in range(reader.count())]
-    return ns, decision_from_statuses(statuses)[0]
+    faulty, residuals = decision_from_statuses(statuses)
+    return ns, faulty, residuals
 
 
-def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
-    """:func:`decode_decision` of bytes laid out exactly as :func:`encode_decision` writes them; None for any other layout."""
+def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...], tuple[float, ...]] | None:
+    """:func:`decode_decision_residuals` of bytes laid out exactly as :func:`encode_decision` writes them; None for any other layout."""
     at = 4 + _DECISION_MESSAGE_AT
     if not raw.startswith(_HEADER) or len(raw) < at + 4:
         return None
@@ -426,6 +440,7 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
     if not raw.startswith(head, 12):
         return None
     at = 12 + len(head)
+    residuals = []
     for by_offset in blocks:
         block = by_offset[(at - 4) % 4]
         if not raw.startswith(block, at):
@@ -438,7 +453,7 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
         if size == 0 or len(raw) < end or raw[end - 1] != 0:
             return None
         try:
-            float(raw[at + 4:end - 1].decode())  # decision_from_statuses refuses an unreadable residual
+            residuals.append(float(raw[at + 4:end - 1].decode()))  # decision_from_statuses refuses an unreadable residual
         except (UnicodeDecodeError, ValueError):
             return None
         at = end
@@ -447,4 +462,105 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...]] | None:
     if at != len(raw) and not (len(raw) % 4 == 0 and len(raw) - at < 4 and not any(raw[at:])):
         return None
     sec, nanosec = _STAMP.unpack_from(raw, 4)
-    return sec * _NS + nanosec, faulty
+    return sec * _NS + nanosec, faulty, tuple(residuals)
+
+
+# --- views of the flight (quad_msgs_py.views): TFMessage, Vector3Stamped, std_msgs scalars, the Log ---
+
+
+def odometry_pose(raw: bytes) -> tuple[int, tuple[float, ...], tuple[float, ...]]:
+    """``(stamp [ns], position (x, y, z) [m], orientation (x, y, z, w))`` of a serialized ``Odometry``, as written.
+
+    Raises
+    ------
+    CdrError, MessageError
+        Not an Odometry of the contract (frames ``world -> base_link``).
+    """
+    if len(raw) == _ODOMETRY.size and raw.startswith(_HEADER) and raw.startswith(_ODOMETRY_FRAMES, 12):
+        sec, nanosec = _STAMP.unpack_from(raw, 4)
+        pose = _ODOMETRY_POSE.unpack_from(raw, _ODOMETRY_POSE_AT)
+        return sec * _NS + nanosec, pose[0:3], pose[3:7]
+    reader = _Reader(raw, "Odometry")
+    ns = reader.stamp_ns()
+    frames = (reader.string(), reader.string())
+    if frames != (WORLD_FRAME, BODY_FRAME):
+        raise MessageError(f"Odometry frames '{frames[0]}' -> '{frames[1]}': expected '{WORLD_FRAME}' -> '{BODY_FRAME}'")
+    pose = reader.unpack(_doubles(7), 8)
+    return ns, pose[0:3], pose[3:7]
+
+
+def _tf_frames() -> bytes:
+    """Static bytes of a ``TFMessage`` with one ``world -> base_link`` transform, between its stamp and its 7 doubles.
+
+    The payload is the sequence count (uint32), then the transform: stamp, frame, child
+    frame, padding to 8, translation (3 doubles) and rotation (4 doubles).
+    """
+    buf = bytearray(4 + _STAMP.size)
+    _put_string(buf, WORLD_FRAME)
+    _put_string(buf, BODY_FRAME)
+    _pad(buf, 8)
+    return bytes(buf[4 + _STAMP.size:])
+
+
+_TF_FRAMES = _tf_frames()
+_TF = struct.Struct(f"<4sIiI{len(_TF_FRAMES)}s7d")
+
+
+def encode_tf(ns: int, translation: Sequence[float], rotation: Sequence[float]) -> bytes:
+    """Serialized ``tf2_msgs/TFMessage`` holding one transform ``world -> base_link`` stamped `ns` [ns].
+
+    Parameters
+    ----------
+    translation : sequence of 3 float
+        Position of base_link in world [m].
+    rotation : sequence of 4 float
+        Orientation quaternion (x, y, z, w) of base_link in world.
+    """
+    sec, nanosec = divmod(int(ns), _NS)
+    return _TF.pack(_HEADER, 1, sec, nanosec, _TF_FRAMES, *translation, *rotation)
+
+
+@functools.lru_cache(maxsize=8)
+def _vector3_stamped(frame: str) -> tuple[struct.Struct, bytes]:
+    (frame_part, _) = _static_parts(lambda buf, numbers: (_put_string(buf, frame), numbers(3)))
+    return _struct_of((frame_part, b""), (3,)), frame_part
+
+
+def encode_vector3_stamped(ns: int, vector: Sequence[float], frame: str) -> bytes:
+    """Serialized ``geometry_msgs/Vector3Stamped`` (x, y, z) in `frame`, stamped `ns` [ns]."""
+    packer, frame_part = _vector3_stamped(frame)
+    sec, nanosec = divmod(int(ns), _NS)
+    return packer.pack(_HEADER, sec, nanosec, frame_part, *vector, b"")
+
+
+_FLOAT64 = struct.Struct("<4sd")
+_UINT8 = struct.Struct("<4sB")
+
+
+def encode_float64(value: float) -> bytes:
+    """Serialized ``std_msgs/Float64``."""
+    return _FLOAT64.pack(_HEADER, value)
+
+
+def encode_uint8(value: int) -> bytes:
+    """Serialized ``std_msgs/UInt8`` (0..255)."""
+    return _UINT8.pack(_HEADER, value)
+
+
+def encode_bool(value: bool) -> bytes:
+    """Serialized ``std_msgs/Bool``."""
+    return _UINT8.pack(_HEADER, 1 if value else 0)
+
+
+def decode_log(raw: bytes) -> tuple[int, int, str, str]:
+    """``(stamp [ns], level, logger name, text)`` of a serialized ``rcl_interfaces/Log`` (``/rosout``).
+
+    Raises
+    ------
+    CdrError
+        Not a Log message.
+    """
+    reader = _Reader(raw, "Log")
+    ns = reader.stamp_ns()
+    level = reader.unpack(_U8, 1)[0]
+    return ns, level, reader.string(), reader.string()

@@ -59,6 +59,8 @@ class Topic:
         ``header.frame_id`` (and child frame where relevant).
     content : str
         Fields used, with units.
+    derived_from : str
+        For a view (:data:`VIEW_TOPICS`): the contract topic it is computed from; "" for a topic of the graph.
     """
 
     name: str
@@ -68,6 +70,7 @@ class Topic:
     rate: str
     frame: str
     content: str
+    derived_from: str = ""
 
 
 # Deep histories: a reliable KEEP_LAST writer overwrites samples a slow reader has
@@ -159,10 +162,66 @@ FLOW_CONTROL_TOPICS: tuple[Topic, ...] = (RECORDER_PROGRESS,)
 SAMPLE_STREAMS: tuple[Topic, ...] = (CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE)
 
 
+# -- views: the flight in named, plot-addressable standard messages ---------------------
+#
+# Computed from a contract message by quad_msgs_py.views, one view message per source
+# message at the source's stamp, by whoever shows or stores the flight (the recorder
+# writes them into every bag, the live view serves them) and never by the graph's nodes:
+# no lockstep node spends a microsecond on them. /tf cannot be published on the graph at
+# all here: no tf2_msgs type support comes with the ROS 2 wheels (see the README).
+
+_VIEW = "recorder, live view (derived)"
+
+
+def _view(name: str, type_name: str, source: Topic, frame: str, content: str) -> Topic:
+    return Topic(name, type_name, _STREAM, _VIEW, f"one per {source.name} message, at its stamp", frame, content, source.name)
+
+
+TF = _view(
+    "/tf", "tf2_msgs/msg/TFMessage", GROUND_TRUTH, f"{WORLD_FRAME} -> {BODY_FRAME}",
+    "one transform: translation = true position [m], rotation = true orientation (ZYX Euler as quaternion), "
+    "header.stamp = the sample's stamp; for the 3D panels (Foxglove, RViz)",
+)
+TRUE_VELOCITY = _view(
+    "/quad/ground_truth/velocity", "geometry_msgs/msg/Vector3Stamped", GROUND_TRUTH, WORLD_FRAME,
+    "vector = true velocity (vx, vy, vz) in world [m/s]: what the velocity references track (the odometry's twist is in base_link)",
+)
+TRUE_EULER = _view(
+    "/quad/ground_truth/euler", "geometry_msgs/msg/Vector3Stamped", GROUND_TRUTH, WORLD_FRAME,
+    "vector.x roll phi, .y pitch theta, .z yaw psi [rad] (ZYX) of base_link in world",
+)
+VELOCITY_REFERENCE = _view(
+    "/quad/control/velocity_reference", "geometry_msgs/msg/Vector3Stamped", CONTROL_STATE, WORLD_FRAME,
+    "vector = velocity reference (vx_ref, vy_ref, vz_ref) in world [m/s]",
+)
+ATTITUDE_REFERENCE = _view(
+    "/quad/control/attitude_reference", "geometry_msgs/msg/Vector3Stamped", CONTROL_STATE, WORLD_FRAME,
+    "vector.x roll_ref, .y pitch_ref [rad], .z yaw_ref: yaw [rad] (ILOC, chapter 7) or yaw rate [rad/s] (ILOM)",
+)
+THRUST_REFERENCE = _view(
+    "/quad/control/thrust_reference", "std_msgs/msg/Float64", CONTROL_STATE, "-", "data = total thrust reference u_f [N]",
+)
+CONTROLLER_INDEX = _view(
+    "/quad/control/controller", "std_msgs/msg/UInt8", CONTROL_STATE, "-",
+    "data = active controller index: 1 healthy / healthy vertex / constant, 2 faulty / degraded vertex",
+)
+FALLBACK = _view(
+    "/quad/control/fallback", "std_msgs/msg/Bool", CONTROL_STATE, "-", "data = true while the detector-free fallback flies",
+)
+SATURATED = _view(
+    "/quad/control/saturated", "std_msgs/msg/UInt8", CONTROL_STATE, "-", "data = number of rotor demands at a force limit (0..4)",
+)
+
+#: Views of the flight (``derived_from`` names each one's source): in every bag and in the live view, not on the graph.
+VIEW_TOPICS: tuple[Topic, ...] = (
+    TF, TRUE_VELOCITY, TRUE_EULER, VELOCITY_REFERENCE, ATTITUDE_REFERENCE, THRUST_REFERENCE, CONTROLLER_INDEX, FALLBACK, SATURATED,
+)
+
+
 def topic_table_markdown() -> str:
     """The topic table as Markdown (the README embeds exactly this)."""
     rows = ["| topic | type | publisher | rate | QoS | frame | content and units |", "|---|---|---|---|---|---|---|"]
-    for t in (*ALL_TOPICS, *FLOW_CONTROL_TOPICS):
+    for t in (*ALL_TOPICS, *FLOW_CONTROL_TOPICS, *VIEW_TOPICS):
         rows.append(f"| `{t.name}` | `{t.type_name}` | {t.publisher} | {t.rate} | {t.qos.describe()} | {t.frame} | {t.content} |")
     return "\n".join(rows)
 

@@ -96,6 +96,10 @@ def test_decision_encoder_and_decoder_agree_with_the_general_path_and_rclpy(faul
     theirs = serialize_message(decision_to_diagnostics(faulty, residuals, ns))  # padding not zeroed: the general reader
     for raw in (ours, theirs):
         assert cdr.decode_decision(raw) == (ns, faulty) == (ns, diagnostics_to_decision(deserialize_message(raw, DiagnosticArray))[0])
+        # With the residuals (what the controller reads): the same numbers as the general path, repr for repr (nan included).
+        stamp, motors, decoded = cdr.decode_decision_residuals(raw)
+        general = diagnostics_to_decision(deserialize_message(raw, DiagnosticArray))
+        assert (stamp, motors, repr(decoded)) == (ns, general[0], repr(general[1])) == (ns, faulty, repr(tuple(residuals)))
     five = cdr.encode_decision(ns, faulty, (0.5,) * 5)  # another number of motor statuses
     assert five == cdr.encode_diagnostic_array(ns, decision_statuses(faulty, (0.5,) * 5))
     assert cdr.decode_decision(five) == (ns, faulty)
@@ -109,7 +113,9 @@ def test_decision_padded_as_between_processes_takes_the_fast_path(faulty, residu
     for last in (0.5, 0.25, 0.125, 1.0625):  # residual texts of every length mod 4
         raw = cdr.encode_decision(7, faulty, residuals[:3] + (last,))
         padded = raw + b"\x00" * (-len(raw) % 4)
-        assert cdr._decision_as_published(padded) == cdr._decision_as_published(raw) == (7, faulty)
+        sent = residuals[:3] + (last,)
+        # repr: a nan residual is read back as nan, which compares unequal to itself.
+        assert repr(cdr._decision_as_published(padded)) == repr(cdr._decision_as_published(raw)) == repr((7, faulty, sent))
         assert cdr.decode_decision(padded) == (7, faulty)
     if len(raw) % 4:
         assert cdr._decision_as_published(raw + b"\x01" * (-len(raw) % 4)) is None  # not padding: the general reader decides

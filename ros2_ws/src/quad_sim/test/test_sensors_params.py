@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from quad_sim import ParameterError, VehicleParams
-from quad_sim.sensors import NoiseSpec, SensorModel
+from quad_sim.kinematics import wrap_angle
+from quad_sim.sensors import NOISE_BLOCK, NoiseSpec, SensorModel
 
 
 def test_noise_variance_matches_the_seed_per_channel():
@@ -31,6 +32,19 @@ def test_noise_is_seeded():
     assert not np.array_equal(run(4), run(5))
     with pytest.raises(TypeError, match="Generator"):
         SensorModel(NoiseSpec(), np.random.RandomState(0))
+
+
+def test_noise_drawn_in_blocks_is_one_draw_per_sample():
+    # SensorModel draws NOISE_BLOCK samples ahead; the readings must be those of one draw of 12 per sample.
+    rng, reference = np.random.default_rng(8), np.random.default_rng(8)
+    sigma = np.sqrt(NoiseSpec().variances())
+    model = SensorModel(NoiseSpec(), rng)
+    truth = np.linspace(-1.0, 1.0, 12)
+    truth[2] = np.pi - 1e-4  # the yaw noise wraps across pi
+    for k in range(3 * NOISE_BLOCK + 7):  # across block boundaries
+        expected = truth + sigma * reference.standard_normal(12)
+        expected[2] = wrap_angle(float(expected[2]))
+        assert model.measure(truth).tobytes() == expected.tobytes(), k
 
 
 def test_measurement_delay_in_samples():

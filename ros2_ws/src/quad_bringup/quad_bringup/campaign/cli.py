@@ -27,13 +27,11 @@ EXIT_INTERRUPTED = 130
 
 
 def campaigns_dir() -> Path:
-    """Directory of the shipped campaign specs."""
-    here = Path(__file__).resolve().parents[2] / "campaigns"
-    if here.is_dir():
-        return here
-    from ament_index_python.packages import get_package_share_directory
+    """Directory of the shipped campaign specs: ``campaigns/`` of the source package, or of
+    ``share/quad_bringup`` in the ament index (:func:`quad_msgs_py.package_data.package_share`)."""
+    from quad_msgs_py.package_data import package_share
 
-    return Path(get_package_share_directory("quad_bringup")) / "campaigns"
+    return package_share("quad_bringup", Path(__file__).resolve().parents[2]) / "campaigns"
 
 
 def resolve_spec(arg: str) -> Path:

@@ -34,7 +34,7 @@ from typing import Any, Mapping
 
 from quad_bringup.campaign.identity import code_digest
 from quad_bringup.kpi import FlightKpis, jsonable
-from quad_bringup.scenario import NODE_MODULES, Scenario, ScenarioError, scenario_from_mapping
+from quad_bringup.scenario import Scenario, ScenarioError, scenario_from_mapping
 
 #: Scenario keys whose refusal means "no gains for this case" (a row), not a broken spec.
 REFUSABLE_KEYS = ("inner_design", "fallback_design")
@@ -82,7 +82,7 @@ def check_flight(scenario: Mapping[str, Any], source: str, code: str) -> Checked
         if mine != code:
             return Checked("invalid", f"{source}: this worker's code differs from the client's (digest {mine[:12]} != {code[:12]}); start the workers from the same checkout")
         checked = scenario_from_mapping(dict(scenario), source)
-        replaced = sorted(n for n, m in checked.node_modules.items() if NODE_MODULES.get(n) != m)
+        replaced = list(checked.replaced_nodes)
         if replaced:  # the harness would fly the default cores in their place
             return Checked("refused", f"{source}: key 'node_modules': {replaced} replaced; the harness flies the graph's own cores (fly it with quad run)")
         return Checked("ok", scenario=checked)

@@ -8,7 +8,10 @@ A flight's row is a pure function of
   ``quad_fdd``, ``quad_control`` and ``quad_msgs_py``, the ``quad_bringup`` modules on a
   flight's path (:data:`FLIGHT_MODULES`), the committed gain files, the versions of Python,
   numpy, scipy and numba, and :data:`ROW_FORMAT`;
-* the gain files of a scenario's own ``gains_dir``, when it has one.
+* the gain files of a scenario's own ``gains_dir``, when it has one;
+* the source file of the module a scenario's ``command_source`` names (``controller:
+  external``, :mod:`quad_bringup.command_source`): an edit of your controller flies it
+  again (what that module imports in turn is not hashed).
 
 :func:`flight_key` hashes the canonical JSON of all of these (sorted keys, no spaces,
 floats as Python writes them, which round-trip exactly). A git commit would miss an
@@ -37,7 +40,7 @@ FLIGHT_PACKAGES = ("quad_sim", "quad_fdd", "quad_control", "quad_msgs_py")
 #: ``quad_bringup`` modules a flight and its KPIs go through.
 FLIGHT_MODULES = (
     "quad_bringup.harness", "quad_bringup.scenario", "quad_bringup.flight_log", "quad_bringup.kpi",
-    "quad_bringup.report", "quad_bringup.campaign.flight",
+    "quad_bringup.report", "quad_bringup.campaign.flight", "quad_bringup.command_source",
 )
 _VERSIONED = ("numpy", "scipy", "numba")
 _EXCLUDED_KEYS = ("name", "description")
@@ -92,6 +95,17 @@ def code_digest() -> str:
     return digest.hexdigest()
 
 
+def _command_source_digest(spec: Any) -> str | None:
+    """sha256 of the source file of the module ``spec`` (``module:callable``) names; None without one.
+
+    The module is located, not imported (the scenario's loading has imported and checked it).
+    """
+    if not isinstance(spec, str) or ":" not in spec:
+        return None
+    path = _origin(spec.partition(":")[0])
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def flight_key(scenario: Mapping[str, Any], kpi: Mapping[str, float], code: str) -> str:
     """The content hash of one flight (hex sha256, see the module docstring)."""
     config = {k: v for k, v in scenario.items() if k not in _EXCLUDED_KEYS}
@@ -101,6 +115,7 @@ def flight_key(scenario: Mapping[str, Any], kpi: Mapping[str, float], code: str)
         "kpi": dict(kpi),
         "code": code,
         "gains": gains_digest(gains_dir) if isinstance(gains_dir, str) and gains_dir else None,
+        "command_source": _command_source_digest(config.get("command_source")),
     }
     return hashlib.sha256(canonical_json(material).encode()).hexdigest()
 

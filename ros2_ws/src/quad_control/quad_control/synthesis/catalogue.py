@@ -28,10 +28,15 @@ from types import MappingProxyType
 
 from quad_control.synthesis.design import Design
 from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+from quad_msgs_py.package_data import package_share
 from quad_sim.params import VehicleParams
 
-#: The committed gain files, ``quad_control/gains`` (the default of every loader and of ``quad synth``).
-GAINS_DIR = Path(__file__).resolve().parents[2] / "gains"
+#: The package's data root: ``ros2_ws/src/quad_control`` when running from the source tree (the
+#: editable venv of ``./quad``), else ``<prefix>/share/quad_control`` from the ament index (a
+#: ``colcon build`` install space); see :func:`quad_msgs_py.package_data.package_share`.
+PACKAGE_DIR = package_share("quad_control", Path(__file__).resolve().parents[2])
+#: The committed gain files, ``<PACKAGE_DIR>/gains`` (the default of every loader and of ``quad synth``).
+GAINS_DIR = PACKAGE_DIR / "gains"
 #: What a design name may be: lower-case letters, digits and '_' (at most 64), so never a path.
 DESIGN_NAME = re.compile(r"^[a-z0-9_]{1,64}$")
 MOTORS = (1, 2, 3, 4)

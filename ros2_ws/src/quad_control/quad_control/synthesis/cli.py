@@ -32,14 +32,14 @@ from pathlib import Path
 
 import yaml
 
-from quad_control.synthesis.catalogue import GAINS_DIR
+from quad_control.synthesis.catalogue import GAINS_DIR, PACKAGE_DIR
 from quad_control.synthesis.design import Design
 from quad_control.synthesis.gainfile import GainFileError, load_gain_file, write_gain_file
 from quad_control.synthesis.registry import builder, load_specs, spec_motors
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+PACKAGE_ROOT = PACKAGE_DIR  # the source package, or share/quad_control of an install space
 SPECS_FILE = PACKAGE_ROOT / "designs.yaml"
 SYNTHESISED = "synthesised"
 

@@ -292,8 +292,21 @@ def _certificate_value(value: Any, where: str) -> Any:
     return value
 
 
+#: Designs loaded in this process, by (resolved path, mtime, size, content hash, vehicle); at most
+#: :data:`_CACHE_SIZE`, the oldest dropped first. A campaign builds every flight's controller (and
+#: validates every flight) from the same few files: each is parsed and re-certified once.
+_CACHE: dict[tuple, Design] = {}
+_CACHE_SIZE = 256
+
+
 def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Design:
-    """Load, validate and re-certify a gain file.
+    """Load, validate and re-certify a gain file (once per process and content: later calls return the same Design).
+
+    The result is cached under the file's resolved path, modification time, size and
+    content hash and `params`: any change of the file (an edit, a rewrite by ``quad
+    synth``, a tampered byte) loads and checks it anew. A file that fails its checks is
+    never cached. The Design is immutable (read-only arrays, read-only mappings); its
+    nested settings are shared by every caller and must not be modified.
 
     Parameters
     ----------
@@ -308,8 +321,27 @@ def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Des
         With the file, the key and what was expected.
     """
     path = Path(path)
+    try:
+        stat, text = path.stat(), path.read_text()
+    except (OSError, ValueError):  # unreadable: the loader names the problem
+        return _load_gain_file(path, params)
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size, hashlib.sha256(text.encode("utf-8", "surrogatepass")).digest(), params)
+    design = _CACHE.get(key)
+    if design is None:
+        design = _load_gain_file(path, params, text)
+        for value in design.certificates.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+        if len(_CACHE) >= _CACHE_SIZE:
+            del _CACHE[next(iter(_CACHE))]
+        _CACHE[key] = design
+    return design
+
+
+def _load_gain_file(path: Path, params: VehicleParams | None, text: str | None = None) -> Design:
+    """:func:`load_gain_file` without the cache; `text` is the file's content when already read."""
     where = str(path)
-    doc = read_gain_document(path)
+    doc = read_gain_document(path, text)
     try:
         kind = DesignKind(_get(doc, "kind", where, str))
     except ValueError:
@@ -391,8 +423,10 @@ def load_gain_file(path: str | Path, params: VehicleParams | None = None) -> Des
     return design
 
 
-def read_gain_document(path: str | Path) -> dict:
+def read_gain_document(path: str | Path, text: str | None = None) -> dict:
     """Read a gain file's YAML and check its format and digest (nothing else); the raw document.
+
+    `text`, when given, is the file's content already read (`path` then only names it).
 
     Raises
     ------
@@ -402,7 +436,7 @@ def read_gain_document(path: str | Path) -> dict:
     path = Path(path)
     where = str(path)
     try:
-        doc = parse_yaml(path.read_text())
+        doc = parse_yaml(path.read_text() if text is None else text)
     except OSError as exc:
         raise GainFileError(f"{where}: cannot read gain file: {exc.strerror}") from None
     except yaml.YAMLError as exc:
