@@ -184,7 +184,7 @@ def _end(log: FlightLog) -> float:
 
 
 def _truth(logs: Sequence[FlightLog], column: int, unit: Unit = np.asarray) -> list[XY]:
-    """True state `column` (DESIGN.md order) of each flight, in `unit`."""
+    """True state `column` (the state order of quad_msgs_py/README.md, Conventions) of each flight, in `unit`."""
     return [(log.t, unit(log.truth[:, column])) for log in logs]
 
 

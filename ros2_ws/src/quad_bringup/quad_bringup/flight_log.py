@@ -22,7 +22,7 @@ class FlightLogError(ValueError):
 
 @dataclass(frozen=True)
 class FlightLog:
-    """A flight as arrays (simulated time, DESIGN.md state order).
+    """A flight as arrays (simulated time, the state order of quad_msgs_py/README.md, Conventions).
 
     Attributes
     ----------

@@ -156,7 +156,7 @@ class FlightRecord:
     time : numpy.ndarray, shape (N,)
         [s].
     state : numpy.ndarray, shape (N, 12)
-        True state, DESIGN.md order.
+        True state, the state order of quad_msgs_py/README.md, Conventions.
     measured : numpy.ndarray, shape (N, 12)
         What the controllers saw.
     velocity_reference : numpy.ndarray, shape (N, 3)

@@ -83,7 +83,7 @@ from quad_sim.params import VehicleParams
 #: Model every chapter-7 state-feedback gain file must be designed for.
 AUGMENTED_MODEL = "ch7_augmented_rotational"
 STATE_SIZE = 9
-#: Inner-loop period [s] (DESIGN.md: a few hundred Hz; the chapter-6 gain files' 250 Hz).
+#: Inner-loop period [s] (a few hundred Hz: the chapter-6 gain files' 250 Hz).
 DEFAULT_DT_S = 0.004
 #: ``rotor_lag_compensation_s`` value that compensates a design when that lowers its worst frozen-loop radius.
 AUTO = "auto"
@@ -396,7 +396,7 @@ class MinSwitchingInnerLoop:
         setpoint : AttitudeSetpoint
             The outer loop's latest ``phi_d``, ``theta_d`` and ``u_f``.
         measured : sequence of 12 float
-            Measured state, DESIGN.md order (angles [rad] 0-2, body rates [rad/s] 3-5).
+            Measured state, the state order of quad_msgs_py/README.md, Conventions (angles [rad] 0-2, body rates [rad/s] 3-5).
         mode : None
             Must be None: this loop reads no fault decision (the argument exists so
             :func:`quad_control.flight.fly` can drive either inner loop).

@@ -112,7 +112,7 @@ class ObserverEstimate(NamedTuple):
     Attributes
     ----------
     state : tuple of 12 float
-        Estimated rigid-body state, DESIGN.md order.
+        Estimated rigid-body state, in the state order of quad_msgs_py/README.md, Conventions.
     rotor_forces : tuple of 4 float
         Estimated delivered forces f1..f4 [N].
     residuals : tuple of 4 float

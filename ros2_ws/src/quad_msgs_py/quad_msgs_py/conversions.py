@@ -1,6 +1,6 @@
 """Conversions between the contract's messages and numpy / plain values.
 
-State vectors use the DESIGN.md order ``[phi theta psi p q r x y z vx vy vz]``
+State vectors use the order of this package's README (Conventions) ``[phi theta psi p q r x y z vx vy vz]``
 (rad, rad/s body FLU, m and m/s world). On the wire an ``Odometry`` carries the
 orientation as a quaternion and, per REP-105, the twist in the child (body)
 frame; :func:`odometry_to_state` rotates the linear velocity back to the world
@@ -106,7 +106,7 @@ def odometry_fields(state: Sequence[float]) -> tuple[tuple[float, ...], ...]:
 def state_from_odometry_fields(
     frames: tuple[str, str], position: Sequence[float], orientation: Sequence[float], linear: Sequence[float], angular: Sequence[float],
 ) -> np.ndarray:
-    """12-state (DESIGN.md order) from an ``Odometry``'s frames and fields (see :func:`odometry_fields`).
+    """12-state (README state order) from an ``Odometry``'s frames and fields (see :func:`odometry_fields`).
 
     Raises
     ------
@@ -142,7 +142,7 @@ def state_to_odometry(
     Parameters
     ----------
     state : sequence of 12 float
-        DESIGN.md order.
+        README state order.
     ns : int
         Stamp [ns] (simulated time).
     covariances : (pose, twist), optional
@@ -166,7 +166,7 @@ def state_to_odometry(
 
 
 def odometry_to_state(msg: Odometry) -> np.ndarray:
-    """12-state (DESIGN.md order) from an ``Odometry``; see the module note on frames.
+    """12-state (README state order) from an ``Odometry``; see the module note on frames.
 
     Raises
     ------

@@ -1,6 +1,6 @@
 """Attitude kinematics shared by the plant, its linearisation and the outer loop.
 
-Conventions (DESIGN.md): world frame z up (gravity along -z), body FLU, ZYX
+Conventions (quad_msgs_py/README.md, Conventions): world frame z up (gravity along -z), body FLU, ZYX
 Euler angles ``(phi, theta, psi)`` [rad] with R = Rz(psi) Ry(theta) Rx(phi)
 mapping body to world (eq. 4.3; R33 = cos(theta) cos(phi), as in eq. 4.44).
 """

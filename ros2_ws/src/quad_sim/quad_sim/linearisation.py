@@ -35,7 +35,7 @@ from quad_sim.errors import ParameterError
 from quad_sim.kinematics import attitude_from_virtual_input
 from quad_sim.params import VehicleParams
 
-# State indices, DESIGN.md order.
+# State indices, in the state order of quad_msgs_py/README.md, Conventions.
 PHI, THETA, PSI, P, Q, R, X, Y, Z, VX, VY, VZ = range(STATE_SIZE)
 STATE_NAMES = ("phi", "theta", "psi", "p", "q", "r", "x", "y", "z", "vx", "vy", "vz")
 

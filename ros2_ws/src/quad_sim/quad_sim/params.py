@@ -40,7 +40,8 @@ class VehicleParams:
         Principal moments of inertia I_xx, I_yy, I_zz [kg m^2] (body FLU axes).
     rotational_drag : float
         k_r [N m s/rad]: drag torque per body angular rate (Table 4.1 prints the
-        unit N/rad/s; it acts as a torque, see DESIGN.md).
+        unit N/rad/s; in the rotational dynamics (4.36)-(4.44) it multiplies an angular rate in a moment
+        balance, so it is a torque per rate).
     translational_drag : float
         k_t [N s/m]: drag force per world-frame velocity.
     rotor_time_constant : float

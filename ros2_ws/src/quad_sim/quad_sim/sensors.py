@@ -78,7 +78,7 @@ class NoiseSpec:
             raise ParameterError(f"{source}: {exc}") from None
 
     def variances(self) -> np.ndarray:
-        """Per-state variances, shape (12,), DESIGN.md state order."""
+        """Per-state variances, shape (12,), the state order of quad_msgs_py/README.md, Conventions."""
         return np.array(
             [self.roll, self.pitch, self.yaw, self.roll_rate, self.pitch_rate, self.yaw_rate]
             + [self.position] * 3
