@@ -19,7 +19,8 @@ reference: [[0, 0, 0, 0], [10, 0, 0, 0.5], [30, 0, 0, 0], [50, 0, 0, -0.5], [70,
 # ~90-95 ms after the onset; a recovery is published as soon as it is decided (one sample
 # of confirmation, ~70-90 ms after the motor restarts: it has to spin up first). Both stay
 # within the T_D = 0.1 s the ADT certificate of ch6_ilom_inner assumes.
-detector: {decision_delay_s: 0.04, recovery_delay_s: 0.0, clear_persistence_s: 0.004}
+detector: {decision_delay_s: 0.02, recovery_delay_s: 0.0, clear_persistence_s: 0.004}  # as default.yaml
+controller_options: {lost_motor_probe_n: 1.15}
 faults:
   - type: loss_of_motor
     motor: 3

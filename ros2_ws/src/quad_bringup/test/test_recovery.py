@@ -25,12 +25,17 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(900)]
 #: Shipped scenarios flown, with the simulated duration [s] when shorter than the file's (to keep the
 #: suite short): the ILOM pair stops at 62 s, after its first two recoveries (39 and 60 s; the
 #: seed's t = 110 s comparison is checked on the whole schedule by the ROS-free flights of
-#: quad_control/test/test_flight_ch6.py, and `quad run default` flies all 125 s); the healthy
+#: the harness flights of
+#: quad_bringup/test/test_flight_ch6.py, and `quad run default` flies all 125 s); the healthy
 #: flight stops after its x and y levels.
 SCENARIOS = {
     "default": 62.0, "ilom_no_reinit": 62.0, "iloc_switched": None, "iloc_healthy_only": None, "ilom_healthy_only": None,
     "loe_min_switching": None, "loe_relaxed": None, "loe_constant_h2": None, "healthy_tracking": 26.0,
+    "default:small_probe": 62.0, "ilom_no_reinit:small_probe": 62.0,
 }
+#: Variants of a shipped scenario (``name:variant``): the ILOM pair with a 0.3 N probe on the lost motor and the
+#: detector's 40 ms decision delay (the default until the hover-force probe), whose returns are abrupt.
+VARIANTS = {"small_probe": {"controller_options": {"lost_motor_probe_n": 0.3}, "detector": {"decision_delay_s": 0.04, "recovery_delay_s": 0.0, "clear_persistence_s": 0.004}}}
 
 
 def fly(name: str, out: str, duration_s: float | None) -> str:
@@ -41,8 +46,9 @@ def fly(name: str, out: str, duration_s: float | None) -> str:
     from quad_bringup.run import graph
     from quad_bringup.scenario import scenario_from_mapping
 
-    path = resolve_scenario(name)
-    mapping = yaml.safe_load(path.read_text())
+    shipped, _, variant = name.partition(":")
+    path = resolve_scenario(shipped)
+    mapping = {**yaml.safe_load(path.read_text()), **VARIANTS.get(variant, {})}
     if duration_s is not None:
         mapping["duration_s"] = duration_s
     scenario = scenario_from_mapping(mapping, str(path))
@@ -55,7 +61,7 @@ def fly(name: str, out: str, duration_s: float | None) -> str:
 def flights(tmp_path_factory):
     root = tmp_path_factory.mktemp("recovery")
     with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
-        jobs = {name: pool.submit(fly, name, str(root / name), duration) for name, duration in SCENARIOS.items()}
+        jobs = {name: pool.submit(fly, name, str(root / name.replace(":", "_")), duration) for name, duration in SCENARIOS.items()}
         bags = {name: job.result(timeout=850) for name, job in jobs.items()}
     return {name: (read_flight(bag), bag_kpis(Path(bag))) for name, bag in bags.items()}
 
@@ -95,6 +101,9 @@ def test_ilom_switched_scheme_keeps_attitude_bounded_and_tracks_heave(flights):
     onsets = [e for e in kpis.events if e.event == "onset"]
     assert [round(e.t_s) for e in onsets] == [20, 45]
     assert all(e.detection == "detected" and e.latency_s < 0.1 for e in onsets)  # the design's T_D = 0.1 s
+    # Every decision, onset and return, within T_D with a margin (measured 56-60 ms and 68-80 ms): the returns are
+    # seen fast because the lost motor is commanded the hover force (default.yaml); the ADT certificate holds.
+    assert all(e.latency_s < 0.085 for e in kpis.events) and kpis.switching.violations == ()
     assert kpis.switching.count == 4 and not kpis.detector.false_alarms and not kpis.detector.wrong_isolations
     lost, k_lost = flights["ilom_healthy_only"]
     assert k_lost.outcome == "vehicle_lost" and 20.0 < k_lost.lost_at_s < 30.0
@@ -109,15 +118,18 @@ def recovery_tilts(log) -> dict[float, float]:
 
 
 def test_reinitialisation_makes_every_recovery_transient_smaller(flights):
-    with_61, shared = recovery_tilts(flights["default"][0]), recovery_tilts(flights["ilom_no_reinit"][0])
+    # With the small probe the return is an abrupt switch, which (6.61) is for; with the default's hover-force
+    # probe the restarting rotor already delivers what the healthy controller asks of it, and the transients of
+    # both are ~9 deg (measured 8.9 and 9.3 with (6.61), 8.8 and 9.1 without): nothing left to re-initialise.
+    with_61, shared = recovery_tilts(flights["default:small_probe"][0]), recovery_tilts(flights["ilom_no_reinit:small_probe"][0])
     assert sorted(with_61) == sorted(shared) and len(with_61) == 2  # the recoveries at 39 and 60 s
-    # Measured 11.5 vs 13.5 and 11.8 vs 13.9 deg (a lockstep flight is a pure function of its scenario, so these
-    # numbers do not move from run to run). Under the thesis's rotor-speed lag (4.44) the gain from (6.61) is ~15 %,
-    # less than the seed's ~70 % at 110 s: most of the transient is the rotors' own 0.2 s lag, which no controller
-    # state re-initialisation removes (before the speed lag was modelled, 3.9 vs 6.7 and 4.7 vs 7.2 deg).
-    assert all(with_61[t] < 0.9 * shared[t] for t in with_61)
+    # Measured 8.2 vs 11.1 and 6.7 vs 10.0 deg (a lockstep flight is a pure function of its scenario, so these
+    # numbers do not move from run to run); over the six recoveries of the whole flight 0.74. The seed quotes ~70 %
+    # better at 110 s: under the thesis's rotor-speed lag (4.44) most of the transient is the rotors' own lag,
+    # which no controller-state re-initialisation removes.
+    assert all(with_61[t] < 0.8 * shared[t] for t in with_61)
     ratio = np.mean(list(with_61.values())) / np.mean(list(shared.values()))
-    assert ratio < 0.9
+    assert ratio < 0.8
 
 
 def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(flights):
