@@ -40,9 +40,7 @@ def main() -> None:
     steps, repeats = int(sys.argv[1]), int(sys.argv[2])
     omega_hover = float(np.sqrt(quad_params["mass"] * 9.81 / 4.0 / quad_params["k_eta"]))  # rad/s
     rng = np.random.default_rng(1)
-    controls = [
-        {"cmd_motor_speeds": omega_hover * (1.0 + 0.005 * rng.uniform(-1.0, 1.0, 4))} for _ in range(N_COMMAND_SETS)
-    ]
+    controls = [{"cmd_motor_speeds": omega_hover * (1.0 + 0.005 * rng.uniform(-1.0, 1.0, 4))} for _ in range(N_COMMAND_SETS)]
     vehicle = Multirotor(quad_params, initial_state=hover_state(omega_hover), control_abstraction="cmd_motor_speeds")
     mask = N_COMMAND_SETS - 1
 

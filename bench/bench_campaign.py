@@ -61,8 +61,12 @@ def campaign(tmp: Path, data: dict, workers: int) -> dict:
     wall = time.perf_counter() - started
     assert result.by_status == {"flown": result.flights}, result.by_status
     return {
-        "workers": workers, "flights": result.flights, "wall_s": wall, "fly_wall_s": result.fly_wall_s,
-        "flights_per_s": result.flights / wall, "fly_flights_per_s": result.flights / result.fly_wall_s,
+        "workers": workers,
+        "flights": result.flights,
+        "wall_s": wall,
+        "fly_wall_s": result.fly_wall_s,
+        "flights_per_s": result.flights / wall,
+        "fly_flights_per_s": result.flights / result.fly_wall_s,
     }
 
 
@@ -107,15 +111,29 @@ def main() -> int:
     one, two = results["campaign_1"], results["campaign_2"]
     print(f"flights of {args.duration:g} s simulated (ILOM, ch6_ilom_inner); load average {load_before[0]:.1f} -> {results['load_after'][0]:.1f}")
     print(f"{'':34s} {'flights':>8s} {'wall [s]':>9s} {'flights/s':>10s} {'per worker':>11s} {'x in-process':>13s}")
-    print(f"{'quad run --in-process (baseline)':34s} {results['in_process']['flights']:8d} {results['in_process']['wall_s']:9.1f} {base:10.3f} {base:11.3f} {1.0:13.2f}")
+    print(
+        f"{'quad run --in-process (baseline)':34s} {results['in_process']['flights']:8d} {results['in_process']['wall_s']:9.1f} "
+        f"{base:10.3f} {base:11.3f} {1.0:13.2f}"
+    )
     for label, r in (("campaign, 1 worker", one), ("campaign, 2 workers", two)):
-        print(f"{label:34s} {r['flights']:8d} {r['wall_s']:9.1f} {r['flights_per_s']:10.3f} {r['flights_per_s'] / r['workers']:11.3f} {r['flights_per_s'] / base:13.2f}")
-        print(f"{'  fly phase only':34s} {r['flights']:8d} {r['fly_wall_s']:9.1f} {r['fly_flights_per_s']:10.3f} {r['fly_flights_per_s'] / r['workers']:11.3f} {r['fly_flights_per_s'] / base:13.2f}")
-    print(f"2 workers / 1 worker: {two['flights_per_s'] / one['flights_per_s']:.2f} (whole), {two['fly_flights_per_s'] / one['fly_flights_per_s']:.2f} (fly phase)")
+        print(
+            f"{label:34s} {r['flights']:8d} {r['wall_s']:9.1f} {r['flights_per_s']:10.3f} "
+            f"{r['flights_per_s'] / r['workers']:11.3f} {r['flights_per_s'] / base:13.2f}"
+        )
+        print(
+            f"{'  fly phase only':34s} {r['flights']:8d} {r['fly_wall_s']:9.1f} {r['fly_flights_per_s']:10.3f} "
+            f"{r['fly_flights_per_s'] / r['workers']:11.3f} {r['fly_flights_per_s'] / base:13.2f}"
+        )
+    print(
+        f"2 workers / 1 worker: {two['flights_per_s'] / one['flights_per_s']:.2f} (whole), "
+        f"{two['fly_flights_per_s'] / one['fly_flights_per_s']:.2f} (fly phase)"
+    )
     if "big" in results:
         big = results["big"]
-        print(f"big campaign: {big['flights']} flights of {args.big_duration:g} s on 2 workers in {big['wall_s']:.0f} s "
-              f"({big['flights_per_s']:.2f} flights/s; fly phase {big['fly_wall_s']:.0f} s)")
+        print(
+            f"big campaign: {big['flights']} flights of {args.big_duration:g} s on 2 workers in {big['wall_s']:.0f} s "
+            f"({big['flights_per_s']:.2f} flights/s; fly phase {big['fly_wall_s']:.0f} s)"
+        )
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
     return 0

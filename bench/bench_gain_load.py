@@ -24,8 +24,8 @@ import time
 
 import yaml
 
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.catalogue import GAINS_DIR
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_sim.params import VehicleParams
 
 LOADERS = {"SafeLoader (baseline)": yaml.SafeLoader, "CSafeLoader": getattr(yaml, "CSafeLoader", None)}
@@ -33,8 +33,8 @@ COLD = """
 import sys, time
 t0 = time.perf_counter()
 import yaml
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.catalogue import GAINS_DIR
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import GAINS_DIR
 gainfile._LOADER = getattr(yaml, sys.argv[1])
 t1 = time.perf_counter()
 if sys.argv[2] == "signal":
@@ -75,9 +75,9 @@ def main() -> None:
         text = path.read_text()
         row = {}
         for label, loader in LOADERS.items():
-            row[("parse", label)] = best(lambda: yaml.load(text, Loader=loader), args.repeats)  # noqa: S506 - safe loaders
+            row[("parse", label)] = best(lambda text=text, loader=loader: yaml.load(text, Loader=loader), args.repeats)  # noqa: S506 - safe loaders
             gainfile._LOADER = loader
-            row[("load", label)] = best(lambda: gainfile.load_gain_file(path, params), args.repeats)
+            row[("load", label)] = best(lambda path=path: gainfile.load_gain_file(path, params), args.repeats)
         gainfile._LOADER = LOADERS["CSafeLoader"]
         py, c = "SafeLoader (baseline)", "CSafeLoader"
         for kind in ("parse", "load"):
@@ -101,6 +101,7 @@ def main() -> None:
     before, now = cold[COLD_CASES[0][0]], cold[COLD_CASES[-1][0]]
     worst = max(totals["load"][c] / len(paths), now)
     print(f"  cold first load, before / now: {before / now:.1f}; target < 0.3 s per file: {'MET' if worst < 0.3 else 'NOT MET'} (worst {worst:.3f} s)")
+
 
 if __name__ == "__main__":
     main()

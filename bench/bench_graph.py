@@ -49,11 +49,18 @@ from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 
 def scenario(duration: float):
     third = duration / 3.0
-    return scenario_from_mapping({
-        "name": "bench_graph", "duration_s": duration, "seed": 1, "controller": "switched", "inner_design": "ch6_ilom_inner",
-        "reference": [[0, 0, 0, 0], [1.0, 0, 0, 0.3], [third, 0, 0, 0]],
-        "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[third, 2 * third]]}],
-    }, "bench_graph")
+    return scenario_from_mapping(
+        {
+            "name": "bench_graph",
+            "duration_s": duration,
+            "seed": 1,
+            "controller": "switched",
+            "inner_design": "ch6_ilom_inner",
+            "reference": [[0, 0, 0, 0], [1.0, 0, 0, 0.3], [third, 0, 0, 0]],
+            "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[third, 2 * third]]}],
+        },
+        "bench_graph",
+    )
 
 
 def nodes(duration: float, out: Path, recorder: bool) -> list[NodeSpec]:
@@ -137,7 +144,7 @@ def latencies() -> dict[str, float]:
     from quad_msgs_py.conversions import odometry_covariances
     from quad_sim.params import VehicleParams
     from quad_sim.sensors import NoiseSpec
-    from quad_sim.simulation import Simulation, SimConfig
+    from quad_sim.simulation import SimConfig, Simulation
 
     ctl = controller()
     y = np.zeros(12)
@@ -173,8 +180,12 @@ def latencies() -> dict[str, float]:
         "detector pipeline per sample": fdd_us,
         "simulator advance + sample (4 RK4 steps)": best_us(advance),
         "messages, simulator (encode Odometry, decode JointState)": best_us(lambda k: (encode_odometry(y, k, covariances), decode_rotor_forces(command))),
-        "messages, controller (decode Odometry + decision, encode JointState)": best_us(lambda k: (decode_odometry(sensors), decode_decision(decision), encode_rotor_forces(hover, k))),
-        "messages, detector (decode Odometry + JointState, encode decision)": best_us(lambda k: (decode_odometry(sensors), decode_rotor_forces(command), encode_decision(k, (3,), (0.0, 0.0, -0.3, 0.0)))),
+        "messages, controller (decode Odometry + decision, encode JointState)": best_us(
+            lambda k: (decode_odometry(sensors), decode_decision(decision), encode_rotor_forces(hover, k))
+        ),
+        "messages, detector (decode Odometry + JointState, encode decision)": best_us(
+            lambda k: (decode_odometry(sensors), decode_rotor_forces(command), encode_decision(k, (3,), (0.0, 0.0, -0.3, 0.0)))
+        ),
     }
 
 
@@ -200,8 +211,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {name:<44} {max(values):>7.2f} {statistics.median(values):>9.2f} {max(values) / base:>11.3f}")
     for kind in args.kinds:
         if "events" in args.kinds and kind != "events":
-            print(f"  events / {kind}: in-process {max(rows['in-process, events']) / max(rows[f'in-process, {kind}']):.2f}x, "
-                  f"multi-process {max(rows['multi-process, events']) / max(rows[f'multi-process, {kind}']):.2f}x")
+            print(
+                f"  events / {kind}: in-process {max(rows['in-process, events']) / max(rows[f'in-process, {kind}']):.2f}x, "
+                f"multi-process {max(rows['multi-process, events']) / max(rows[f'multi-process, {kind}']):.2f}x"
+            )
     lat = latencies()
     print("\nper-sample Python work, no ROS (µs, best of 5 x 2000)")
     for name, us in lat.items():

@@ -52,9 +52,9 @@ from _quadft_path import ensure_importable  # noqa: E402
 IMPORT_SOURCE = ensure_importable()
 
 from quad_sim.dynamics import Plant, make_full_derivative, rk4_step  # noqa: E402
-from quad_sim.rk4_kernel import make_rk4_integrator  # noqa: E402
 from quad_sim.faults import FaultSchedule  # noqa: E402
 from quad_sim.params import VehicleParams  # noqa: E402
+from quad_sim.rk4_kernel import make_rk4_integrator  # noqa: E402
 
 DT = 1e-3
 N_COMMAND_SETS = 16  # power of two: cycled with i & (N - 1)
@@ -157,7 +157,10 @@ def run_rotorpy(steps: int, repeats: int) -> dict | str:
     try:
         proc = subprocess.run(
             [str(ROTORPY_PYTHON), str(BENCH / "_rotorpy_worker.py"), str(steps), str(repeats)],
-            capture_output=True, text=True, timeout=600, check=False,
+            capture_output=True,
+            text=True,
+            timeout=600,
+            check=False,
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
         return f"rotorpy not available: {exc}; reinstall with: {ROTORPY_INSTALL}"
@@ -170,8 +173,7 @@ def run_rotorpy(steps: int, repeats: int) -> dict | str:
 def load_force_lag_kernel(rev: str, workdir: Path):
     """The compiled-kernel module of revision `rev` (git), or a sentence saying why not."""
     try:
-        source = subprocess.run(["git", "-C", str(BENCH.parent), "show", f"{rev}:{KERNEL_PATH}"],
-                                capture_output=True, text=True, timeout=60, check=True).stdout
+        source = subprocess.run(["git", "-C", str(BENCH.parent), "show", f"{rev}:{KERNEL_PATH}"], capture_output=True, text=True, timeout=60, check=True).stdout
     except (OSError, subprocess.SubprocessError) as exc:
         return f"force-lag baseline not available: cannot read {KERNEL_PATH} at {rev} from git ({exc})"
     path = workdir / "rk4_kernel_force_lag.py"
@@ -282,10 +284,14 @@ def main() -> int:
         ("quadft Plant.step (public API)", quadft),
         ("quadft Plant.step, 2 faults configured", faulted),
         ("quadft kernel (compiled RK4 step)", kernel),
-        *(() if force_lag is None else (
-            (f"Plant.step, force-lag kernel of {args.baseline_rev}", force_lag),
-            (f"force-lag kernel of {args.baseline_rev}", force_lag_kernel),
-        )),
+        *(
+            ()
+            if force_lag is None
+            else (
+                (f"Plant.step, force-lag kernel of {args.baseline_rev}", force_lag),
+                (f"force-lag kernel of {args.baseline_rev}", force_lag_kernel),
+            )
+        ),
         ("quadft readable rk4_step + full_derivative", core),
         ("numpy baseline (vectorised, this file)", numpy_res),
     ]
@@ -318,8 +324,22 @@ def main() -> int:
     elif rotorpy is not None:
         print(f"  {rotorpy}")
     if args.json:
-        args.json.write_text(json.dumps({"quadft": quadft, "faulted": faulted, "kernel": kernel, "core": core, "numpy": numpy_res, "rotorpy": rotorpy,
-                                         "force_lag": force_lag, "force_lag_kernel": force_lag_kernel, "max_dev": max_dev}, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "quadft": quadft,
+                    "faulted": faulted,
+                    "kernel": kernel,
+                    "core": core,
+                    "numpy": numpy_res,
+                    "rotorpy": rotorpy,
+                    "force_lag": force_lag,
+                    "force_lag_kernel": force_lag_kernel,
+                    "max_dev": max_dev,
+                },
+                indent=2,
+            )
+        )
     return 0
 
 

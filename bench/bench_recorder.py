@@ -53,14 +53,12 @@ import time
 from importlib.metadata import version
 from pathlib import Path
 
-from rosbags.rosbag2 import Writer
-
-from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import StoragePlugin, Writer
 
 from quad_bringup.recording import COMPRESSIONS, DEFAULT_FLUSH_BYTES, STORAGES, BagRecorder, stamp_ns_of
 from quad_msgs_py import topics
-from quad_msgs_py.sample_messages import flight_sequence
 from quad_msgs_py.bag import jazzy_typestore, offered_qos
+from quad_msgs_py.sample_messages import flight_sequence
 
 STORE = jazzy_typestore()
 PERIOD_NS = 4_000_000
@@ -79,10 +77,7 @@ def flight_messages(periods: int) -> list[tuple[str, int, bytes]]:
 def _rosbags_writer(path: Path, storage: str):
     writer = Writer(path, version=9, storage_plugin=PLUGINS[storage])
     writer.open()
-    conns = {
-        t.name: writer.add_connection(t.name, t.type_name, typestore=STORE, offered_qos_profiles=[offered_qos(t)])
-        for t in topics.ALL_TOPICS
-    }
+    conns = {t.name: writer.add_connection(t.name, t.type_name, typestore=STORE, offered_qos_profiles=[offered_qos(t)]) for t in topics.ALL_TOPICS}
     return writer, conns
 
 
@@ -158,7 +153,7 @@ def run_node(messages, path: Path, storage: str, executor: str) -> float:
             for topic, _, raw in messages[start : start + burst]:
                 pubs[topic].publish(raw)
             target = min(start + burst, len(messages))
-            graph.spin_until(lambda: written() >= target, timeout_s=60)
+            graph.spin_until(lambda target=target: written() >= target, timeout_s=60)
         recorder.bag.close()
         wall = time.perf_counter() - t0
         if written() != len(messages):
@@ -222,15 +217,16 @@ def main() -> int:
             flush = flush_cost_ms(messages, scratch / f"flush-{storage}", storage)
             results["rows"][storage] = {"table": table, "flush_ms": flush}
 
-    print(f"bench_recorder: Python {platform.python_version()}, rosbags {version('rosbags')}, mcap {version('mcap')}, "
-          f"node row on the {args.executor} executor")
+    print(f"bench_recorder: Python {platform.python_version()}, rosbags {version('rosbags')}, mcap {version('mcap')}, node row on the {args.executor} executor")
     print(
         f"  {n} messages ({args.periods} periods x {len(topics.ALL_TOPICS)} contract topics), {mb:.2f} MB of CDR "
         f"({mb * 1e6 / n:.0f} B mean); best of {args.repeats} (node: {max(1, args.repeats // 2)}); bags in {tempfile.gettempdir()}"
     )
     print()
-    print(f"  {'storage':<8} {'writer':<22} {'msgs/s':>8} {'MB/s':>6} {'µs/msg':>7} {'(median)':>9} {'speed/base':>10} "
-          f"{'speed/prev':>10} {'bag MB':>7} {'size/prev':>9}")
+    print(
+        f"  {'storage':<8} {'writer':<22} {'msgs/s':>8} {'MB/s':>6} {'µs/msg':>7} {'(median)':>9} {'speed/base':>10} "
+        f"{'speed/prev':>10} {'bag MB':>7} {'size/prev':>9}"
+    )
     for storage, rows in results["rows"].items():
         table = rows["table"]
         base, prev = min(table["baseline"]["wall_s"]), min(table["previous"]["wall_s"])

@@ -184,10 +184,19 @@ def fly(loop: str, sim_s: float, scratch: Path, label: str | None = None, extra:
         with open(scratch / f"recorder-{label}.log", "wb") as log:
             rec = subprocess.Popen(
                 [*me, "--worker", "recorder", "--loop", loop, "--ros-args", "-p", f"output:={bag}", "-p", "use_sim_time:=false", *extra],
-                env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                env=env,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
             )
-        pub = subprocess.Popen([*me, "--worker", "publisher", "--sim-s", str(sim_s)], env=env, stdin=subprocess.DEVNULL,
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        pub = subprocess.Popen(
+            [*me, "--worker", "publisher", "--sim-s", str(sim_s)],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         t0 = time.monotonic()
         try:
             while pub.poll() is None:
@@ -219,15 +228,26 @@ def fly(loop: str, sim_s: float, scratch: Path, label: str | None = None, extra:
     rss = np.array([r for _, r in kept])
     slope = float(np.polyfit(sim_h, rss, 1)[0]) if len(kept) >= 3 else float("nan")
     size = sum(f.stat().st_size for f in bag.iterdir())
-    return {"loop": label, "sim_s": sim_s, "files": len(list(bag.glob("*.mcap"))), "wall_s": wall, "published": published, "recorded": recorded, "samples": samples,
-            "slope_mib_per_sim_h": slope, "rss_first_mib": samples[0][1], "rss_last_mib": samples[-1][1], "bag_mb": size / 1e6}
+    return {
+        "loop": label,
+        "sim_s": sim_s,
+        "files": len(list(bag.glob("*.mcap"))),
+        "wall_s": wall,
+        "published": published,
+        "recorded": recorded,
+        "samples": samples,
+        "slope_mib_per_sim_h": slope,
+        "rss_first_mib": samples[0][1],
+        "rss_last_mib": samples[-1][1],
+        "bag_mb": size / 1e6,
+    }
 
 
 def main() -> int:
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         if sys.argv[2] == "recorder":
             loop = sys.argv[sys.argv.index("--loop") + 1]
-            return recorder_worker(loop, sys.argv[sys.argv.index("--ros-args"):])
+            return recorder_worker(loop, sys.argv[sys.argv.index("--ros-args") :])
         return publisher_worker(float(sys.argv[sys.argv.index("--sim-s") + 1]))
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--hours", type=float, default=1.0, help="simulated hours of the flight after the fix (default 1)")
@@ -242,13 +262,20 @@ def main() -> int:
             flights.append(fly("before", args.before_minutes * 60, Path(tmp), extra=("-p", "max_file_bytes:=0")))
         flights.append(fly("after", args.hours * 3600, Path(tmp), "one file", ("-p", "max_file_bytes:=0")))
         flights.append(fly("after", args.hours * 3600, Path(tmp), "split"))
-    print(f"bench_recorder_memory: Python {platform.python_version()}, rclpy {version('ros-rclpy')}, mcap {version('mcap')}, "
-          f"{os.cpu_count()} CPUs; recorder RSS against the simulated time its bag has reached (fit after the first 10 %)")
+    print(
+        f"bench_recorder_memory: Python {platform.python_version()}, rclpy {version('ros-rclpy')}, mcap {version('mcap')}, "
+        f"{os.cpu_count()} CPUs; recorder RSS against the simulated time its bag has reached (fit after the first 10 %)"
+    )
     print()
-    print(f"  {'recorder':<10} {'simulated':>10} {'wall s':>7} {'msgs/s':>7} {'RSS first':>10} {'RSS last':>9} {'MiB / sim h':>12} {'bag MB':>8} {'files':>6} {'kept':>12}")
+    print(
+        f"  {'recorder':<10} {'simulated':>10} {'wall s':>7} {'msgs/s':>7} {'RSS first':>10} {'RSS last':>9} "
+        f"{'MiB / sim h':>12} {'bag MB':>8} {'files':>6} {'kept':>12}"
+    )
     for f in flights:
-        print(f"  {f['loop']:<10} {f['sim_s'] / 60:>8.1f} m {f['wall_s']:>7.0f} {f['recorded'] / f['wall_s']:>7.0f} {f['rss_first_mib']:>8.1f} M "
-              f"{f['rss_last_mib']:>7.1f} M {f['slope_mib_per_sim_h']:>12.1f} {f['bag_mb']:>8.1f} {f['files']:>6} {f['recorded']:>6}/{f['published']}")
+        print(
+            f"  {f['loop']:<10} {f['sim_s'] / 60:>8.1f} m {f['wall_s']:>7.0f} {f['recorded'] / f['wall_s']:>7.0f} {f['rss_first_mib']:>8.1f} M "
+            f"{f['rss_last_mib']:>7.1f} M {f['slope_mib_per_sim_h']:>12.1f} {f['bag_mb']:>8.1f} {f['files']:>6} {f['recorded']:>6}/{f['published']}"
+        )
     print()
     print("  growth per simulated hour: " + ", ".join(f"{f['loop']} {f['slope_mib_per_sim_h']:.1f} MiB" for f in flights))
     if args.json:

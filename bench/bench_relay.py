@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import resource
 import statistics
 import struct
@@ -64,8 +63,8 @@ def run_role(role: str, samples: int, work_us: float) -> None:
 
     from quad_msgs_py import topics
     from quad_msgs_py.cdr import encode_decision, encode_odometry, encode_rotor_forces
-    from quad_msgs_py.topics import rclpy_qos
     from quad_msgs_py.runtime import make_executor
+    from quad_msgs_py.topics import rclpy_qos
 
     rclpy.init()
     node = rclpy.create_node(f"relay_{role}")
@@ -169,20 +168,20 @@ def relay(samples: int, work_us: float) -> dict:
     with lease_domain_id() as lease:
         env = isolated_environment(lease.domain_id)
         procs = {
-            role: subprocess.Popen([sys.executable, __file__, "--role", role, "--samples", str(samples), "--work", str(work_us)],
-                                   env=env, stdout=subprocess.PIPE, text=True)
+            role: subprocess.Popen(
+                [sys.executable, __file__, "--role", role, "--samples", str(samples), "--work", str(work_us)], env=env, stdout=subprocess.PIPE, text=True
+            )
             for role in ROLES
         }
         results = {}
         for role, proc in procs.items():
             out, _ = proc.communicate(timeout=180)
-            line = next((l for l in out.splitlines() if l.startswith("RESULT ")), None)
+            line = next((row for row in out.splitlines() if row.startswith("RESULT ")), None)
             if proc.returncode != 0 or line is None:
                 raise RuntimeError(f"relay role {role} failed (status {proc.returncode})")
-            results[role] = json.loads(line[len("RESULT "):])
+            results[role] = json.loads(line[len("RESULT ") :])
     wall = results["sim"]["wall"]
-    return {"rtf": samples * PERIOD_NS / 1e9 / wall,
-            "cpu_us_per_sample": {role: r["cpu"] / samples * 1e6 for role, r in results.items()}}
+    return {"rtf": samples * PERIOD_NS / 1e9 / wall, "cpu_us_per_sample": {role: r["cpu"] / samples * 1e6 for role, r in results.items()}}
 
 
 def main(argv: list[str] | None = None) -> int:

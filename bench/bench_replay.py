@@ -70,7 +70,10 @@ from quad_msgs_py.testing import isolated_graph  # noqa: E402
 def fly(duration_s: float, out: Path) -> Path:
     """Fly the benchmark scenario; returns its bag."""
     scenario = {
-        "name": "bench_replay", "controller": "switched", "duration_s": duration_s, "seed": 1,
+        "name": "bench_replay",
+        "controller": "switched",
+        "duration_s": duration_s,
+        "seed": 1,
         "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[1.0, duration_s / 2]]}],
     }
     path = out / "scenario.yaml"
@@ -105,7 +108,13 @@ def publish(bag: Path, rate: float, subscribe: bool) -> tuple[float, int]:
         if subscribe:
             sink = Node("sink", context=graph.context)
             for t in replayed.topics:
-                sink.create_subscription(message_class(t.row.type_name, replayed), t.row.name, lambda _raw: received.__setitem__(0, received[0] + 1), topics.rclpy_qos(t.row), raw=True)
+                sink.create_subscription(
+                    message_class(t.row.type_name, replayed),
+                    t.row.name,
+                    lambda _raw: received.__setitem__(0, received[0] + 1),
+                    topics.rclpy_qos(t.row),
+                    raw=True,
+                )
             graph.add(sink)
             replayer.wait_for_subscribers(graph.executor, 1, 30.0)
         start = time.perf_counter()
@@ -169,15 +178,28 @@ def report(bag: Path, repeats: int, json_path: Path | None) -> int:
     best_read, best_pure = min(fdd_read), min(s for s, _ in fdd_pure)
     print(f"  detector re-run, {samples} samples:")
     print(f"    read the inputs only (baseline)   : {samples / best_read:>9.0f} samples / s, {span / best_read:>7.1f} bag s / wall s")
-    print(f"    --through fdd (read + re-run)      : {samples / best_pure:>9.0f} samples / s, {span / best_pure:>7.1f} bag s / wall s, ratio {best_read / best_pure:.3f}")
-    print(f"    --through fdd-node (ROS, one run)  : {samples / node_s:>9.0f} samples / s, {span / node_s:>7.1f} bag s / wall s, ratio {best_read / node_s:.3f}")
+    print(
+        f"    --through fdd (read + re-run)      : {samples / best_pure:>9.0f} samples / s, {span / best_pure:>7.1f} bag s / wall s, "
+        f"ratio {best_read / best_pure:.3f}"
+    )
+    print(
+        f"    --through fdd-node (ROS, one run)  : {samples / node_s:>9.0f} samples / s, {span / node_s:>7.1f} bag s / wall s, ratio {best_read / node_s:.3f}"
+    )
     print(f"    decisions identical to the recorded ones in every re-run: {all(same)}")
     if json_path:
-        json_path.write_text(json.dumps({
-            "bag": str(bag), "messages": replayed.message_count, "span_s": span, "rows": rows,
-            "paced": {str(k): v for k, v in paced.items()},
-            "fdd": {"samples": samples, "read_s": fdd_read, "pure_s": [s for s, _ in fdd_pure], "node_s": node_s, "identical": all(same)},
-        }, indent=2))
+        json_path.write_text(
+            json.dumps(
+                {
+                    "bag": str(bag),
+                    "messages": replayed.message_count,
+                    "span_s": span,
+                    "rows": rows,
+                    "paced": {str(k): v for k, v in paced.items()},
+                    "fdd": {"samples": samples, "read_s": fdd_read, "pure_s": [s for s, _ in fdd_pure], "node_s": node_s, "identical": all(same)},
+                },
+                indent=2,
+            )
+        )
     return 0 if all(same) else 1
 
 

@@ -98,6 +98,7 @@ class Pilot(Node):
         self.create_subscription(Odometry, topics.SENSORS.name, self.on_sensor, topics.rclpy_qos(topics.SENSORS))
         self.extra = 0
         if subscribe_all:
+
             def count(_msg):
                 self.extra += 1
 
@@ -283,7 +284,7 @@ def publish_costs(n: int) -> dict:
         graph.add(node)
         for name, (kind, msg) in msgs.items():
             pub = node.create_publisher(kind, f"/bench/publish_{name.lower()}", 10)
-            out[name] = best_us(lambda: pub.publish(msg), n)
+            out[name] = best_us(lambda pub=pub, msg=msg: pub.publish(msg), n)
     return out
 
 
@@ -310,10 +311,7 @@ def main() -> int:
     results["python_work_us"] = python_work(2000)
     results["publish_us"] = publish_costs(5000)
 
-    print(
-        f"bench_sim_node: Python {platform.python_version()}, rclpy on {rclpy.__file__.split('/site-packages/')[0]}, "
-        f"quad_sim from {IMPORT_SOURCE}"
-    )
+    print(f"bench_sim_node: Python {platform.python_version()}, rclpy on {rclpy.__file__.split('/site-packages/')[0]}, quad_sim from {IMPORT_SOURCE}")
     print(
         f"  lockstep: {args.duration:g} s simulated at {CONTROL_RATE_HZ} Hz control / 1 kHz physics, first {WARMUP_S:g} s "
         f"untimed, best of {args.repeats} fresh graphs; pilot subscribes to "

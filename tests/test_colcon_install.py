@@ -75,7 +75,7 @@ except SystemExit as exc:
 
 from quad_bringup.campaign.cli import campaigns_dir
 from quad_bringup.run import scenarios_dir
-from quad_control.synthesis.catalogue import GAINS_DIR
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_control.synthesis.cli import SPECS_FILE
 
 packages = ("quad_msgs_py", "quad_sim", "quad_fdd", "quad_control", "quad_bringup")
@@ -111,11 +111,20 @@ def install(tmp_path_factory) -> Path:
     """``colcon build`` of ros2_ws/src into a temporary directory; its install space."""
     base = tmp_path_factory.mktemp("colcon")
     cmd = [
-        sys.executable, "-m", "colcon", "--log-base", str(base / "log"), "build",
-        "--base-paths", str(SRC), "--build-base", str(base / "build"), "--install-base", str(base / "install"),
+        sys.executable,
+        "-m",
+        "colcon",
+        "--log-base",
+        str(base / "log"),
+        "build",
+        "--base-paths",
+        str(SRC),
+        "--build-base",
+        str(base / "build"),
+        "--install-base",
+        str(base / "install"),
     ]
-    result = subprocess.run(cmd, cwd=base, env=_environment(), capture_output=True, text=True,
-                            timeout=BUILD_TIMEOUT_S, preexec_fn=die_with_parent)
+    result = subprocess.run(cmd, cwd=base, env=_environment(), capture_output=True, text=True, timeout=BUILD_TIMEOUT_S, preexec_fn=die_with_parent)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-4000:]
     assert f"Summary: {len(PACKAGES)} packages finished" in result.stdout, result.stdout[-2000:]
     return base / "install"
@@ -146,10 +155,24 @@ def test_the_install_space_flies(install, tmp_path):
     scenario.write_text(SCENARIO)
     run_dir = tmp_path / "run"
     shell = '. "$1/setup.sh" && shift && exec "$@"'
-    cmd = ["sh", "-c", shell, "sh", str(install), sys.executable, "-c", _FLIGHT, str(SRC), str(install),
-           "run", "--in-process", str(scenario), "--out", str(run_dir)]
-    result = subprocess.run(cmd, cwd=tmp_path, env=_environment(), capture_output=True, text=True,
-                            timeout=FLIGHT_TIMEOUT_S, preexec_fn=die_with_parent)
+    cmd = [
+        "sh",
+        "-c",
+        shell,
+        "sh",
+        str(install),
+        sys.executable,
+        "-c",
+        _FLIGHT,
+        str(SRC),
+        str(install),
+        "run",
+        "--in-process",
+        str(scenario),
+        "--out",
+        str(run_dir),
+    ]
+    result = subprocess.run(cmd, cwd=tmp_path, env=_environment(), capture_output=True, text=True, timeout=FLIGHT_TIMEOUT_S, preexec_fn=die_with_parent)
     lines = result.stdout.splitlines()
     log = "\n".join(line for line in lines if not line.startswith("RESULT "))[-4000:] + result.stderr[-4000:]
     results = [line.removeprefix("RESULT ") for line in lines if line.startswith("RESULT ")]

@@ -80,7 +80,7 @@ def resolve_foxglove(path: str, messages: dict) -> list:
     """The values `path` addresses in the last message of its topic (empty: nothing there)."""
     topic = re.match(r"^/[\w/]+", path).group(0)
     assert topic in messages, f"{path}: topic {topic} not in the bag"
-    rest = path[len(topic):]
+    rest = path[len(topic) :]
     values = [messages[topic]]
     at = 0
     while at < len(rest):
@@ -112,7 +112,7 @@ def plotjuggler_series() -> set[str]:
 def resolve_plotjuggler(series: str, messages: dict) -> bool:
     topic = max((t for t in messages if series.startswith(t + "/")), key=len, default=None)
     assert topic is not None, f"{series}: no topic of the bag is a prefix"
-    message, parts = messages[topic], series[len(topic) + 1:].split("/")
+    message, parts = messages[topic], series[len(topic) + 1 :].split("/")
     if hasattr(message, "name") and hasattr(message, "effort"):  # a JointState: /<joint name>/<position|effort>
         joint, field = parts
         names = list(message.name)

@@ -39,7 +39,9 @@ class NoSolvers(importlib.abc.MetaPathFinder):
 sys.meta_path.insert(0, NoSolvers())
 """
 
-_RUNTIME = _BLOCKER + r"""
+_RUNTIME = (
+    _BLOCKER
+    + r"""
 import copy, tempfile
 from pathlib import Path
 
@@ -54,13 +56,14 @@ probe_attempts = len(attempts)
 
 import quad_bringup.harness, quad_bringup.in_process, quad_bringup.recorder, quad_bringup.run  # noqa: F401
 import quad_control.node, quad_fdd.node, quad_sim.node  # noqa: F401
+synthesis_at_import = sorted(m for m in sys.modules if m.startswith("quad_control.synthesis"))
 import yaml
 from quad_bringup.harness import fly
 from quad_bringup.run import scenarios_dir
 from quad_bringup.scenario import load_scenario, scenario_from_mapping
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.catalogue import GAINS_DIR
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_sim.params import VehicleParams
 
 vehicle = VehicleParams()
@@ -90,18 +93,18 @@ flight = fly(scenario_from_mapping({
     "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.3, 1.0]]}],
 }, "no_solvers"))
 print("RESULT " + json.dumps({
-    "probe_attempts": probe_attempts, "attempts": attempts[probe_attempts:],
+    "probe_attempts": probe_attempts, "attempts": attempts[probe_attempts:], "synthesis_at_import": synthesis_at_import,
     "loaded": sorted(m for m in sys.modules if m.split(".")[0] in SOLVERS),
     "gain_files": len(gain_files), "scenarios": len(scenarios), "refused": refused,
     "samples": len(flight.log.t),
     "controllers": sorted({int(c) for c in flight.log.control[:, CONTROL_STATE_FIELDS.index("controller")]}),
 }))
 """
+)
 
 
 def _run(code: str) -> dict:
-    result = subprocess.run([sys.executable, "-c", code, json.dumps(SOLVERS)], capture_output=True, text=True,
-                            timeout=TIMEOUT_S, preexec_fn=die_with_parent)
+    result = subprocess.run([sys.executable, "-c", code, json.dumps(SOLVERS)], capture_output=True, text=True, timeout=TIMEOUT_S, preexec_fn=die_with_parent)
     lines = [line.removeprefix("RESULT ") for line in result.stdout.splitlines() if line.startswith("RESULT ")]
     assert result.returncode == 0 and lines, result.stdout[-3000:] + result.stderr[-3000:]
     return json.loads(lines[-1])
@@ -111,6 +114,14 @@ def test_nodes_gain_files_scenarios_and_a_flight_without_solvers():
     outcome = _run(_RUNTIME)
     assert outcome["probe_attempts"] == len(SOLVERS)  # the hook refused each of them
     assert outcome["attempts"] == [] and outcome["loaded"] == [], outcome
+    # The runtime/offline boundary: importing the nodes and the harness reaches into the offline
+    # package for the plant's linear models only (quad_control.gains holds the gain-file model,
+    # loader and certificate checks); a new runtime import of synthesis must be added here knowingly.
+    assert outcome["synthesis_at_import"] == [
+        "quad_control.synthesis",
+        "quad_control.synthesis.augmented_model",
+        "quad_control.synthesis.models",
+    ], outcome["synthesis_at_import"]
     assert outcome["gain_files"] > 30 and outcome["scenarios"] >= 11, outcome
     # Refused by numpy's re-check of the average dwell time bound (6.42), naming the file:
     # "...ch6_ilom_inner.yaml: certificate check failed: (6.42): stored T_a* = 0.367881 s is below ..."
@@ -121,7 +132,9 @@ def test_nodes_gain_files_scenarios_and_a_flight_without_solvers():
 
 def test_the_hook_catches_a_lazy_solver_import():
     # What the check above sees when a code path imports a solver lazily, as synthesis does.
-    outcome = _run(_BLOCKER + r"""
+    outcome = _run(
+        _BLOCKER
+        + r"""
 from quad_control.synthesis.lmi import solver_record
 try:
     solver_record()
@@ -129,5 +142,6 @@ try:
 except ModuleNotFoundError:
     raised = True
 print("RESULT " + json.dumps({"attempts": attempts, "raised": raised}))
-""")
+"""
+    )
     assert outcome == {"attempts": ["clarabel"], "raised": True}

@@ -11,7 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         # designs.yaml and the committed gain files: found through the ament index when installed
-        # (quad_control.synthesis.catalogue.PACKAGE_DIR, quad_msgs_py.package_data).
+        # (quad_control.gains.catalogue.PACKAGE_DIR, quad_msgs_py.package_data).
         ('share/' + package_name, ['package.xml', 'designs.yaml']),
         ('share/' + package_name + '/gains', sorted(glob('gains/*.yaml')) + ['gains/REPORT.md']),
     ],

@@ -1,26 +1,26 @@
 from setuptools import find_packages, setup
 
-package_name = 'quad_fdd'
+package_name = "quad_fdd"
 
 setup(
     name=package_name,
-    version='0.1.0',
-    packages=find_packages(exclude=['test', 'test.*']),
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
     data_files=[
-        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        ('share/' + package_name, ['package.xml']),
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
     ],
-    python_requires='>=3.11',
-    install_requires=['numpy', 'scipy', 'pyyaml', 'numba'],
+    python_requires=">=3.11",
+    install_requires=["numpy", "scipy", "pyyaml", "numba"],
     zip_safe=True,
-    maintainer='quadft maintainers',
-    maintainer_email='maintainers@quadft.invalid',
-    description='Actuator fault detection and diagnosis (FDD) nodes for quadft.',
-    license='Apache-2.0',
-    extras_require={'test': ['pytest', 'pytest-timeout']},
+    maintainer="quadft maintainers",
+    maintainer_email="maintainers@quadft.invalid",
+    description="Actuator fault detection and diagnosis (FDD) nodes for quadft.",
+    license="Apache-2.0",
+    extras_require={"test": ["pytest", "pytest-timeout"]},
     entry_points={
-        'console_scripts': [
-            'fdd_node = quad_fdd.node:main',
+        "console_scripts": [
+            "fdd_node = quad_fdd.node:main",
         ],
     },
 )

@@ -11,6 +11,9 @@ and dispatches to its handler:
     Flight data (:mod:`quad_bringup.replay`, :mod:`quad_bringup.plot`,
     :mod:`quad_bringup.report`, :mod:`quad_bringup.recording`); arguments are
     handed over the same way.
+``quad equations [--check]``
+    Write ``docs/equations.md``, the thesis equation -> code index
+    (:mod:`quad_bringup.equation_index`).
 ``quad test [PYTEST ARGS...]``
     Run the test suite with pytest, using the repository's ``pytest.ini``.
     Everything after ``test`` is passed on to pytest (e.g. ``-k``, ``-x``).
@@ -31,8 +34,8 @@ import importlib
 import os
 import subprocess
 import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 #: pytest's exit code when it collected no tests.
 PYTEST_NO_TESTS_COLLECTED = 5
@@ -212,6 +215,7 @@ COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     'recover': (_module_main('quad_bringup.recording', 'recover'), 'rebuild a readable bag from one whose recorder was killed'),
     'campaign': (_module_main('quad_bringup.campaign.cli', 'campaign'), 'fly a campaign spec on a Dask cluster; campaign report DIR, campaign reflight DIR ROW'),
     'thesis': (_module_main('quad_bringup.thesis', 'thesis'), "fly the thesis's scenarios; write docs/fidelity.md and the figure replicas (--check)"),
+    'equations': (_module_main('quad_bringup.equation_index', 'equations'), 'write docs/equations.md, thesis equations and theorems -> code (--check)'),
     'test': (_guarded('test', _cmd_test), 'run the test suite with pytest (extra args go to pytest)'),
     'synth': (_guarded('synth', _cmd_synth), 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
 }
@@ -232,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
                f'{EXIT_INTERNAL}: an unexpected error (a bug). Each command lists its others in its --help.',
     )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign', 'thesis'):
+    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign', 'thesis', 'equations'):
         passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
                                      description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
         passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')

@@ -454,12 +454,12 @@ _HEALTHY_HOLDS = (
 )
 _CHATTER = (
     "Min-switching picks, every period, the gain of the smaller Lyapunov value of the measured state; near the "
-    "origin the values are close and the sensor noise flips the choice (quad_control/test/test_flight_ch7.py)."
+    "origin the values are close and the sensor noise flips the choice (quad_bringup/test/test_flight_ch7.py)."
 )
 _NOT_FLOWN = (
     "Not flown: the flight controller runs chapter-6 output feedback on its own models and chapter-7 state feedback; "
     "this design's controller poles (-22136 and -3606 rad/s) are far beyond the 250 Hz loop's Nyquist rate "
-    "(785 rad/s), and its sampled loop with the rotor lag is unstable (quad_control/test/test_flight_ch7.py)."
+    "(785 rad/s), and its sampled loop with the rotor lag is unstable (quad_control/test/test_ch7_inner_loop.py)."
 )
 _WITHIN_20 = Target("within", rel=0.2)
 

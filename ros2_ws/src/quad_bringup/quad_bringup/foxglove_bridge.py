@@ -41,7 +41,8 @@ from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import peek_stamp_ns
 from quad_msgs_py.conversions import MessageError, ns_from_stamp
 from quad_msgs_py.runtime import run_node
-from quad_msgs_py.views import SOURCES as VIEW_SOURCES, views_of
+from quad_msgs_py.views import SOURCES as VIEW_SOURCES
+from quad_msgs_py.views import views_of
 
 NODE_NAME = "foxglove_bridge"
 DEFAULT_PORT = 8765

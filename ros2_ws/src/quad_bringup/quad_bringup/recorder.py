@@ -58,17 +58,18 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rosgraph_msgs.msg import Clock as ClockMessage
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMessage
 
 from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, DEFAULT_MAX_FILE_BYTES, STORAGES, BagRecorder, RecorderError, recover_bag, stamp_ns_of
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import encode_clock
 from quad_msgs_py.conversions import MessageError
-from quad_msgs_py.views import SOURCES as VIEW_SOURCES, views_of
 from quad_msgs_py.runtime import run_node
+from quad_msgs_py.views import SOURCES as VIEW_SOURCES
+from quad_msgs_py.views import views_of
 
 __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recover_bag", "stamp_ns_of"]
 

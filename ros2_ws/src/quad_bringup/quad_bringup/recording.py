@@ -670,7 +670,7 @@ def _check_readable(out: Path) -> None:
     try:
         with Reader(out) as reader:
             reader.message_count  # noqa: B018 (opening is the check)
-    except (ReaderError, *BAG_READ_ERRORS) as exc:
+    except BAG_READ_ERRORS as exc:  # rosbags' ReaderError among them
         raise RecorderError(f"{out}: the rebuilt bag does not read back ({' '.join(str(exc).split())}); the damage is in its channel records") from None
 
 

@@ -17,6 +17,10 @@ real :class:`quad_fdd.node.FddNode` in this process, fed by the replayed topics.
 Parameters: the run's ``params/quad_fdd.yaml`` (or ``--params FILE``), then
 ``--set NAME=VALUE`` overrides.
 
+A plain replay shows a progress bar on stderr (tqdm: bag seconds published, bag seconds
+per wall second, ETA) when stderr is a terminal; ``--progress`` / ``--no-progress`` force
+it on or off.
+
 Exit status: 0 replayed / decisions identical, 1 decisions differ (like
 ``diff``) or the replay failed (no subscribers in time), 2 bad arguments or a
 bag that cannot be used, 130 interrupted.
@@ -36,11 +40,11 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 
 from quad_bringup.bag_replay import BagReplayError, ReplayBag, parse_remap, wall_offset_s
-from quad_bringup.fdd_rerun import FddParameters, FddRerunError, RecordedRun, Rerun, compare, read_recorded_run, resolve_parameters, rerun_fdd
+from quad_bringup.fdd_rerun import FddParameters, FddRerunError, RecordedRun, Rerun, compare, read_recorded_run, rerun_fdd, resolve_parameters
 from quad_msgs_py import topics
 
 NODE_NAME = "quad_replay"
@@ -154,7 +158,7 @@ class Replayer:
                 raise ReplayTimeout(f"fewer than {count} subscriber(s) on {short} after {timeout_s:g} s")
             executor.spin_once(timeout_sec=_SPIN_S)
 
-    def run(self, executor, throttle: Callable[[], bool] | None = None) -> ReplayResult:
+    def run(self, executor, throttle: Callable[[], bool] | None = None, progress: Callable[[float], object] | None = None) -> ReplayResult:
         """Publish the whole bag on schedule, turning `executor` while waiting.
 
         Parameters
@@ -164,8 +168,12 @@ class Replayer:
         throttle : callable, optional
             Publication pauses (spinning) while it returns False, e.g. to keep an
             in-process consumer within its history depth.
+        progress : callable, optional
+            Called with the bag seconds published so far (since the bag's start) each time
+            that advances, after the publication (a progress bar's position).
         """
         start = time.monotonic()
+        shown_ns = self.bag.start_ns
         for count, msg in enumerate(self.bag.messages(), start=1):
             due = start + wall_offset_s(msg.stamp_ns, self.bag.start_ns, self.rate)
             while True:
@@ -177,6 +185,9 @@ class Replayer:
                     break
             self.publishers[msg.topic].publish(msg.raw)
             self.sent[msg.topic] += 1
+            if progress is not None and msg.stamp_ns > shown_ns:
+                shown_ns = msg.stamp_ns
+                progress((shown_ns - self.bag.start_ns) / 1e9)
             if self.rate == 0 and count % _FAST_BATCH == 0:
                 executor.spin_once(timeout_sec=0.0)
         wall = time.monotonic() - start
@@ -207,6 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--remap", action="append", default=[], metavar="FROM:=TO", help="publish bag topic FROM as TO (repeatable)")
     parser.add_argument("--wait-subscribers", type=int, default=0, metavar="N", help="start once every replayed topic has N matched subscribers")
     parser.add_argument("--wait-timeout", type=float, default=30.0, metavar="S", help="how long to wait for them [s] (default 30)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="a progress bar of bag time (rate = bag s per wall s, ETA) on stderr; default: on when stderr is a terminal")
     parser.add_argument("--isolated", action="store_true", help="run on a private ROS domain, localhost only (default: $ROS_DOMAIN_ID)")
     parser.add_argument("--through", choices=("fdd", "fdd-node"), help="re-run the detector and compare its decisions with the recorded ones "
                         "(fdd: ROS-free, exact and fast; fdd-node: a quad_fdd node fed over ROS)")
@@ -221,6 +234,8 @@ def _check_combinations(args: argparse.Namespace) -> str | None:
         return "--through replays the detector's own topics; --topics and --remap do not apply"
     if (args.params or args.overrides) and not args.through:
         return "--params and --set configure the detector: use them with --through"
+    if args.through and args.progress:
+        return "--progress: the bar follows a plain replay's bag time; not with --through"
     if args.through == "fdd" and (args.isolated or args.wait_subscribers):
         return "--through fdd runs without ROS; --isolated and --wait-subscribers do not apply"
     if args.wait_subscribers < 0 or not (math.isfinite(args.wait_timeout) and args.wait_timeout >= 0):
@@ -251,7 +266,8 @@ def main(argv: list[str] | None = None) -> int:
             recorded = read_recorded_run(args.bag)
             return _with_ros(args.isolated, lambda context: _fdd_node(recorded, parameters, rate, context))
         bag = ReplayBag(args.bag, args.topics, dict(parse_remap(r) for r in args.remap))
-        return _with_ros(args.isolated, lambda context: _replay(bag, rate, args.wait_subscribers, args.wait_timeout, context))
+        show = args.progress or (args.progress is None and sys.stderr.isatty())
+        return _with_ros(args.isolated, lambda context: _replay(bag, rate, args.wait_subscribers, args.wait_timeout, context, show))
     except (BagReplayError, FddRerunError) as exc:
         print(f"quad replay: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -300,7 +316,7 @@ def _with_ros(isolated: bool, body: Callable[[object], int]) -> int:
         return EXIT_INTERRUPTED
 
 
-def _replay(bag: ReplayBag, rate: float, wait_subscribers: int, wait_timeout_s: float, context) -> int:
+def _replay(bag: ReplayBag, rate: float, wait_subscribers: int, wait_timeout_s: float, context, show_progress: bool = False) -> int:
     from quad_msgs_py.runtime import make_executor
 
     replayer = Replayer(bag, rate, context=context)
@@ -311,13 +327,31 @@ def _replay(bag: ReplayBag, rate: float, wait_subscribers: int, wait_timeout_s: 
         print(f"quad replay: {bag.path}: {bag.message_count} messages on {len(bag.topics)} topics, {bag.span_s:.3f} s of bag time, {pace}")
         if wait_subscribers:
             replayer.wait_for_subscribers(executor, wait_subscribers, wait_timeout_s)
-        result = replayer.run(executor)
+        with _bag_time_bar(bag.span_s, show_progress) as advance:
+            result = replayer.run(executor, progress=advance)
         print(f"quad replay: published {result.messages} messages in {result.wall_s:.3f} s wall: "
               f"{result.messages_per_s:.0f} msg/s, {result.real_time_factor:.2f} bag s per wall s")
         return 0
     finally:
         executor.shutdown()
         replayer.destroy()
+
+
+@contextmanager
+def _bag_time_bar(span_s: float, show: bool):
+    """A tqdm bar of bag seconds on stderr; yields its ``progress(bag_s)`` callback, or None when not `show`."""
+    if not show:
+        yield None
+        return
+    from tqdm import tqdm  # lazy: only a terminal (or --progress) needs it
+
+    bar = tqdm(total=round(span_s, 3), unit="bag s", desc="quad replay", file=sys.stderr, dynamic_ncols=True, leave=True,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} bag s [{elapsed}<{remaining}, {rate_noinv_fmt}]")
+    with bar:
+        def advance(bag_s: float) -> None:
+            bar.update(min(bag_s, bar.total) - bar.n)
+
+        yield advance
 
 
 def replay_through_fdd_node(bag_path: str, parameters: FddParameters, rate: float, context) -> Rerun:
@@ -371,7 +405,7 @@ def _spin_until_quiet(executor, progress: Callable[[], object], caught_up: Calla
     deadline = since + 30.0
     while not (caught_up() and time.monotonic() - since > _QUIET_S):
         if time.monotonic() > deadline:
-            raise ReplayTimeout(f"the detector did not answer every sample within 30 s")
+            raise ReplayTimeout("the detector did not answer every sample within 30 s")
         executor.spin_once(timeout_sec=_SPIN_S)
         if (now := progress()) != last:
             last, since = now, time.monotonic()

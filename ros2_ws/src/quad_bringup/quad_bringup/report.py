@@ -19,7 +19,7 @@ import json
 import math
 import sys
 from collections import Counter
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import yaml
@@ -87,7 +87,7 @@ def gains_dir_of(run_dir: Path) -> Path:
     KpiError
         The run's parameter file is unreadable or its ``gains_dir`` is no string.
     """
-    from quad_control.synthesis.cli import GAINS_DIR
+    from quad_control.gains.catalogue import GAINS_DIR
 
     path, parameters = _run_parameters(run_dir)
     gains_dir = parameters.get("gains_dir", "")
@@ -96,7 +96,7 @@ def gains_dir_of(run_dir: Path) -> Path:
     return Path(gains_dir) if gains_dir else GAINS_DIR
 
 
-@lru_cache(maxsize=None)
+@cache
 def certificate_of(stem: str, gains_dir: Path | None = None) -> SwitchingCertificate:
     """The switching certificate of the design named `stem` in `gains_dir` (default: the committed gain files),
     state-dependent for the chapter-7 ``ch7_*`` designs. `stem` comes from the bag: a name, never a path.
@@ -107,8 +107,8 @@ def certificate_of(stem: str, gains_dir: Path | None = None) -> SwitchingCertifi
         `stem` is not a design name, there is no such gain file, or it does not load.
     """
     from quad_control.configuration import design_path
-    from quad_control.synthesis.cli import GAINS_DIR
-    from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+    from quad_control.gains.catalogue import GAINS_DIR
+    from quad_control.gains.gainfile import GainFileError, load_gain_file
     from quad_sim.errors import ParameterError
 
     try:

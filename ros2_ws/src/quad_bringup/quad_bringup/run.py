@@ -23,9 +23,9 @@ from quad_bringup.cli import output_dir_problem
 from quad_bringup.completeness import PUBLISHED
 from quad_bringup.launcher import Launch, LaunchError, LaunchResult, NodeSpec, pinned
 from quad_bringup.recording import COMPRESSIONS, DEFAULT_COMPRESSION, STORAGES
+from quad_bringup.scenario import Scenario, ScenarioError, dump_resolved, load_scenario
 from quad_msgs_py import topics
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
-from quad_bringup.scenario import Scenario, ScenarioError, dump_resolved, load_scenario
 
 NOT_BUILT = (
     "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."

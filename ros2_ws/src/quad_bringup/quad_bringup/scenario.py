@@ -24,6 +24,7 @@ Schema (every key optional except ``name``)::
     fallback_design: ch7_switched_hinf_relaxed  # flown once the detector is gone (switched); "" = none
     gains_dir: ""                # directory of the gain files ("" = the committed ones); relative to the scenario file
     controller_options: {}       # other quad_control parameters: outer_design, rotor_lag_compensation_s,
+                                 # ch7_rotor_lag_compensation (auto | off | fixed: chapter 7 and the fallback),
                                  # yaw_rate_reference_time_constant_s, lost_motor_probe_n, detector_timeout_samples
     reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s], times increasing
     detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
@@ -75,7 +76,10 @@ COMMAND_SOURCE_NODE = "quad_bringup.command_source_node"
 #: Scenario keys that are quad_control parameters of the same name.
 CONTROLLER_KEYS = ("inner_design", "reinitialise", "switching_rule", "fallback_design")
 #: quad_control parameters a scenario may set through ``controller_options``.
-CONTROLLER_OPTIONS = ("outer_design", "rotor_lag_compensation_s", "yaw_rate_reference_time_constant_s", "lost_motor_probe_n", "detector_timeout_samples")
+CONTROLLER_OPTIONS = (
+    "outer_design", "rotor_lag_compensation_s", "ch7_rotor_lag_compensation", "yaw_rate_reference_time_constant_s", "lost_motor_probe_n",
+    "detector_timeout_samples",
+)
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
     "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",

@@ -1,7 +1,7 @@
 # Seed 6.6.1: loss of control of motor 3 from t = 5 s (stuck at the hover force m g / 4;
 # the seed's random LOC profile of Fig. 6.13 is not printed), detection delay T_D = 500 ms,
 # heave-velocity profile approximating Fig. 6.14 (climb at 0.5 m/s over 5-15 s, hover,
-# descend at -0.5 m/s from 30 s; quad_control.flight.FIG_6_14_HEAVE).
+# descend at -0.5 m/s from 30 s; FIG_6_14_HEAVE in quad_bringup/test/test_flight_ch6.py).
 name: iloc_no_reinit
 description: "loss of control of motor 3 from 5 s, switched recovery without the re-initialisation (6.61) (comparison)"
 duration_s: 40.0

@@ -1,7 +1,7 @@
 # Seed 7.6: time-varying loss of effectiveness of motor 3 shaped like Fig. 7.10 (LOE 0.4
 # from 10 s, fault-free again at 25 s, LOE 0.1 from 32 s, LOE 0.5 from 40 s;
-# quad_control.flight.FIG_7_10_EFFECTIVENESS) under the heave demand approximating
-# Fig. 7.11(a) (quad_control.flight.FIG_7_11_HEAVE). No fault detector runs.
+# FIG_7_10_EFFECTIVENESS in quad_bringup/test/test_flight_ch7.py) under the heave demand approximating
+# Fig. 7.11(a) (FIG_7_11_HEAVE there). No fault detector runs.
 name: loe_min_switching
 description: "time-varying loss of effectiveness of motor 3 (Fig. 7.10), min-switching H-inf state feedback (7.12), no detector"
 duration_s: 50.0

@@ -17,8 +17,8 @@ import yaml
 
 from quad_bringup.run import graph, scenarios_dir
 from quad_bringup.scenario import MAX_SCENARIO_BYTES, load_scenario
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.cli import GAINS_DIR
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultSchedule
 
@@ -113,7 +113,7 @@ SCENARIOS = [
      "faults: [{type: loss_of_control, motor: 2, force: 1, intervals: [[5, .inf]]}, {type: loss_of_control, motor: 2, force: 2, intervals: [[9, 10]]}]",
      "key 'faults'[1]: loss_of_control of motor 2 overlaps entry [0]"),
     ("overlap_random_and_intervals",
-     f"faults: [{{type: loss_of_motor, motor: 3, random: {{seed: 1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}}}, {{type: loss_of_control, motor: 3, force: 1, intervals: [[0, 10]]}}]",
+     "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}, {type: loss_of_control, motor: 3, force: 1, intervals: [[0, 10]]}]",
      "overlaps entry [0]"),
     ("random_too_many_periods", "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 100000, mean_on: 0.001, mean_off: 0.001, min_dwell: 0.001}}]",
      "key 'faults'[0].random"),

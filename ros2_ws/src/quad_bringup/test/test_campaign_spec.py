@@ -189,7 +189,7 @@ def test_the_shipped_specs_expand_to_distinct_flights():
         flights = expand(load_spec(path))
         sizes[path.stem] = len(flights)
         assert len({canonical_json(f.scenario) for f in flights}) == len(flights), f"{path.stem}: two flights are the same"
-    assert sizes == {"certificate_boundary": 72, "fault_space": 120, "thesis_random_ilom": 100}
+    assert sizes == {"certificate_boundary": 72, "fault_matrix": 64, "fault_space": 120, "thesis_random_ilom": 100}
 
 
 def test_a_check_sorts_flights_into_ok_refused_and_invalid():

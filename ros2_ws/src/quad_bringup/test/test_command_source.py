@@ -171,7 +171,7 @@ def test_a_command_source_is_a_campaign_axis_beside_the_thesis_scheme(examples_i
         "axes": [{"name": "scheme", "points": [
             {"label": "ch6", "set": {"controller": "switched"}},
             {"label": "cascade_pd", "set": {"controller": "external", "command_source": SPEC, "inner_design": None,
-                                            "reinitialise": None, "detector": None}},
+                                            "reinitialise": None, "detector": None, "controller_options": None}},
         ]}],
     }
     path = tmp_path / "byo_axis.yaml"

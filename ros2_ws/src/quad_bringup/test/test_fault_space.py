@@ -12,7 +12,7 @@ import pytest
 
 from quad_bringup.harness import fly
 from quad_bringup.scenario import ScenarioError, scenario_from_mapping
-from quad_control.synthesis.cli import GAINS_DIR
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 

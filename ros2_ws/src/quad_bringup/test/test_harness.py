@@ -17,8 +17,8 @@ from rosbags.rosbag2 import Reader
 
 from quad_bringup.flight_log import read_flight
 from quad_bringup.harness import fly, wire_state
-from quad_bringup.launcher import die_with_parent
 from quad_bringup.kpi import flight_kpis
+from quad_bringup.launcher import die_with_parent
 from quad_bringup.run import main
 from quad_bringup.scenario import load_scenario, scenario_from_mapping
 from quad_msgs_py import topics

@@ -8,7 +8,6 @@ aborted with a clear reason in the log and the report, ``quad run`` exits with
 still reads and reports.
 """
 
-import os
 import subprocess
 import sys
 import textwrap

@@ -10,7 +10,8 @@ import pytest
 
 from quad_bringup.flight_log import FlightLog
 from quad_bringup.kpi import HEADLINE_HEADERS, KpiError, flight_kpis
-from quad_bringup.report import kpi_markdown, main as report_main
+from quad_bringup.report import kpi_markdown
+from quad_bringup.report import main as report_main
 from quad_control.switching_supervisor import SwitchingCertificate, ViolationKind
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS
 

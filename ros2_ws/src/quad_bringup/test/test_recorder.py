@@ -4,12 +4,12 @@ CRCs, survival of a hard kill, signals during the close, a launcher that waits f
 import dataclasses
 import io
 import os
-import zlib
 import shutil
 import signal
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +22,8 @@ from rosbags.rosbag2 import Reader
 from quad_bringup import recording
 from quad_bringup.recording import STATE_KEY, BagRecorder, RecorderError, recover_bag
 from quad_msgs_py import topics
-from quad_msgs_py.sample_messages import flight_sequence, sample_message, serialized
 from quad_msgs_py.bag import jazzy_typestore
+from quad_msgs_py.sample_messages import flight_sequence, sample_message, serialized
 
 STORE = jazzy_typestore()
 ROSOUT = "/rosout"

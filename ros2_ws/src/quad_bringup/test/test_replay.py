@@ -197,6 +197,20 @@ def test_quad_replay_command_publishes_and_reports(bag, capfd):
     assert "FAILED: fewer than 1 subscriber(s) on ['/clock', " in capfd.readouterr().err
 
 
+
+def test_quad_replay_shows_a_bag_time_bar_on_request_only(bag, capfd):
+    args = [str(bag), "--isolated", "--fast", "--topics", topics.SENSORS.name]
+    assert replay.main([*args, "--progress"]) == 0
+    err = capfd.readouterr().err
+    assert "quad replay: 100%" in err and "3.00/3 bag s" in err, err  # tqdm's bar reached the bag's last stamp
+    # Without --progress the bar is on only when stderr is a terminal (here a capture); --no-progress forces it off.
+    for flags in ([], ["--no-progress"]):
+        assert replay.main([*args, *flags]) == 0
+        assert "bag s [" not in capfd.readouterr().err
+    assert replay.main([str(bag), "--through", "fdd", "--progress"]) == 2  # the bar follows a plain replay only
+    assert "--progress: the bar follows a plain replay" in capfd.readouterr().err
+
+
 def test_sigterm_stops_a_replay_cleanly(bag):
     # rclpy installs no signal handler for a non-default context: without quad replay's
     # own, SIGTERM ended the process on the spot (status 143, nothing cleaned up).

@@ -28,15 +28,14 @@ from typing import Any
 import yaml
 
 from quad_control.flight_controller import FlightController
+from quad_control.gains.catalogue import GAINS_DIR, MOTORS
+from quad_control.gains.design import Design
+from quad_control.gains.gainfile import load_gain_file
 from quad_control.inner_loop import InnerLoop, InnerLoopOptions
-from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, MinSwitchingOptions, SwitchingRule
+from quad_control.min_switching import AUGMENTED_MODEL, AUTO, MinSwitchingInnerLoop, MinSwitchingOptions, SwitchingRule
 from quad_control.outer_loop import VelocityLoop
 from quad_control.pipeline import ControllerPipeline, PipelineTiming
 from quad_control.reference import VelocityReference
-from quad_control.synthesis.catalogue import MOTORS
-from quad_control.synthesis.cli import GAINS_DIR
-from quad_control.synthesis.design import Design
-from quad_control.synthesis.gainfile import load_gain_file
 from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
@@ -46,6 +45,16 @@ NODE_NAME = "quad_control"
 #: Chapter-7 rules by parameter value; "" takes the design's own.
 RULES = ("",) + tuple(r.value for r in SwitchingRule)
 DEFAULT_FALLBACK = "ch7_switched_hinf_relaxed"
+
+
+class Ch7RotorLag(Enum):
+    """How a chapter-7 inner loop (and the fallback) compensates the rotor lag (``ch7_rotor_lag_compensation``)."""
+
+    AUTO = "auto"  # compensate to AUTO_COMPENSATION_S if that lowers the design's worst frozen-loop radius
+    OFF = "off"  # send the demands as they are
+    FIXED = "fixed"  # compensate to rotor_lag_compensation_s (> 0)
+
+
 _DESIGN_NAME = re.compile(r"^[a-z0-9][a-z0-9_]{0,63}$")
 
 
@@ -64,7 +73,8 @@ CONTROLLER_PARAMETERS = parameter_table([
     ParameterSpec("switching_rule", "", "chapter 7 (and the fallback): '' = the design's own, min, relaxed or constant"),
     ParameterSpec("fallback_design", DEFAULT_FALLBACK, "chapter-7 gain file flown once the detector is gone; '' = none (the flight then depends on the detector)"),
     ParameterSpec("reinitialise", True, "bumpless re-initialisation (6.61) at each switch"),
-    ParameterSpec("rotor_lag_compensation_s", 0.05, "chapter 6: target rotor time constant [s]; 0 = off (chapter 7 decides itself)", 0.0, 1.0),
+    ParameterSpec("rotor_lag_compensation_s", 0.05, "target rotor time constant [s] of chapter 6 (0 = off), and of chapter 7 with ch7_rotor_lag_compensation = fixed (then > 0)", 0.0, 1.0),
+    ParameterSpec("ch7_rotor_lag_compensation", Ch7RotorLag.AUTO.value, "chapter 7 (and the fallback): auto = compensate to 0.05 s if that lowers the design's worst frozen-loop radius, off = none, fixed = to rotor_lag_compensation_s"),
     ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
     ParameterSpec("lost_motor_probe_n", 0.3, "chapter-6 faulty mode: margin [N] by which a faulty motor is commanded above what it delivers, so the detector sees it return; 0 = off", 0.0, 2.0),
     ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
@@ -92,6 +102,10 @@ class ControllerConfig:
         Chapter 7 and the fallback; None takes each design's own.
     inner_options : InnerLoopOptions
         Chapter-6 settings (re-initialisation, rotor-lag compensation, r_ref filter).
+    ch7_rotor_lag_compensation_s : float, None or "auto"
+        Chapter 7 and the fallback: :attr:`MinSwitchingOptions.rotor_lag_compensation_s
+        <quad_control.min_switching.MinSwitchingOptions>` (target rotor time constant [s],
+        None uncompensated, ``"auto"`` decided from the design).
     lost_motor_probe_n : float
         [N], see :class:`~quad_control.flight_controller.FlightController`.
     reference : VelocityReference
@@ -115,6 +129,7 @@ class ControllerConfig:
     timing: PipelineTiming
     detector_timeout_samples: int
     vehicle: VehicleParams
+    ch7_rotor_lag_compensation_s: float | str | None = AUTO
 
 
 def design_path(name: str, gains_dir: Path, where: str, key: str, noun: str = "parameter") -> Path:
@@ -147,7 +162,7 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
         v = check_parameters(CONTROLLER_PARAMETERS, values, where, ignore=("use_sim_time",), noun=noun)
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
-    for key, enum in (("mode_source", ModeSource), ("timing", PipelineTiming)):
+    for key, enum in (("mode_source", ModeSource), ("timing", PipelineTiming), ("ch7_rotor_lag_compensation", Ch7RotorLag)):
         if v[key] not in {m.value for m in enum}:
             raise ParameterError(f"{where}: {noun} '{key}' = {v[key]!r}: expected one of {[m.value for m in enum]}")
     if v["switching_rule"] not in RULES:
@@ -161,6 +176,9 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
         options = InnerLoopOptions(reinitialise=v["reinitialise"], rotor_lag_compensation_s=lag or None, yaw_rate_reference_time_constant_s=tc or None)
     except ValueError as exc:
         raise ParameterError(f"{where}: {exc}") from None
+    ch7_lag = {Ch7RotorLag.AUTO: AUTO, Ch7RotorLag.OFF: None, Ch7RotorLag.FIXED: lag}[Ch7RotorLag(v["ch7_rotor_lag_compensation"])]
+    if ch7_lag == 0.0:
+        raise ParameterError(f"{where}: {noun} 'rotor_lag_compensation_s' = 0: 'ch7_rotor_lag_compensation' = fixed needs a time constant > 0 s")
     gains_dir = Path(v["gains_dir"]) if v["gains_dir"] else GAINS_DIR
     for key in ("inner_design", "outer_design") + (("fallback_design",) if v["fallback_design"] else ()):
         design_path(v[key], gains_dir, where, key, noun)
@@ -178,6 +196,7 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
         timing=PipelineTiming(v["timing"]),
         detector_timeout_samples=v["detector_timeout_samples"],
         vehicle=VehicleParams.from_mapping(group(v, "vehicle"), source=f"{where} vehicle.*"),
+        ch7_rotor_lag_compensation_s=ch7_lag,
     )
 
 
@@ -193,7 +212,7 @@ def _load(config: ControllerConfig, key: str, where: str, noun: str, name: str |
 
 def _load_by_motor(config: ControllerConfig, key: str, where: str, noun: str) -> dict[int, Design]:
     """The design `key` names for a fault of each motor it has a gain file for: ``<name>.yaml`` for its own
-    ``faulty_motor``, ``<name>_m<k>.yaml`` for motor k (:mod:`quad_control.synthesis.catalogue`); each loaded and re-certified."""
+    ``faulty_motor``, ``<name>_m<k>.yaml`` for motor k (:mod:`quad_control.gains.catalogue`); each loaded and re-certified."""
     base = _load(config, key, where, noun)
     own = int(base.model_args.get("faulty_motor", 3))
     designs = {own: base}
@@ -214,14 +233,14 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
     Raises
     ------
     quad_sim.errors.ParameterError
-        A gain file is missing or refused (:class:`~quad_control.synthesis.gainfile.GainFileError`),
+        A gain file is missing or refused (:class:`~quad_control.gains.gainfile.GainFileError`),
         a design of the wrong kind for its role, a fallback for a loop that needs none, or a control
         rate the gain files were not discretised for.
     """
     try:
         inner_design, outer = _load(config, "inner_design", where, noun), _load(config, "outer_design", where, noun)
         rule = config.switching_rule.value if config.switching_rule else None
-        ch7 = MinSwitchingOptions(rule=rule)
+        ch7 = MinSwitchingOptions(rule=rule, rotor_lag_compensation_s=config.ch7_rotor_lag_compensation_s)
         certificate = FlightController.certificate_of(inner_design)
         if inner_design.model == AUGMENTED_MODEL:
             inner = MinSwitchingInnerLoop(inner_design, config.vehicle, ch7)

@@ -17,7 +17,7 @@ come its residuals d_i [N], the input each motor delivers minus what it was comm
 - no faulty motor: the healthy controller;
 - one faulty motor m (or m and its opposite, the pair the seed's conclusion (6.7) says
   the schemes also cover): the faulty controller of *m's* gain set (every motor has one,
-  :func:`~quad_control.synthesis.catalogue.designs_by_motor`), about the trim
+  :func:`~quad_control.gains.catalogue.designs_by_motor`), about the trim
   :meth:`~quad_control.inner_loop.InnerLoop.trim` built from the force m delivers,
   estimated as F_m = (m's command) + d_m: 0 for a lost motor, the stuck force for a
   motor that lost control, k times its command for a loss of effectiveness k. A faulty
@@ -52,11 +52,11 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from quad_control.gains.design import Design
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, Problem, opposite
 from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import AttitudeSetpoint, VelocityLoop
 from quad_control.switching_supervisor import MotorPairSupervisor, SwitchingCertificate, SwitchingSupervisor, SwitchingViolation
-from quad_control.synthesis.design import Design
 from quad_sim.kinematics import clip
 from quad_sim.params import VehicleParams
 

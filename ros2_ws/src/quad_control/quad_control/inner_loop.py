@@ -17,7 +17,8 @@ opposite is off: the pair lost/opposite then exerts no pitch torque, seed 6.2.2)
 Commands are clipped to the rotor limits [0, 5] N.
 
 Two runtime compensations are added to the seed's scheme; both were measured
-necessary for ILOM (``test/test_flight_ch6.py`` re-checks each claim):
+necessary for ILOM (``test/test_ch6_inner_loop.py`` linearised, and the flights of
+quad_bringup/test/test_flight_ch6.py, re-check each claim):
 
 1. :class:`RotorLagCompensator`. Every design model (6.5)-(6.11) omits the rotor
    lag ``tau = 0.2 s`` of the plant. With it, the ILOM faulty loop (spinning plant,
@@ -65,9 +66,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from quad_control.gains.design import Design
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.switched_controller import SwitchedController
-from quad_control.synthesis.design import Design
 from quad_sim.dynamics import forces_from_speeds, speeds_from_forces
 from quad_sim.kinematics import clip
 from quad_sim.params import VehicleParams
@@ -278,7 +279,7 @@ class InnerLoop:
     """Inner switched attitude loop of one chapter-6 problem (seed Figs. 6.4, 6.6), for a fault of any motor it has gains for.
 
     The healthy controller is shared by every motor's design (the catalogue's per-motor
-    chapter-6 files keep it, :mod:`quad_control.synthesis.catalogue`); the faulty mode
+    chapter-6 files keep it, :mod:`quad_control.gains.catalogue`); the faulty mode
     flies the faulty controller of the motor the detector isolates, about the trim of
     :meth:`trim` built from the force that motor is estimated to deliver.
 
@@ -288,7 +289,7 @@ class InnerLoop:
         ``ch6_iloc_inner`` or ``ch6_ilom_inner`` gain file contents with discrete
         controllers for ``"healthy"`` and ``"faulty"`` (error (3) -> delta_f (4) [N]);
         or such designs by faulty motor (1..4), e.g.
-        :func:`~quad_control.synthesis.catalogue.designs_by_motor`.
+        :func:`~quad_control.gains.catalogue.designs_by_motor`.
     params : VehicleParams
         Vehicle (m g, d, k_r, rotor lag and limits).
     options : InnerLoopOptions
@@ -312,7 +313,7 @@ class InnerLoop:
         Control period [s] (the controllers' sample time).
     """
 
-    #: The chapter-6 loop follows the fault mode it is given each sample (see :func:`quad_control.flight.fly`).
+    #: The chapter-6 loop follows the fault mode it is given each sample (see :class:`~quad_control.flight_controller.FlightController`).
     reads_fault_mode = True
 
     def __init__(

@@ -122,7 +122,7 @@ def _min_switching_step(gains, gain_calls, lyapunov, lyapunov_calls, integrals, 
     vertices = lyapunov.shape[0]
     values = np.empty(vertices)
     scratch = np.empty(9)
-    for k in range(vertices):  # x' P_k x = (x @ P_k) @ x, as quad_control.synthesis.switching_rules.lyapunov_values
+    for k in range(vertices):  # x' P_k x = (x @ P_k) @ x, as quad_control.switching_rules.lyapunov_values
         _gemv(lyapunov_calls[k], lyapunov[k], state, scratch)
         values[k] = 0.0 + DDOT(9, scratch.ctypes, 1, state.ctypes, 1)
     best = 0

@@ -46,11 +46,13 @@ the lag at the control rate (zero-order hold, the forward-Euler integrators, the
 compensator if any). By default (``rotor_lag_compensation_s="auto"``) the loop uses
 the chapter-6 :class:`~quad_control.inner_loop.RotorLagCompensator` (target 0.05 s)
 when it lowers the worst frozen-loop radius (the slowest mode then decays faster).
-Measured on the committed files (``test/test_flight_ch7.py``): the switched H-inf
+Measured on the committed files (``test/test_ch7_inner_loop.py``): the switched H-inf
 gains tolerate the 0.2 s lag (worst radius 0.9991) but decay faster compensated
 (0.9904); the switched H2 gains need it (1.0042 without); the constant robust H2
 gain is unstable on both vertices without it (1.0068) and stable at 0.05 s (0.9906).
-So every committed design is compensated. The flights agree: uncompensated, the
+So every committed design is compensated (a controller parameter,
+``ch7_rotor_lag_compensation`` = auto | off | fixed, :mod:`quad_control.configuration`,
+chooses otherwise). The flights agree (quad_bringup/test/test_flight_ch7.py): uncompensated, the
 barely damped H-inf loops keep the rotors dithering, and a rotor whose speed lags (f
 = s^2, seed 4.2) delivers the square of its mean speed, less than its mean demand:
 ~0.15-0.2 N of lift lost and 0.47 m/s of heave error at the end of a level, against
@@ -72,11 +74,11 @@ import numpy as np
 import scipy.linalg
 
 from quad_control import kernels
+from quad_control.gains.design import Design, DesignKind
 from quad_control.inner_loop import COMMON, RotorLagCompensator, rotor_demands
 from quad_control.outer_loop import AttitudeSetpoint
-from quad_control.synthesis.design import Design, DesignKind
+from quad_control.switching_rules import lyapunov_values
 from quad_control.synthesis.models import build_model
-from quad_control.synthesis.switching_rules import lyapunov_values
 from quad_sim.linearisation import LinearModel
 from quad_sim.params import VehicleParams
 
@@ -289,7 +291,7 @@ class MinSwitchingInnerLoop:
         Number of changes of the active gain so far.
     """
 
-    #: The chapter-7 loop picks its gain from the state; a fault mode is never read (see :func:`quad_control.flight.fly`).
+    #: The chapter-7 loop picks its gain from the state; a fault mode is never read (see :class:`~quad_control.flight_controller.FlightController`).
     reads_fault_mode = False
 
     def __init__(
@@ -382,7 +384,7 @@ class MinSwitchingInnerLoop:
         if self.rule is SwitchingRule.CONSTANT:
             return 0, ()
         values = lyapunov_values(x, self.lyapunov)
-        best = int(values.argmin())  # ties to the lowest index, as quad_control.synthesis.switching_rules
+        best = int(values.argmin())  # ties to the lowest index, as quad_control.switching_rules
         values = values.tolist()
         if self.rule is SwitchingRule.RELAXED and self.active is not None and values[self.active] <= self.mu * values[best]:
             best = self.active
@@ -399,7 +401,7 @@ class MinSwitchingInnerLoop:
             Measured state, the state order of quad_msgs_py/README.md, Conventions (angles [rad] 0-2, body rates [rad/s] 3-5).
         mode : None
             Must be None: this loop reads no fault decision (the argument exists so
-            :func:`quad_control.flight.fly` can drive either inner loop).
+            :class:`~quad_control.flight_controller.FlightController` can drive either inner loop).
 
         Returns
         -------

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from quad_control import kernels
-from quad_control.synthesis.design import StateSpace
+from quad_control.gains.design import StateSpace
 from quad_sim.kinematics import attitude_from_virtual_input, clip
 from quad_sim.params import VehicleParams
 

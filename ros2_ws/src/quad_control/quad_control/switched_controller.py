@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from quad_control import kernels
-from quad_control.synthesis.design import StateSpace
+from quad_control.gains.design import StateSpace
 
 
 class SwitchedController:

@@ -2,11 +2,11 @@
 
 The chapter-6 stability results hold only for switching signals of a class:
 
-- dwell time (seed Theorem 6.1 / 6.2): consecutive switches at least ``T_d`` apart;
-- average dwell time (Theorem 6.3, (6.64)): on every interval ``[tau, t)`` the number
+- dwell time (seed Theorem 6.4.1): consecutive switches at least ``T_d`` apart;
+- average dwell time (Theorem 6.4.2, the ADT condition (6.42)): on every interval ``[tau, t)`` the number
   of switches obeys ``N(tau, t) <= N_0 + (t - tau) / T_a*`` (chatter bound ``N_0``;
   ``N_0 = 1`` makes a dwell time ``T_d`` the special case ``T_a* = T_d``);
-- asynchronous switching (the ADT theorem with detection delay): the controller
+- asynchronous switching (Theorem 6.4.2 with the detection delay T_D): the controller
   follows the plant's mode within ``T_D``; a longer mismatch leaves the certified class.
 
 The gain files store ``dwell_time_s``, ``average_dwell_time_s`` and
@@ -29,7 +29,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
-from quad_control.synthesis.design import Design
+from quad_control.gains.design import Design
 
 #: Chatter bound N_0 used unless the caller says otherwise.
 DEFAULT_CHATTER_BOUND = 1.0
@@ -198,7 +198,7 @@ class MotorPairSupervisor:
     """Online check of a chapter-6 loop with a faulty controller per motor.
 
     Each per-motor design certifies its own pair (healthy, faulty for motor m)
-    (:mod:`quad_control.synthesis.catalogue`): a switch into or out of motor m's faulty
+    (:mod:`quad_control.gains.catalogue`): a switch into or out of motor m's faulty
     mode is checked against m's certificate, with m's earlier switches. A switch from
     one motor's faulty controller straight to another's (the detector moved its
     isolation) is in no pair: it is reported as :attr:`ViolationKind.UNCERTIFIED_TRANSITION`

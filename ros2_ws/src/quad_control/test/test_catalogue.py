@@ -4,8 +4,8 @@ import os
 
 import pytest
 
-from quad_control.synthesis.catalogue import GAINS_DIR, MOTORS, design_for_motor, designs_by_motor, load_design, resolve_design
-from quad_control.synthesis.gainfile import GainFileError
+from quad_control.gains.catalogue import GAINS_DIR, MOTORS, design_for_motor, designs_by_motor, load_design, resolve_design
+from quad_control.gains.gainfile import GainFileError
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

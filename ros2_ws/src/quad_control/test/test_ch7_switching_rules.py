@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quad_control.synthesis.switching_rules import lyapunov_values, min_switching, relaxed_min_switching
+from quad_control.switching_rules import lyapunov_values, min_switching, relaxed_min_switching
 
 P1 = np.diag([1.0, 4.0])
 P2 = np.diag([4.0, 1.0])

@@ -1,6 +1,5 @@
 """The closed loop as a ROS graph in one process: simulator + detector + controller recover from an ILOM fault."""
 
-import math
 
 import numpy as np
 import pytest

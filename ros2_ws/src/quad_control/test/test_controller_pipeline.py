@@ -9,7 +9,7 @@ from quad_control.configuration import (
     build_flight_controller,
     controller_config_from_parameters,
 )
-from quad_control.pipeline import ControllerPipeline, PipelineTiming
+from quad_control.pipeline import ControllerPipeline
 from quad_msgs_py.parameters import defaults
 from quad_sim.errors import ParameterError
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
+from quad_control.gains.design import StateSpace
 from quad_control.synthesis import discretisation as disc
-from quad_control.synthesis.design import StateSpace
 
 
 def random_system(rng, n, m, p):
@@ -42,7 +42,7 @@ def test_loading_a_gain_file_does_not_import_scipy_signal():
     # scipy.signal costs 0.5-1 s to import; the loader used to pull it in for cont2discrete alone.
     code = (
         "import sys\n"
-        "from quad_control.synthesis.catalogue import load_design\n"
+        "from quad_control.gains.catalogue import load_design\n"
         "for name in ('ch6_ilom_inner', 'ch6_outer_pi', 'ch7_switched_hinf_relaxed_m2'):\n"
         "    load_design(name, None)\n"
         "print('scipy.signal' in sys.modules)\n"

@@ -13,9 +13,11 @@ import control as ct
 import numpy as np
 import pytest
 
+from quad_control.gains import switching_certificates as sc
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis import dwell_time as dt
 from quad_control.synthesis import lmi, models
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
+from quad_control.synthesis import switched_simulation as sim
 from quad_sim.params import VehicleParams
 
 PARAMS = VehicleParams()
@@ -101,8 +103,8 @@ def stand_in_design(model: str) -> Design:
     )
 
 
-def loops_of(design: Design) -> dt.SwitchedLoops:
-    return dt.switched_loops(models.build_model(design.model, PARAMS, **design.model_args), design.controllers)
+def loops_of(design: Design) -> sc.SwitchedLoops:
+    return sc.switched_loops(models.build_model(design.model, PARAMS, **design.model_args), design.controllers)
 
 
 @pytest.fixture(scope="module")
@@ -118,33 +120,33 @@ def iloc():
 
 def test_seed_average_dwell_times_come_out_only_with_alpha_and_beta_swapped():
     # Seed 6.4.2 prints alpha = 0.01 with beta = 0.21 (ILOC) and beta = 0.04 (ILOM).
-    assert round(dt.average_dwell_time_bound(alpha=0.21, beta=0.01, mu=1.04, detection_delay_s=0.5), 4) == 0.7106
-    assert round(dt.average_dwell_time_bound(alpha=0.04, beta=0.01, mu=1.04, detection_delay_s=0.1), 4) == 1.1055
-    assert round(1 / dt.average_dwell_time_bound(0.04, 0.01, 1.04, 0.1), 4) == 0.9046  # "less than 0.9046 Hz"
-    literal_iloc = dt.average_dwell_time_bound(alpha=0.01, beta=0.21, mu=1.04, detection_delay_s=0.5)
-    literal_ilom = dt.average_dwell_time_bound(alpha=0.01, beta=0.04, mu=1.04, detection_delay_s=0.1)
+    assert round(sc.average_dwell_time_bound(alpha=0.21, beta=0.01, mu=1.04, detection_delay_s=0.5), 4) == 0.7106
+    assert round(sc.average_dwell_time_bound(alpha=0.04, beta=0.01, mu=1.04, detection_delay_s=0.1), 4) == 1.1055
+    assert round(1 / sc.average_dwell_time_bound(0.04, 0.01, 1.04, 0.1), 4) == 0.9046  # "less than 0.9046 Hz"
+    literal_iloc = sc.average_dwell_time_bound(alpha=0.01, beta=0.21, mu=1.04, detection_delay_s=0.5)
+    literal_ilom = sc.average_dwell_time_bound(alpha=0.01, beta=0.04, mu=1.04, detection_delay_s=0.1)
     assert literal_iloc == pytest.approx(14.922, abs=1e-3) and literal_ilom == pytest.approx(4.422, abs=1e-3)
     for model, t_a in (("iloc_rotational", 0.7106), ("ilom_rotational", 1.1055)):
         spec = dt.DEFAULT_SPECS[model]
         ref = spec["seed_reference"]
         assert ref["beta"] == 0.01 and ref["average_dwell_time_s"] == t_a
-        assert round(dt.average_dwell_time_bound(ref["alpha"], ref["beta"], ref["mu"], spec["detection_delay_s"]), 4) == t_a
+        assert round(sc.average_dwell_time_bound(ref["alpha"], ref["beta"], ref["mu"], spec["detection_delay_s"]), 4) == t_a
 
 
 @pytest.mark.parametrize("alpha, beta, mu, t_d", [(1.0, 0.1, 1.1, 0.1), (0.1, 0.0, 1.1, 0.1), (0.1, 0.1, 1.0, 0.1), (0.1, 0.1, 1.1, -0.1)])
 def test_average_dwell_time_bound_enforces_the_theorem_hypotheses(alpha, beta, mu, t_d):
     with pytest.raises(ValueError, match="Theorem 6.4.2 needs"):
-        dt.average_dwell_time_bound(alpha, beta, mu, t_d)
+        sc.average_dwell_time_bound(alpha, beta, mu, t_d)
 
 
 def test_seed_parameters_read_with_the_swap_are_feasible_on_an_iloc_loop():
     # With equal LQ-integral controllers in both ILOC modes (a gentle pair), the seed's
     # (alpha, beta, mu) = (0.21, 0.01, 1.04) at T_D = 0.5 s is feasible and gives 0.7106 s.
     mode_set = models.iloc_rotational(PARAMS, 3)
-    loops = dt.switched_loops(mode_set, {m: lq_integral(mode_set[m], 10.0, 1.0, 1e-2) for m in mode_set.modes})
+    loops = sc.switched_loops(mode_set, {m: lq_integral(mode_set[m], 10.0, 1.0, 1e-2) for m in mode_set.modes})
     cert = dt.average_dwell_time(loops.matched, loops.mismatched, 0.5, alpha=0.21, beta=0.01, mu=1.04, modes=loops.modes)
     assert round(cert.average_dwell_time_s, 4) == 0.7106
-    dt.verify_average_dwell_time(cert, loops.matched, loops.mismatched)
+    sc.verify_average_dwell_time(cert, loops.matched, loops.mismatched)
 
 
 # --- Theorem 6.4.1 on the analytic pair ---------------------------------------------------------
@@ -175,7 +177,7 @@ def test_a_common_lyapunov_function_gives_a_dwell_time_within_the_tolerance():
 
 def test_verification_accepts_the_certificate_and_reports_every_inequality(analytic):
     loops, _, cert = analytic
-    margins = dt.verify_dwell_time(cert, loops)
+    margins = sc.verify_dwell_time(cert, loops)
     assert set(margins) == {"(6.27) one", "(6.27) two", "(6.28) one->two", "(6.28) two->one"}
     assert all(v < 0 for v in margins.values())
     assert min(float(np.linalg.eigvalsh(s).min()) for s in cert.lyapunov) == pytest.approx(1.0)
@@ -183,25 +185,25 @@ def test_verification_accepts_the_certificate_and_reports_every_inequality(analy
 
 def test_verification_rejects_a_shorter_dwell_time(analytic):
     loops, t_star, cert = analytic
-    with pytest.raises(dt.CertificateError, match=r"\(6\.28\).*T_d = 0\.45.*largest eigenvalue"):
-        dt.verify_dwell_time(dataclasses.replace(cert, dwell_time_s=0.9 * t_star), loops)  # below the infimum: no S works
+    with pytest.raises(sc.CertificateError, match=r"\(6\.28\).*T_d = 0\.45.*largest eigenvalue"):
+        sc.verify_dwell_time(dataclasses.replace(cert, dwell_time_s=0.9 * t_star), loops)  # below the infimum: no S works
 
 
 def test_verification_rejects_perturbed_lyapunov_matrices(analytic):
     loops, _, cert = analytic
     s1, s2 = cert.lyapunov
-    with pytest.raises(dt.CertificateError, match=r"\(6\.28\).*i = 'one', j = 'two'"):
-        dt.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1, 1.5 * s2)), loops)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.28\).*i = 'one', j = 'two'"):
+        sc.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1, 1.5 * s2)), loops)
     # Condition number 2 > (1 + rho) / (1 - rho) = 1.37: outside A_1's Lyapunov cone.
     stretched = s1 + np.linalg.eigvalsh(s1).max() * np.diag([1.0, 0.0])
-    with pytest.raises(dt.CertificateError, match=r"\(6\.27\).*mode i = 'one'"):
-        dt.verify_dwell_time(dataclasses.replace(cert, lyapunov=(stretched, s2)), loops)
-    with pytest.raises(dt.CertificateError, match="not symmetric"):
-        dt.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1 + np.array([[0.0, 1e-3], [0.0, 0.0]]), s2)), loops)
-    with pytest.raises(dt.CertificateError, match=r"S_i > 0 violated for mode 'two'"):
-        dt.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1, -s2)), loops)
-    with pytest.raises(dt.CertificateError, match="shape"):
-        dt.verify_dwell_time(cert, [np.eye(3) * -1.0, np.eye(3) * -2.0])
+    with pytest.raises(sc.CertificateError, match=r"\(6\.27\).*mode i = 'one'"):
+        sc.verify_dwell_time(dataclasses.replace(cert, lyapunov=(stretched, s2)), loops)
+    with pytest.raises(sc.CertificateError, match="not symmetric"):
+        sc.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1 + np.array([[0.0, 1e-3], [0.0, 0.0]]), s2)), loops)
+    with pytest.raises(sc.CertificateError, match=r"S_i > 0 violated for mode 'two'"):
+        sc.verify_dwell_time(dataclasses.replace(cert, lyapunov=(s1, -s2)), loops)
+    with pytest.raises(sc.CertificateError, match="shape"):
+        sc.verify_dwell_time(cert, [np.eye(3) * -1.0, np.eye(3) * -2.0])
 
 
 def test_minimum_dwell_time_rejects_bad_loops():
@@ -216,8 +218,8 @@ def test_minimum_dwell_time_rejects_bad_loops():
 
 def test_switching_that_respects_the_dwell_time_converges_and_v_decreases(analytic):
     loops, _, cert = analytic
-    schedule = dt.periodic_schedule(2, cert.dwell_time_s, 10.0)
-    traj = dt.simulate_switched(loops, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov)
+    schedule = sim.periodic_schedule(2, cert.dwell_time_s, 10.0)
+    traj = sim.simulate_switched(loops, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov)
     starts = np.concatenate([[0.0], traj.switch_times])
     at_switch = traj.lyapunov[np.searchsorted(traj.t, starts)]
     assert np.all(np.diff(at_switch) < 0)  # V(t_{k+1}) < V(t_k), the proof of Theorem 6.4.1
@@ -229,8 +231,8 @@ def test_switching_that_respects_the_dwell_time_converges_and_v_decreases(analyt
 
 def test_switching_faster_than_the_dwell_time_diverges(analytic):
     loops, _, cert = analytic
-    schedule = dt.periodic_schedule(2, 0.25, 10.0)  # a quarter turn in each mode
-    traj = dt.simulate_switched(loops, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov)
+    schedule = sim.periodic_schedule(2, 0.25, 10.0)  # a quarter turn in each mode
+    traj = sim.simulate_switched(loops, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov)
     assert np.linalg.norm(traj.x[-1]) > 1e3 * np.linalg.norm(traj.x[0])
 
 
@@ -242,21 +244,21 @@ def test_average_dwell_time_certificate_verifies_and_matches_6_42(analytic_adt):
     assert cert.settings["alpha"] == "bisected"
     assert 0.9 < cert.alpha < 1.0  # capped by the theorem's alpha < 1 (both loops decay at 1 1/s)
     assert cert.average_dwell_time_s == pytest.approx((0.1 * (cert.alpha + 2.0) + math.log(4.0)) / cert.alpha, rel=1e-12)
-    margins = dt.verify_average_dwell_time(cert, matched, mismatched)
+    margins = sc.verify_average_dwell_time(cert, matched, mismatched)
     assert all(v <= 0 for v in margins.values()) and len(margins) == 6
 
 
 def test_average_dwell_time_verification_rejects_tampering(analytic_adt):
     matched, mismatched, cert = analytic_adt
     p1, p2 = cert.lyapunov
-    with pytest.raises(dt.CertificateError, match=r"\(6\.42\)"):
-        dt.verify_average_dwell_time(dataclasses.replace(cert, average_dwell_time_s=0.9 * cert.average_dwell_time_s), matched, mismatched)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.42\)"):
+        sc.verify_average_dwell_time(dataclasses.replace(cert, average_dwell_time_s=0.9 * cert.average_dwell_time_s), matched, mismatched)
     # (6.45)-(6.46) are homogeneous in P_2; shrinking it only breaks P_1 <= mu P_2 (P_1 >= P_2 / mu by (6.47)).
-    with pytest.raises(dt.CertificateError, match=r"\(6\.47\).*i = '0', j = '1'"):
-        dt.verify_average_dwell_time(dataclasses.replace(cert, lyapunov=(p1, p2 / (2 * cert.mu**2))), matched, mismatched)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.47\).*i = '0', j = '1'"):
+        sc.verify_average_dwell_time(dataclasses.replace(cert, lyapunov=(p1, p2 / (2 * cert.mu**2))), matched, mismatched)
     # A_ij grows at 0.5 1/s, so beta < 1 cannot bound the growth of any quadratic V.
-    with pytest.raises(dt.CertificateError, match=r"\(6\.46\).*beta = 0\.9"):
-        dt.verify_average_dwell_time(dataclasses.replace(cert, beta=0.9), matched, mismatched)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.46\).*beta = 0\.9"):
+        sc.verify_average_dwell_time(dataclasses.replace(cert, beta=0.9), matched, mismatched)
 
 
 def test_average_dwell_time_at_given_alpha_and_infeasible_parameters():
@@ -272,8 +274,8 @@ def test_average_dwell_time_at_given_alpha_and_infeasible_parameters():
 def test_switching_that_respects_the_average_dwell_time_stays_under_the_lemma_bound(analytic_adt):
     matched, mismatched, cert = analytic_adt
     period = 1.01 * cert.average_dwell_time_s
-    schedule = dt.periodic_schedule(2, period, 40.0)
-    traj = dt.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=40.0, lyapunov=cert.lyapunov,
+    schedule = sim.periodic_schedule(2, period, 40.0)
+    traj = sim.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=40.0, lyapunov=cert.lyapunov,
                                 mismatched=mismatched, detection_delay_s=cert.detection_delay_s)
     delayed = traj.plant_mode != traj.controller_mode  # the mismatched controller runs T_D after each switch
     assert np.mean(delayed) == pytest.approx(cert.detection_delay_s / period, abs=0.01)
@@ -284,8 +286,8 @@ def test_switching_that_respects_the_average_dwell_time_stays_under_the_lemma_bo
 
 def test_fast_switching_with_detection_delay_diverges(analytic_adt):
     matched, mismatched, cert = analytic_adt
-    schedule = dt.periodic_schedule(2, 0.25, 10.0)
-    traj = dt.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov,
+    schedule = sim.periodic_schedule(2, 0.25, 10.0)
+    traj = sim.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov,
                                 mismatched=mismatched, detection_delay_s=cert.detection_delay_s)
     assert np.linalg.norm(traj.x[-1]) > 1e3 * np.linalg.norm(traj.x[0])
 
@@ -304,35 +306,35 @@ def test_search_keeps_the_smallest_average_dwell_time():
 
 def test_certified_iloc_design_reverifies_from_its_entries(iloc):
     design, loops = iloc
-    dwell = dt.DwellTimeCertificate.from_entries(design.certificates, design.modes)
-    adt = dt.AverageDwellTimeCertificate.from_entries(design.certificates, design.modes)
-    assert all(v < 0 for v in dt.verify_dwell_time(dwell, loops.matched).values())
-    assert all(v <= 0 for v in dt.verify_average_dwell_time(adt, loops.matched, loops.mismatched).values())
+    dwell = sc.DwellTimeCertificate.from_entries(design.certificates, design.modes)
+    adt = sc.AverageDwellTimeCertificate.from_entries(design.certificates, design.modes)
+    assert all(v < 0 for v in sc.verify_dwell_time(dwell, loops.matched).values())
+    assert all(v <= 0 for v in sc.verify_average_dwell_time(adt, loops.matched, loops.mismatched).values())
     assert 0.1 < design.achieved["dwell_time_s"] < 0.5  # 0.239 s with these stand-ins (seed: 0.63 s)
     assert adt.detection_delay_s == 0.5 and (adt.mu, adt.beta) == (3.0, 2.0)
     assert design.seed_reference["dwell_time_s"] == 0.63 and design.seed_reference["adt_alpha"] == 0.21
     assert design.solver["switching_certificates"]["dwell_time"]["status"] == "optimal"
-    with pytest.raises(dt.CertificateError, match=r"\(6\.45\)"):  # alpha above twice the slowest decay (0.40 1/s)
-        dt.verify_average_dwell_time(dataclasses.replace(adt, alpha=0.9), loops.matched, loops.mismatched)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.45\)"):  # alpha above twice the slowest decay (0.40 1/s)
+        sc.verify_average_dwell_time(dataclasses.replace(adt, alpha=0.9), loops.matched, loops.mismatched)
 
 
 def test_certified_design_passes_the_load_time_verifier_and_a_tampered_one_fails(iloc):
     design, _ = iloc
     mode_set = models.build_model(design.model, PARAMS, **design.model_args)
-    dt.verify_switched_design(design, mode_set)
+    sc.verify_switched_design(design, mode_set)
     shorter = dataclasses.replace(design, certificates={**design.certificates, "dwell_time_s": 0.5 * design.achieved["dwell_time_s"]})
-    with pytest.raises(dt.CertificateError, match=r"\(6\.28\)"):
-        dt.verify_switched_design(shorter, mode_set)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.28\)"):
+        sc.verify_switched_design(shorter, mode_set)
     bare = dataclasses.replace(design, certificates={})
-    with pytest.raises(dt.CertificateError, match="lack"):
-        dt.verify_switched_design(bare, mode_set)
+    with pytest.raises(sc.CertificateError, match="lack"):
+        sc.verify_switched_design(bare, mode_set)
 
 
 def test_iloc_switching_at_the_dwell_time_converges(iloc):
     design, loops = iloc
-    dwell = dt.DwellTimeCertificate.from_entries(design.certificates, design.modes)
+    dwell = sc.DwellTimeCertificate.from_entries(design.certificates, design.modes)
     x0 = np.random.default_rng(1).normal(size=loops.matched[0].shape[0])
-    traj = dt.simulate_switched(loops.matched, dt.periodic_schedule(2, dwell.dwell_time_s, 30.0), x0, t_end_s=30.0, lyapunov=dwell.lyapunov)
+    traj = sim.simulate_switched(loops.matched, sim.periodic_schedule(2, dwell.dwell_time_s, 30.0), x0, t_end_s=30.0, lyapunov=dwell.lyapunov)
     at_switch = traj.lyapunov[np.searchsorted(traj.t, np.concatenate([[0.0], traj.switch_times]))]
     assert np.all(np.diff(at_switch) < 0)
     assert traj.lyapunov[-1] < 1e-3 * traj.lyapunov[0]
@@ -340,10 +342,10 @@ def test_iloc_switching_at_the_dwell_time_converges(iloc):
 
 def test_iloc_switching_at_the_average_dwell_time_with_delay_stays_under_the_bound(iloc):
     design, loops = iloc
-    adt = dt.AverageDwellTimeCertificate.from_entries(design.certificates, design.modes)
+    adt = sc.AverageDwellTimeCertificate.from_entries(design.certificates, design.modes)
     x0 = np.random.default_rng(2).normal(size=loops.matched[0].shape[0])
-    schedule = dt.periodic_schedule(2, 1.01 * adt.average_dwell_time_s, 60.0)
-    traj = dt.simulate_switched(loops.matched, schedule, x0, t_end_s=60.0, lyapunov=adt.lyapunov, dt_s=0.02,
+    schedule = sim.periodic_schedule(2, 1.01 * adt.average_dwell_time_s, 60.0)
+    traj = sim.simulate_switched(loops.matched, schedule, x0, t_end_s=60.0, lyapunov=adt.lyapunov, dt_s=0.02,
                                 mismatched=loops.mismatched, detection_delay_s=adt.detection_delay_s)
     assert np.all(traj.lyapunov <= adt.envelope(traj.t, traj.switch_count(), traj.lyapunov[0]) * (1 + 1e-9))
 
@@ -352,13 +354,13 @@ def test_ilom_certificates_on_the_stand_in_controllers():
     loops = loops_of(stand_in_design("ilom_rotational"))
     dwell = dt.minimum_dwell_time(loops.matched, modes=loops.modes, tolerance_s=4e-3)
     assert 0.1 < dwell.dwell_time_s < 0.5  # 0.258 s with these stand-ins (seed: 0.85 s)
-    dt.verify_dwell_time(dwell, loops.matched)
+    sc.verify_dwell_time(dwell, loops.matched)
     # Healthy plant + faulty controller is unstable (eigenvalue +0.40 1/s): beta must exceed 0.8.
     assert np.linalg.eigvals(loops.mismatched[0, 1]).real.max() > 0.3
     adt = dt.average_dwell_time(loops.matched, loops.mismatched, 0.1, mu=30.0, beta=50.0, modes=loops.modes, alpha_rtol=0.05)
-    dt.verify_average_dwell_time(adt, loops.matched, loops.mismatched)
-    with pytest.raises(dt.CertificateError, match=r"\(6\.46\).*plant i = 'healthy', controller j = 'faulty'"):
-        dt.verify_average_dwell_time(dataclasses.replace(adt, beta=0.5), loops.matched, loops.mismatched)
+    sc.verify_average_dwell_time(adt, loops.matched, loops.mismatched)
+    with pytest.raises(sc.CertificateError, match=r"\(6\.46\).*plant i = 'healthy', controller j = 'faulty'"):
+        sc.verify_average_dwell_time(dataclasses.replace(adt, beta=0.5), loops.matched, loops.mismatched)
 
 
 def test_switched_loops_and_certify_reject_inconsistent_designs():
@@ -366,8 +368,8 @@ def test_switched_loops_and_certify_reject_inconsistent_designs():
     mode_set = models.iloc_rotational(PARAMS, 3)
     short = dict(design.controllers, faulty=StateSpace.gain(np.zeros((4, 3))))
     with pytest.raises(ValueError, match="controller orders differ"):
-        dt.switched_loops(mode_set, short)
+        sc.switched_loops(mode_set, short)
     with pytest.raises(ValueError, match=r"no controller for mode\(s\) \['faulty'\]"):
-        dt.switched_loops(mode_set, {"healthy": design.controllers["healthy"]})
+        sc.switched_loops(mode_set, {"healthy": design.controllers["healthy"]})
     with pytest.raises(ValueError, match="expected switched_output_feedback"):
         dt.certify_switched_design(dataclasses.replace(design, kind=DesignKind.OUTPUT_FEEDBACK), PARAMS)

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from quad_control.configuration import build_flight_controller, controller_config_from_parameters
+from quad_control.gains.catalogue import GAINS_DIR
 from quad_control.inner_loop import FAULTY, HEALTHY, InnerLoop, opposite
 from quad_control.switching_supervisor import ViolationKind
-from quad_control.synthesis.cli import GAINS_DIR
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

@@ -10,9 +10,9 @@ import re
 import pytest
 import yaml
 
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.catalogue import GAINS_DIR
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import GAINS_DIR
+from quad_control.gains.gainfile import GainFileError, load_gain_file
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_control.synthesis import gainfile
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file, write_gain_file
+from quad_control.gains import gainfile
+from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.gainfile import GainFileError, load_gain_file, write_gain_file
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from quad_control.synthesis.design import StateSpace
+from quad_control.gains.design import StateSpace
 from quad_control.synthesis.hinf_norm import HinfNormMismatch, hinf_norm, max_singular_value, peak_gain, sweep_peak
 
 OMEGA, ZETA, GAIN = 3.0, 0.1, 2.0

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from quad_control import kernels
+from quad_control.gains.catalogue import load_design
+from quad_control.gains.design import StateSpace
 from quad_control.min_switching import MinSwitchingInnerLoop, MinSwitchingOptions
 from quad_control.outer_loop import AttitudeSetpoint, VelocityLoop
 from quad_control.switched_controller import SwitchedController
-from quad_control.synthesis.catalogue import load_design
-from quad_control.synthesis.design import StateSpace
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

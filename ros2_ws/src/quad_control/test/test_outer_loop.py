@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from quad_control.gains.design import StateSpace
 from quad_control.outer_loop import VelocityLoop, lost_motor_yaw_rate_reference
-from quad_control.synthesis.design import StateSpace
 from quad_sim.kinematics import rotation_body_to_world
 from quad_sim.params import VehicleParams
 

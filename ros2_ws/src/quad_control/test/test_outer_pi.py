@@ -6,8 +6,8 @@ import control as ct
 import numpy as np
 import pytest
 
+from quad_control.gains.design import DesignKind
 from quad_control.synthesis import outer_pi
-from quad_control.synthesis.design import DesignKind
 from quad_control.synthesis.models import closed_loop_matrix, translational
 from quad_sim.params import VehicleParams
 

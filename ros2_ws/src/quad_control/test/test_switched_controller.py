@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from quad_control.gains.design import StateSpace
 from quad_control.switched_controller import SwitchedController
-from quad_control.synthesis.design import StateSpace
 
 
 def controllers(rng):

@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from quad_control.flight_controller import FlightController
+from quad_control.gains.catalogue import GAINS_DIR
+from quad_control.gains.gainfile import load_gain_file
 from quad_control.inner_loop import InnerLoop, InnerLoopOptions
 from quad_control.min_switching import MinSwitchingInnerLoop
 from quad_control.outer_loop import VelocityLoop
@@ -17,8 +19,6 @@ from quad_control.switching_supervisor import (
     audit_switching,
     mode_mismatches,
 )
-from quad_control.synthesis.cli import GAINS_DIR
-from quad_control.synthesis.gainfile import load_gain_file
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

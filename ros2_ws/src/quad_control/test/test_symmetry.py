@@ -17,17 +17,31 @@ import math
 import numpy as np
 import pytest
 
+from quad_control.gains.catalogue import GAINS_DIR, MOTORS, design_for_motor, designs_by_motor, load_design
+from quad_control.gains.gainfile import GainFileError, load_gain_file, write_gain_file
+from quad_control.gains.switching_certificates import (
+    AverageDwellTimeCertificate,
+    DwellTimeCertificate,
+    switched_loops,
+    verify_average_dwell_time,
+    verify_dwell_time,
+)
 from quad_control.synthesis import output_feedback_ch7 as of
 from quad_control.synthesis import switched_h2 as h2
 from quad_control.synthesis import switched_hinf as hinf
 from quad_control.synthesis.augmented_model import weighted_polytope
-from quad_control.synthesis.catalogue import GAINS_DIR, MOTORS, design_for_motor, designs_by_motor, load_design
 from quad_control.synthesis.certificates_ch7 import Preconditioner
-from quad_control.synthesis.dwell_time import AverageDwellTimeCertificate, DwellTimeCertificate, switched_loops, verify_average_dwell_time, verify_dwell_time
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file, write_gain_file
 from quad_control.synthesis.models import build_model, closed_loop_matrix
 from quad_control.synthesis.switched_state_feedback import disk_lmi, mu_of_pair, solver_matrices, stored_matrices
-from quad_control.synthesis.symmetry import SYMMETRIES, SYMMETRY_RTOL, VehicleSymmetry, derive_for_motor, model_symmetry_error, symmetry_between, transform_design
+from quad_control.synthesis.symmetry import (
+    SYMMETRIES,
+    SYMMETRY_RTOL,
+    VehicleSymmetry,
+    derive_for_motor,
+    model_symmetry_error,
+    symmetry_between,
+    transform_design,
+)
 from quad_control.synthesis.weights import loop_report, weights_from_spec
 from quad_sim.dynamics import make_rigid_body_derivative
 from quad_sim.params import VehicleParams

@@ -3,9 +3,10 @@
 import pytest
 import yaml
 
-from quad_control.synthesis import cli, gainfile
-from quad_control.synthesis.catalogue import designs_by_motor, load_design
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+from quad_control.gains import gainfile
+from quad_control.gains.catalogue import designs_by_motor, load_design
+from quad_control.gains.gainfile import GainFileError, load_gain_file
+from quad_control.synthesis import cli
 from quad_control.synthesis.registry import DESIGNS, load_specs, spec_motors
 from quad_sim.params import VehicleParams
 
@@ -128,7 +129,7 @@ def test_cli_errors(tmp_path, capsys):
 
 def _tamper(doc):
     """Break the certificate: scale one Lyapunov matrix by 10, or flip the controller's sign (continuous and discrete alike)."""
-    from quad_control.synthesis.gainfile import is_lyapunov_key
+    from quad_control.gains.gainfile import is_lyapunov_key
 
     lyapunov = sorted(k for k in doc.get("certificates", {}) if is_lyapunov_key(k))
     if lyapunov:
@@ -151,3 +152,17 @@ def test_a_tampered_certificate_is_refused_even_when_resealed(tmp_path, path):
     with pytest.raises(GainFileError, match="certificate check failed") as info:
         load_gain_file(target, VehicleParams())
     assert str(target) in str(info.value) and what
+
+
+def test_a_progress_bar_counts_the_gain_files_on_request_only(tmp_path, capsys):
+    name = "ch6_outer_pi"
+    (tmp_path / f"{name}.yaml").write_bytes((GAINS / f"{name}.yaml").read_bytes())
+    assert cli.main(["--only", name, "--out", str(tmp_path), "--check", "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "quad synth: 100%" in err and "1/1" in err, err  # tqdm's bar over the one gain file
+    assert f"[1/1] {name} done in" in err  # the per-design line, written above the bar
+    # Without --progress the bar is on only when stderr is a terminal (here a capture), and --no-progress forces it off.
+    for flags in ([], ["--no-progress"]):
+        assert cli.main(["--only", name, "--out", str(tmp_path), "--check", *flags]) == 0
+        err = capsys.readouterr().err
+        assert "quad synth: 100%" not in err and f"[1/1] {name} done in" in err, err

@@ -214,9 +214,7 @@ class DetectorConfig:
             if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
                 raise ValueError(f"DetectorConfig.{name} = {value!r}: expected a finite number in [{low:g}, {high:g}]")
         if self.clear_threshold_n > self.threshold_n:
-            raise ValueError(
-                f"DetectorConfig: clear_threshold_n = {self.clear_threshold_n} must not exceed threshold_n = {self.threshold_n} (hysteresis)"
-            )
+            raise ValueError(f"DetectorConfig: clear_threshold_n = {self.clear_threshold_n} must not exceed threshold_n = {self.threshold_n} (hysteresis)")
         if isinstance(self.max_faulty_motors, bool) or self.max_faulty_motors not in (1, 2, 3, 4):
             raise ValueError(f"DetectorConfig.max_faulty_motors = {self.max_faulty_motors!r}: expected 1..4")
         if not isinstance(self.recovery, Recovery):
@@ -308,7 +306,9 @@ class FaultDetector:
         ``decision_delay_s`` / ``recovery_delay_s``).
         """
         if len(residuals) != MOTOR_COUNT or (commands is not None and len(commands) != MOTOR_COUNT):
-            raise ValueError(f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}")
+            raise ValueError(
+                f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}"
+            )
         if self._last_ns is not None and stamp_ns <= self._last_ns:
             raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
         if self._last_ns is not None:
@@ -389,9 +389,10 @@ class FaultDetector:
             if self._held(i, now_ns, self._armed[i] and spin_drop > cfg.yaw_recovery_drop, 0):
                 self._change(i, now_ns, faulty=False)
             return
-        expected = self._level[i] if demand is None or self._delivered[i] is None else self._delivered[i] - demand
+        delivered, previous_demand = self._delivered[i], self._demand[i]
+        expected = self._level[i] if demand is None or delivered is None else delivered - demand
         if demand is not None:
-            if self._demand[i] is not None and abs(demand - self._demand[i]) >= cfg.clear_threshold_n:
+            if previous_demand is not None and abs(demand - previous_demand) >= cfg.clear_threshold_n:
                 self._stepped_ns[i] = now_ns
             self._demand[i] = demand
         rms = math.sqrt(self._variance[i])
@@ -438,9 +439,10 @@ class FaultDetector:
         if not condition:
             self._since[i] = None
             return False
-        if self._since[i] is None:
-            self._since[i] = now_ns
-        return now_ns - self._since[i] >= hold_ns
+        since = self._since[i]
+        if since is None:
+            since = self._since[i] = now_ns
+        return now_ns - since >= hold_ns
 
     def _change(self, i: int, now_ns: int, *, faulty: bool) -> None:
         """Decide motor i's new state and queue its publication after its delay."""

@@ -12,41 +12,47 @@ the decision and the residuals for every sample, and its health on ``/diagnostic
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from quad_fdd.pipeline import FDD_PARAMETERS, DetectorPipeline, ProcessedSample, RejectedInput, cores_from_parameters
 from quad_msgs_py import intra_process, topics
-from quad_msgs_py.topics import ROTOR_NAMES
 from quad_msgs_py.cdr import decode_odometry, decode_rotor_forces, encode_decision, encode_joint_state, peek_stamp_ns
 from quad_msgs_py.conversions import MessageError, status_message
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
+from quad_msgs_py.topics import ROTOR_NAMES
 
 NODE_NAME = "quad_fdd"
+#: An input's decoder (raw CDR -> stamp [ns], value) and the pipeline's method that takes it.
+_Decode = Callable[[bytes], tuple[int, Any]]
+_Add = Callable[[int, Any], list[ProcessedSample]]
 NS_PER_S = 1_000_000_000
 
 
 class FddNode(Node):
     """The detector node; see the module docstring and the topic table."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         values = declare_parameters(self, FDD_PARAMETERS)
         self.pipeline = DetectorPipeline(*cores_from_parameters(values, f"{NODE_NAME} parameters"))
         self.rejected = 0
-        self.decisions: list = []  # (stamp_ns, faulty motors) at each change, for tests and reports
+        self.decisions: list[tuple[int, tuple[int, ...]]] = []  # (stamp_ns, faulty motors) at each change, for tests and reports
         self._pub_decision = intra_process.create_publisher(self, DiagnosticArray, topics.FDD_DECISION)
         self._pub_residuals = intra_process.create_publisher(self, JointState, topics.FDD_RESIDUALS)
         always = values["always_publish_evaluation"]
         self._residual_stream = EvaluationStream(self._pub_residuals, always)
         self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         self._gate = StartGate([(self._pub_decision, values["wait_for_decision_subscribers"]), (self._pub_residuals, int(always))])
-        self._held: list[tuple[bytes, object, object, str]] = []  # inputs received before the gate opened
+        self._held: list[tuple[bytes, _Decode, _Add, str]] = []  # inputs received before the gate opened
         self._ready_file = values["ready_file"]
         self._gate_timer = self.create_timer(0.01, self._watch_gate, clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the observer.
@@ -75,7 +81,7 @@ class FddNode(Node):
         for item in held:
             self._take(*item)
 
-    def _take(self, raw: bytes, decode, add, what: str) -> None:
+    def _take(self, raw: bytes, decode: _Decode, add: _Add, what: str) -> None:
         """Decode one input, hand it to the pipeline, publish what it completes; count and report a bad one."""
         if self._held or not self._gate.is_open():
             self._held.append((raw, decode, add, what))
@@ -107,7 +113,11 @@ class FddNode(Node):
 
     def _publish_status(self, stamp: int) -> None:
         level = DiagnosticStatus.WARN if self.rejected else DiagnosticStatus.OK
-        values = {"samples_processed": self.processed, "inputs_rejected": self.rejected, "faulty_motors": ",".join(map(str, self.decisions[-1][1])) if self.decisions else ""}
+        values = {
+            "samples_processed": self.processed,
+            "inputs_rejected": self.rejected,
+            "faulty_motors": ",".join(map(str, self.decisions[-1][1])) if self.decisions else "",
+        }
         self._pub_diag.publish(status_message(NODE_NAME, level, "running", values, stamp))
 
 

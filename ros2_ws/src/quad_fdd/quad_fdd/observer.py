@@ -101,7 +101,7 @@ def observer_gain(params: VehicleParams, noise: NoiseSpec, tuning: ObserverTunin
     c[:, :STATE_SIZE] = np.eye(STATE_SIZE)
     r = np.diag(np.maximum(noise.variances(), 1e-10))
     p = scipy.linalg.solve_discrete_are(ad.T, c.T, qd, r)
-    gain = p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
+    gain: np.ndarray = p @ c.T @ np.linalg.inv(c @ p @ c.T + r)
     gain.setflags(write=False)  # shared by every observer of these arguments
     return gain
 

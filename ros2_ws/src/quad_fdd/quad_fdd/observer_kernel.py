@@ -25,13 +25,20 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, types
+from numpy.typing import NDArray
 
 from quad_sim import blas_kernel
 from quad_sim.blas_kernel import DGEMV, TRANS
 
 #: True when the observer runs these kernels (numpy's BLAS bound, see :mod:`quad_sim.blas_kernel`).
 ENABLED = blas_kernel.AVAILABLE
+
+#: The kernels' arguments, as numpy arrays (numba types them from the signatures below).
+Vector = NDArray[np.float64]
+Matrix = NDArray[np.float64]
+IntVector = NDArray[np.int64]
 
 _F8 = types.float64
 _VECTOR = types.Array(_F8, 1, "C")
@@ -41,35 +48,51 @@ _INPUTS = types.Tuple((types.UniTuple(_F8, 16), types.UniTuple(_F8, 4), types.bo
 _STORE = types.void(_VECTOR, types.UniTuple(_F8, 16))
 
 
-def _wrap(angle):  # pragma: no cover - compiled; quad_sim.kinematics.wrap_angle
+def _wrap(angle: float) -> float:  # pragma: no cover - compiled; quad_sim.kinematics.wrap_angle
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _clip(value, low, high):  # pragma: no cover - compiled; quad_sim.kinematics.clip
+def _clip(value: float, low: float, high: float) -> float:  # pragma: no cover - compiled; quad_sim.kinematics.clip
     return low if value < low else (high if value > high else value)
 
 
-def _correct(gain, call, z, y, innovation, correction):  # pragma: no cover - compiled
+def _correct(gain: Matrix, call: IntVector, z: Vector, y: Vector, innovation: Vector, correction: Vector) -> tuple[float, ...]:  # pragma: no cover - compiled
     for i in range(12):
         innovation[i] = y[i] - z[i]
     innovation[2] = _wrap(innovation[2])
     DGEMV(call[0], TRANS, call[1], call[2], 1.0, gain.ctypes, call[3], innovation.ctypes, 1, 0.0, correction.ctypes, 1)
     for i in range(20):
         z[i] = z[i] + correction[i]
-    return (z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7], z[8], z[9],
-            z[10], z[11], z[12], z[13], z[14], z[15], z[16], z[17], z[18], z[19])
+    return (z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7], z[8], z[9], z[10], z[11], z[12], z[13], z[14], z[15], z[16], z[17], z[18], z[19])
 
 
-def _prediction_inputs(z, command, low, high):  # pragma: no cover - compiled
+def _prediction_inputs(
+    z: Vector, command: tuple[float, ...], low: float, high: float
+) -> tuple[tuple[float, ...], tuple[float, ...], bool]:  # pragma: no cover - compiled
     u0, u1, u2, u3 = _clip(command[0], low, high), _clip(command[1], low, high), _clip(command[2], low, high), _clip(command[3], low, high)
     finite = math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2) and math.isfinite(u3)
-    x = (z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7], z[8], z[9], z[10], z[11],
-         math.copysign(math.sqrt(abs(z[12])), z[12]), math.copysign(math.sqrt(abs(z[13])), z[13]),
-         math.copysign(math.sqrt(abs(z[14])), z[14]), math.copysign(math.sqrt(abs(z[15])), z[15]))
+    x = (
+        z[0],
+        z[1],
+        z[2],
+        z[3],
+        z[4],
+        z[5],
+        z[6],
+        z[7],
+        z[8],
+        z[9],
+        z[10],
+        z[11],
+        math.copysign(math.sqrt(abs(z[12])), z[12]),
+        math.copysign(math.sqrt(abs(z[13])), z[13]),
+        math.copysign(math.sqrt(abs(z[14])), z[14]),
+        math.copysign(math.sqrt(abs(z[15])), z[15]),
+    )
     return x, (u0 + z[16], u1 + z[17], u2 + z[18], u3 + z[19]), finite
 
 
-def _store_prediction(z, x):  # pragma: no cover - compiled
+def _store_prediction(z: Vector, x: tuple[float, ...]) -> None:  # pragma: no cover - compiled
     for i in range(12):
         z[i] = x[i]
     z[2] = _wrap(x[2])

@@ -23,14 +23,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import fields
+from dataclasses import Field, fields
 from typing import Any, NamedTuple
 
 import yaml
 
 from quad_fdd.detector import CONFIG_RANGES, Decision, DetectorConfig, FaultDetector, Recovery
 from quad_fdd.observer import ActuatorObserver, ObserverEstimate, ObserverTuning
-from quad_msgs_py.parameters import ParameterSpec, parameter_table
+from quad_msgs_py.parameters import ParameterSpec, field_default, parameter_table
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultKind, FaultSchedule
 from quad_sim.sim_parameters import checked_parameters, group, noise_parameters, vehicle_parameters
@@ -61,9 +61,9 @@ class ProcessedSample(NamedTuple):
     decision: Decision
 
 
-def _detector_default(field) -> Any:
+def _detector_default(field: Field[Any]) -> Any:
     """A DetectorConfig field's default as a ROS parameter holds it (a parameter has one type: no None, no Enum)."""
-    default = field.default
+    default = field_default(field)
     if isinstance(default, Recovery):
         return default.value
     return SAME_AS_DECISION_DELAY if default is None else default
@@ -86,25 +86,36 @@ def _detector_range(name: str) -> tuple[float | None, float | None]:
 #: :class:`~quad_sim.sensors.NoiseSpec`, :class:`~quad_fdd.observer.ObserverTuning` and
 #: :class:`~quad_fdd.detector.DetectorConfig` (``detector.recovery`` as its string value,
 #: ``detector.recovery_delay_s`` as :data:`SAME_AS_DECISION_DELAY` for None).
-FDD_PARAMETERS = parameter_table([
-    ParameterSpec("control_rate_hz", 250, "sample rate of sensors and commands [Hz]", 1, 10000),
-    ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
-    ParameterSpec("wait_for_decision_subscribers", 1, "hold the first decision until this many subscriptions match the decision topic (controller, recorder)", 0, 100),
-    ParameterSpec("ready_file", "", "file created once the decision publisher has its subscriptions (for a launcher: start the simulator after it)"),
-    ParameterSpec("ideal_decision_delay_s", -1.0, "ideal detector (the seed's assumption, 6.4.2): decide the true faulty motors this late [s]; -1 = the residual detector", -1.0, 10.0),
-    ParameterSpec("true_faults", "[]", "ideal detector only: the simulator's fault list as YAML text (quad_sim.faults.FaultSchedule.from_config)"),
-    *vehicle_parameters("observer model, see quad_sim.VehicleParams"),
-    *noise_parameters("sensor variance the gain is designed for, see quad_sim.sensors.NoiseSpec"),
-    *(ParameterSpec(f"observer.{f.name}", f.default, "see quad_fdd.observer.ObserverTuning", 1e-9, 1e6) for f in fields(ObserverTuning)),
-    *(
+FDD_PARAMETERS = parameter_table(
+    [
+        ParameterSpec("control_rate_hz", 250, "sample rate of sensors and commands [Hz]", 1, 10000),
+        ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
         ParameterSpec(
-            f"detector.{f.name}", _detector_default(f),
-            "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if f.name == "recovery_delay_s" else ""),
-            *_detector_range(f.name),
-        )
-        for f in fields(DetectorConfig)
-    ),
-])
+            "wait_for_decision_subscribers", 1, "hold the first decision until this many subscriptions match the decision topic (controller, recorder)", 0, 100
+        ),
+        ParameterSpec("ready_file", "", "file created once the decision publisher has its subscriptions (for a launcher: start the simulator after it)"),
+        ParameterSpec(
+            "ideal_decision_delay_s",
+            -1.0,
+            "ideal detector (the seed's assumption, 6.4.2): decide the true faulty motors this late [s]; -1 = the residual detector",
+            -1.0,
+            10.0,
+        ),
+        ParameterSpec("true_faults", "[]", "ideal detector only: the simulator's fault list as YAML text (quad_sim.faults.FaultSchedule.from_config)"),
+        *vehicle_parameters("observer model, see quad_sim.VehicleParams"),
+        *noise_parameters("sensor variance the gain is designed for, see quad_sim.sensors.NoiseSpec"),
+        *(ParameterSpec(f"observer.{f.name}", field_default(f), "see quad_fdd.observer.ObserverTuning", 1e-9, 1e6) for f in fields(ObserverTuning)),
+        *(
+            ParameterSpec(
+                f"detector.{f.name}",
+                _detector_default(f),
+                "see quad_fdd.detector.DetectorConfig" + (f"; {SAME_AS_DECISION_DELAY} = as detector.decision_delay_s" if f.name == "recovery_delay_s" else ""),
+                *_detector_range(f.name),
+            )
+            for f in fields(DetectorConfig)
+        ),
+    ]
+)
 
 
 #: Parameters of the node itself (publishing and start-up), not of the detector it runs.
@@ -235,18 +246,19 @@ class DetectorPipeline:
 
     def _advance(self) -> list[ProcessedSample]:
         """Decide and predict as far as the waiting inputs allow; the samples decided, oldest first."""
-        done = []
+        done: list[ProcessedSample] = []
         sensors, commands = self._sensors, self._commands
         while True:
-            if self._open is None:
+            opened = self._open
+            if opened is None:
                 if not sensors:
                     return done
                 stamp = min(sensors)
                 done.append(self._decide(stamp, sensors.pop(stamp)))
-            elif self._open in commands:
-                self._predict(commands.pop(self._open))
-            elif commands and max(commands) > self._open:
-                self._predict(self._applied)  # a newer command came: the open sample's was lost
+            elif opened in commands:
+                self._predict(opened, commands.pop(opened))
+            elif commands and max(commands) > opened:
+                self._predict(opened, self._applied)  # a newer command came: the open sample's was lost
             else:
                 return done
 
@@ -261,12 +273,15 @@ class DetectorPipeline:
                 del self._commands[older]  # its reading never came
         return ProcessedSample(stamp, estimate, decision)
 
-    def _predict(self, command: tuple[float, ...] | None) -> None:
-        """Predict the open sample to the next with `command`; None (a lost first command, nothing in force yet) leaves the estimate where it is."""
+    def _predict(self, opened: int, command: tuple[float, ...] | None) -> None:
+        """Predict the open sample (stamp `opened` [ns]) to the next with `command`.
+
+        None (a lost first command, nothing in force yet) leaves the estimate where it is.
+        """
         if command is not None:
             self.observer.predict(command)
             self._applied = command
-        self._predicted_ns, self._open = self._open, None
+        self._predicted_ns, self._open = opened, None
 
 
 def _put(pending: dict[int, Any], stamp_ns: int, value: Any) -> None:

@@ -25,17 +25,33 @@ class HoverPilot(Node):
         super().__init__("hover_pilot", context=context)
         self.decisions = []
         self.pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, topics.rclpy_qos(topics.ROTOR_COMMANDS))
-        self.create_subscription(Odometry, topics.SENSORS.name, lambda m: self.pub.publish(forces_to_joint_state([H] * 4, ns_from_stamp(m.header.stamp))), topics.rclpy_qos(topics.SENSORS))
-        self.create_subscription(DiagnosticArray, topics.FDD_DECISION.name, lambda m: self.decisions.append((ns_from_stamp(m.header.stamp), diagnostics_to_decision(m)[0])), topics.rclpy_qos(topics.FDD_DECISION))
+        self.create_subscription(
+            Odometry,
+            topics.SENSORS.name,
+            lambda m: self.pub.publish(forces_to_joint_state([H] * 4, ns_from_stamp(m.header.stamp))),
+            topics.rclpy_qos(topics.SENSORS),
+        )
+        self.create_subscription(
+            DiagnosticArray,
+            topics.FDD_DECISION.name,
+            lambda m: self.decisions.append((ns_from_stamp(m.header.stamp), diagnostics_to_decision(m)[0])),
+            topics.rclpy_qos(topics.FDD_DECISION),
+        )
 
 
 def run(faults, duration, fdd_params=()):
     with isolated_graph() as graph:
-        sim = SimNode(context=graph.context, parameter_overrides=[
-            Parameter("duration_s", value=duration), Parameter("faults", value=faults), Parameter("seed", value=2),
-            Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2),
-            Parameter("envelope.max_tilt_deg", value=89.0),  # open loop: flies on until it turns over
-        ])
+        sim = SimNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("duration_s", value=duration),
+                Parameter("faults", value=faults),
+                Parameter("seed", value=2),
+                Parameter("linger_s", value=0.0),
+                Parameter("wait_for_sensor_subscribers", value=2),
+                Parameter("envelope.max_tilt_deg", value=89.0),  # open loop: flies on until it turns over
+            ],
+        )
         fdd = FddNode(context=graph.context, parameter_overrides=list(fdd_params))
         pilot = HoverPilot(graph.context)
         graph.add(sim, fdd, pilot)

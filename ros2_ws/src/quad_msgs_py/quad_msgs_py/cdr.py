@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import functools
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -40,13 +41,14 @@ from quad_msgs_py.conversions import (
     state_from_odometry_fields,
 )
 from quad_msgs_py.topics import BODY_FRAME, ROTOR_NAMES, WORLD_FRAME
+from quad_msgs_py.vectors import FloatVector
 
 _NS = 1_000_000_000
 _HEADER = b"\x00\x01\x00\x00"  # CDR_LE encapsulation
 _STAMP = struct.Struct("<iI")
 _U32 = struct.Struct("<I")
 _U8 = struct.Struct("<B")
-_ZEROS36 = (0.0,) * 36
+_ZEROS36: tuple[float, ...] = (0.0,) * 36
 _COVARIANCE_SIZE = 36  # row-major 6x6
 
 
@@ -60,9 +62,12 @@ def _doubles(n: int) -> struct.Struct:
     return struct.Struct(f"<{n}d")
 
 
-def _floats(values: Sequence[float]) -> Sequence[float]:
+def _floats(values: FloatVector) -> Sequence[float]:
     """`values` ready for ``struct``: an array as Python floats (unpacking its numpy scalars costs more)."""
-    return values.tolist() if isinstance(values, np.ndarray) else values
+    if isinstance(values, np.ndarray):
+        floats: list[float] = values.tolist()
+        return floats
+    return values
 
 
 # --- general writer (payload offsets: `buf` starts at the payload, as CDR aligns from there) ---
@@ -96,7 +101,11 @@ def _put_status(buf: bytearray, status: Status) -> None:
         _put_string(buf, value)
 
 
-def _static_parts(build) -> tuple[bytes, ...]:
+#: Writes a payload after the stamp into its bytearray, calling the second argument ``numbers(n)`` where a run of n doubles goes.
+_Layout = Callable[[bytearray, Callable[[int], None]], None]
+
+
+def _static_parts(build: _Layout) -> tuple[bytes, ...]:
     """The static byte runs of a message around its runs of float64.
 
     `build(buf, numbers)` writes the payload after the stamp, calling ``numbers(n)``
@@ -114,7 +123,7 @@ def _static_parts(build) -> tuple[bytes, ...]:
 
     build(buf, numbers)
     edges = [_STAMP.size, *marks, len(buf)]
-    return tuple(bytes(buf[edges[i]:edges[i + 1]]) for i in range(0, len(edges), 2))
+    return tuple(bytes(buf[edges[i] : edges[i + 1]]) for i in range(0, len(edges), 2))
 
 
 def _struct_of(parts: Sequence[bytes], counts: Sequence[int]) -> struct.Struct:
@@ -141,11 +150,12 @@ class _Reader:
             raise CdrError(f"{self.what}: truncated at byte {start} of {len(self.view)}")
         return start
 
-    def unpack(self, fmt: struct.Struct, alignment: int) -> tuple:
+    def unpack(self, fmt: struct.Struct, alignment: int) -> tuple[Any, ...]:
         return fmt.unpack_from(self.view, self._take(fmt.size, alignment))
 
     def count(self) -> int:
-        return self.unpack(_U32, 4)[0]
+        n: int = self.unpack(_U32, 4)[0]
+        return n
 
     def string(self) -> str:
         size = self.count()
@@ -153,11 +163,13 @@ class _Reader:
         if size == 0 or self.view[start + size - 1] != 0:
             raise CdrError(f"{self.what}: malformed string at byte {start}")
         try:
-            return bytes(self.view[start:start + size - 1]).decode()
+            return bytes(self.view[start : start + size - 1]).decode()
         except UnicodeDecodeError:
             raise CdrError(f"{self.what}: string at byte {start} is not UTF-8") from None
 
     def stamp_ns(self) -> int:
+        sec: int
+        nanosec: int
         sec, nanosec = self.unpack(_STAMP, 4)
         return sec * _NS + nanosec
 
@@ -190,7 +202,7 @@ def encode_clock(ns: int) -> bytes:
 # --- nav_msgs/Odometry ---
 
 
-def _odometry_layout(buf: bytearray, numbers) -> None:
+def _odometry_layout(buf: bytearray, numbers: Callable[[int], None]) -> None:
     _put_string(buf, WORLD_FRAME)
     _put_string(buf, BODY_FRAME)
     numbers(85)  # pose (3 + 4), pose covariance 36, twist (3 + 3), twist covariance 36
@@ -204,12 +216,14 @@ _ODOMETRY_POSE, _ODOMETRY_POSE_AT = _doubles(7), _ODOMETRY.size - 85 * 8
 _ODOMETRY_TWIST, _ODOMETRY_TWIST_AT = _doubles(6), _ODOMETRY_POSE_AT + (7 + 36) * 8
 
 
-def encode_odometry(state: Sequence[float], ns: int, covariances: tuple[Sequence[float], Sequence[float]] | None = None) -> bytes:
+def encode_odometry(state: FloatVector, ns: int, covariances: tuple[FloatVector, FloatVector] | None = None) -> bytes:
     """Serialized ``nav_msgs/Odometry`` of a 12-state, as :func:`quad_msgs_py.conversions.state_to_odometry` builds it.
 
     `covariances` (pose, twist; 36 each) default to zeros; pass tuples when they never change (arrays are converted per call).
     """
     position, orientation, linear, angular = odometry_fields(state)
+    pose_cov: Sequence[float]
+    twist_cov: Sequence[float]
     if covariances is None:
         pose_cov = twist_cov = _ZEROS36
     else:
@@ -246,7 +260,7 @@ def decode_odometry(raw: bytes) -> tuple[int, np.ndarray]:
 def _joint_state_struct(frame: str, names: tuple[str, ...], n_position: int, n_effort: int) -> tuple[struct.Struct, tuple[bytes, ...]]:
     """Packer and static parts of a JointState with these frame and names, `n_position` positions, no velocity and `n_effort` efforts."""
 
-    def layout(buf: bytearray, numbers) -> None:
+    def layout(buf: bytearray, numbers: Callable[[int], None]) -> None:
         _put_string(buf, frame)
         _pad(buf, 4)
         buf += _U32.pack(len(names))
@@ -263,7 +277,7 @@ def _joint_state_struct(frame: str, names: tuple[str, ...], n_position: int, n_e
     return _struct_of(parts, counts), parts
 
 
-def encode_joint_state(ns: int, names: Sequence[str], position: Sequence[float] = (), effort: Sequence[float] = (), frame: str = BODY_FRAME) -> bytes:
+def encode_joint_state(ns: int, names: Sequence[str], position: FloatVector = (), effort: FloatVector = (), frame: str = BODY_FRAME) -> bytes:
     """Serialized ``sensor_msgs/JointState`` (velocity empty)."""
     position, effort = _floats(position), _floats(effort)
     packer, parts = _joint_state_struct(frame, tuple(names), len(position), len(effort))
@@ -288,7 +302,7 @@ _ROTOR_FORCES_AT = _ROTOR_FORCES.size - 8 * len(ROTOR_NAMES)
 _ROTOR_FORCE_DOUBLES = _doubles(len(ROTOR_NAMES))
 
 
-def encode_rotor_forces(forces: Sequence[float], ns: int) -> bytes:
+def encode_rotor_forces(forces: FloatVector, ns: int) -> bytes:
     """Serialized rotor forces (effort f1..f4 [N]), as :func:`quad_msgs_py.conversions.forces_to_joint_state`."""
     forces = _floats(forces)
     if len(forces) != len(ROTOR_NAMES):
@@ -348,7 +362,7 @@ def _decision_layout(faulty_motors: tuple[int, ...], motors: int) -> tuple[bytes
             _put_status(block, (level, name, message, hardware_id, ((key, ""),)))
             by_offset.append(bytes(block[offset:-5]))  # without the empty residual string (length 1, NUL)
         blocks.append(tuple(by_offset))
-    return bytes(buf[_STAMP.size:]), tuple(blocks)
+    return bytes(buf[_STAMP.size :]), tuple(blocks)
 
 
 def encode_decision(ns: int, faulty_motors: Sequence[int], residuals: Sequence[float]) -> bytes:
@@ -389,8 +403,8 @@ def _decision_messages() -> dict[bytes, tuple[tuple[int, ...], bytes, tuple[tupl
 
 _DECISIONS = _decision_messages()
 # Payload offset of the quad_fdd status message (after the frame, the status count, the level and the name): the same in every layout.
-_HEALTHY_MESSAGE, (_, _HEALTHY_HEAD, _) = next(iter(_DECISIONS.items()))
-_DECISION_MESSAGE_AT = _STAMP.size + _HEALTHY_HEAD.index(_HEALTHY_MESSAGE)
+_HEALTHY_MESSAGE, _HEALTHY_LAYOUT = next(iter(_DECISIONS.items()))
+_DECISION_MESSAGE_AT = _STAMP.size + _HEALTHY_LAYOUT[1].index(_HEALTHY_MESSAGE)
 
 
 def decode_decision(raw: bytes) -> tuple[int, tuple[int, ...]]:
@@ -433,7 +447,7 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...], tuple[floa
     if not raw.startswith(_HEADER) or len(raw) < at + 4:
         return None
     (size,) = _U32.unpack_from(raw, at)
-    layout = _DECISIONS.get(raw[at:at + 4 + size])
+    layout = _DECISIONS.get(raw[at : at + 4 + size])
     if layout is None:
         return None
     faulty, head, blocks = layout
@@ -453,7 +467,7 @@ def _decision_as_published(raw: bytes) -> tuple[int, tuple[int, ...], tuple[floa
         if size == 0 or len(raw) < end or raw[end - 1] != 0:
             return None
         try:
-            residuals.append(float(raw[at + 4:end - 1].decode()))  # decision_from_statuses refuses an unreadable residual
+            residuals.append(float(raw[at + 4 : end - 1].decode()))  # decision_from_statuses refuses an unreadable residual
         except (UnicodeDecodeError, ValueError):
             return None
         at = end
@@ -499,7 +513,7 @@ def _tf_frames() -> bytes:
     _put_string(buf, WORLD_FRAME)
     _put_string(buf, BODY_FRAME)
     _pad(buf, 8)
-    return bytes(buf[4 + _STAMP.size:])
+    return bytes(buf[4 + _STAMP.size :])
 
 
 _TF_FRAMES = _tf_frames()
@@ -522,7 +536,11 @@ def encode_tf(ns: int, translation: Sequence[float], rotation: Sequence[float]) 
 
 @functools.lru_cache(maxsize=8)
 def _vector3_stamped(frame: str) -> tuple[struct.Struct, bytes]:
-    (frame_part, _) = _static_parts(lambda buf, numbers: (_put_string(buf, frame), numbers(3)))
+    def layout(buf: bytearray, numbers: Callable[[int], None]) -> None:
+        _put_string(buf, frame)
+        numbers(3)
+
+    (frame_part, _) = _static_parts(layout)
     return _struct_of((frame_part, b""), (3,)), frame_part
 
 

@@ -11,7 +11,8 @@ rounding error (~1e-16) whatever noise it carries.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -21,6 +22,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from quad_msgs_py.topics import BODY_FRAME, CONTROL_STATE_FIELDS, ROTOR_NAMES, WORLD_FRAME
+from quad_msgs_py.vectors import FloatVector
 
 _NS = 1_000_000_000
 
@@ -37,7 +39,7 @@ def stamp_from_ns(ns: int) -> Time:
 
 def ns_from_stamp(stamp: Time) -> int:
     """Integer nanoseconds of a ``builtin_interfaces/Time``."""
-    return stamp.sec * _NS + stamp.nanosec
+    return int(stamp.sec * _NS + stamp.nanosec)  # int(): the message's fields are untyped
 
 
 def clock_message(ns: int) -> Clock:
@@ -77,7 +79,7 @@ def _rotation(phi: float, theta: float, psi: float) -> tuple[tuple[float, float,
     )
 
 
-def odometry_covariances(variances: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def odometry_covariances(variances: FloatVector) -> tuple[np.ndarray, np.ndarray]:
     """Pose and twist covariance arrays (36 each, row-major 6x6) from 12 state variances.
 
     Velocity variance must be isotropic for the body-frame twist covariance to equal
@@ -91,7 +93,7 @@ def odometry_covariances(variances: Sequence[float]) -> tuple[np.ndarray, np.nda
     return pose, twist
 
 
-def odometry_fields(state: Sequence[float]) -> tuple[tuple[float, ...], ...]:
+def odometry_fields(state: FloatVector) -> tuple[tuple[float, ...], ...]:
     """``(position, orientation, linear, angular)`` of an ``Odometry`` for a 12-state.
 
     position (x, y, z) [m] world; orientation quaternion (x, y, z, w); linear the
@@ -104,7 +106,11 @@ def odometry_fields(state: Sequence[float]) -> tuple[tuple[float, ...], ...]:
 
 
 def state_from_odometry_fields(
-    frames: tuple[str, str], position: Sequence[float], orientation: Sequence[float], linear: Sequence[float], angular: Sequence[float],
+    frames: tuple[str, str],
+    position: Sequence[float],
+    orientation: Sequence[float],
+    linear: Sequence[float],
+    angular: Sequence[float],
 ) -> np.ndarray:
     """12-state (README state order) from an ``Odometry``'s frames and fields (see :func:`odometry_fields`).
 
@@ -123,8 +129,14 @@ def state_from_odometry_fields(
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = _rotation(phi, theta, psi)
     bx, by, bz = linear
     values = [
-        phi, theta, psi, *angular, *position,
-        r00 * bx + r01 * by + r02 * bz, r10 * bx + r11 * by + r12 * bz, r20 * bx + r21 * by + r22 * bz,  # R v_body
+        phi,
+        theta,
+        psi,
+        *angular,
+        *position,
+        r00 * bx + r01 * by + r02 * bz,
+        r10 * bx + r11 * by + r12 * bz,
+        r20 * bx + r21 * by + r22 * bz,  # R v_body
     ]
     # A finite sum means finite values; only a sum that overflowed needs each one checked.
     if not (math.isfinite(sum(values)) or all(map(math.isfinite, values))):
@@ -176,7 +188,11 @@ def odometry_to_state(msg: Odometry) -> np.ndarray:
     o, pos = msg.pose.pose.orientation, msg.pose.pose.position
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
     return state_from_odometry_fields(
-        (msg.header.frame_id, msg.child_frame_id), (pos.x, pos.y, pos.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z),
+        (msg.header.frame_id, msg.child_frame_id),
+        (pos.x, pos.y, pos.z),
+        (o.x, o.y, o.z, o.w),
+        (lin.x, lin.y, lin.z),
+        (ang.x, ang.y, ang.z),
     )
 
 
@@ -292,14 +308,13 @@ def diagnostics_to_motor_conditions(msg: DiagnosticArray) -> tuple[tuple[str, fl
     by_name = {s.name: {kv.key: kv.value for kv in s.values} for s in msg.status}
     try:
         return tuple(
-            (v["kind"], float(v["effectiveness"]), float(v["stuck_force"]))
-            for v in (by_name[f"quad_sim/motor{i}"] for i in range(1, len(ROTOR_NAMES) + 1))
+            (v["kind"], float(v["effectiveness"]), float(v["stuck_force"])) for v in (by_name[f"quad_sim/motor{i}"] for i in range(1, len(ROTOR_NAMES) + 1))
         )
     except (KeyError, ValueError) as exc:
         raise MessageError(f"fault-state DiagnosticArray is malformed: {exc!r}") from None
 
 
-def status_message(node_name: str, level: int, message: str, values: dict[str, object], ns: int) -> DiagnosticArray:
+def status_message(node_name: str, level: int, message: str, values: Mapping[str, object], ns: int) -> DiagnosticArray:
     """A one-status ``DiagnosticArray`` describing a node's health."""
     msg = DiagnosticArray()
     msg.header.stamp = stamp_from_ns(ns)
@@ -358,14 +373,19 @@ def decision_to_diagnostics(faulty_motors: Sequence[int], residuals: Sequence[fl
     msg = DiagnosticArray()
     msg.header.stamp = stamp_from_ns(ns)
     for level, name, message, hardware_id, values in decision_statuses(faulty_motors, residuals):
-        msg.status.append(DiagnosticStatus(
-            level=bytes([level]), name=name, message=message, hardware_id=hardware_id,
-            values=[KeyValue(key=k, value=v) for k, v in values],
-        ))
+        msg.status.append(
+            DiagnosticStatus(
+                level=bytes([level]),
+                name=name,
+                message=message,
+                hardware_id=hardware_id,
+                values=[KeyValue(key=k, value=v) for k, v in values],
+            )
+        )
     return msg
 
 
-def diagnostics_to_decision(msg) -> tuple[tuple[int, ...], tuple[float, ...]]:
+def diagnostics_to_decision(msg: Any) -> tuple[tuple[int, ...], tuple[float, ...]]:
     """(faulty motors, residuals [N]) from a decision ``DiagnosticArray`` (rclpy or rosbags message).
 
     Raises

@@ -36,6 +36,10 @@ import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
 
 #: Names rmw_dds_common gives an endpoint whose node it does not know (yet): its participant's
 #: ``ros_discovery_info`` has not arrived or does not list it, or it comes from a plain DDS application.
@@ -170,7 +174,7 @@ def foreign_endpoints(trusted: Sequence[TrustedPublishers], latch: Latch, presen
     return tuple(sorted(foreign, key=lambda f: (f.topic, f.node, f.gid)))
 
 
-def publishers(node, topics: Iterable[str]) -> tuple[Endpoint, ...]:
+def publishers(node: Node, topics: Iterable[str]) -> tuple[Endpoint, ...]:
     """Every publisher the graph of rclpy `node` knows on `topics` (fully qualified names)."""
     found = []
     for topic in topics:
@@ -196,7 +200,7 @@ class GraphGuard:
         application (never named) publishes on a guarded topic.
     """
 
-    def __init__(self, node, trusted: Sequence[TrustedPublishers], *, identify_timeout_s: float = 2.0) -> None:
+    def __init__(self, node: Node, trusted: Sequence[TrustedPublishers], *, identify_timeout_s: float = 2.0) -> None:
         topics = [t.topic for t in trusted]
         if len(set(topics)) != len(topics):
             raise GraphGuardError(f"graph guard: a topic is listed twice in {topics}")
@@ -287,7 +291,7 @@ class GraphGuard:
         return foreign
 
 
-def trusted_publishers(entries, where: str) -> tuple[TrustedPublishers, ...]:
+def trusted_publishers(entries: Iterable[str], where: str) -> tuple[TrustedPublishers, ...]:
     """The table of a node parameter: ``"TOPIC=/node,/node"`` per guarded topic ("" entries skipped).
 
     Raises

@@ -41,16 +41,24 @@ from __future__ import annotations
 
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any
 
 from quad_msgs_py.throttled import Throttled
 from quad_msgs_py.topics import Durability, Topic, rclpy_qos
 
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.executors import Executor
+    from rclpy.node import Node
+    from rclpy.publisher import Publisher
+    from rclpy.subscription import Subscription
+
 SLICE_S = 0.02  # wall time [s] the bus may run callbacks before the executor gets a turn (a turn costs 0.3-1.5 ms)
 MATCH_CHECK_S = 0.05  # wall time [s] between looks at a bus publisher's matched DDS subscriptions
 
-_BUSES: dict[int, "IntraProcessBus"] = {}  # by id() of the rclpy Context
+_BUSES: dict[int, IntraProcessBus] = {}  # by id() of the rclpy Context
 
 
 @dataclass(frozen=True)
@@ -116,7 +124,7 @@ class IntraProcessBus:
         return bool(queue)
 
 
-def spin_once(executor, bus: IntraProcessBus | None, timeout_sec: float) -> None:
+def spin_once(executor: Executor, bus: IntraProcessBus | None, timeout_sec: float) -> None:
     """One turn of a spin loop over nodes with `bus` (or None): a slice of the bus's queue, else the executor.
 
     While messages stay queued the executor gets a non-blocking turn between slices
@@ -134,7 +142,7 @@ def _convert(data: Any, msg_type: type) -> Any:
     return deserialize_message(data, msg_type) if isinstance(data, bytes) else serialize_message(data)
 
 
-def install_bus(context) -> IntraProcessBus:
+def install_bus(context: Context) -> IntraProcessBus:
     """Install a bus on `context` (before the nodes that use it are created); returns it.
 
     Whoever spins the context's nodes must call :meth:`IntraProcessBus.dispatch`.
@@ -146,12 +154,12 @@ def install_bus(context) -> IntraProcessBus:
     return bus
 
 
-def uninstall_bus(context) -> None:
+def uninstall_bus(context: Context) -> None:
     """Remove the bus of `context` (when its nodes are destroyed); no-op without one."""
     _BUSES.pop(id(context), None)
 
 
-def bus_of(context) -> IntraProcessBus | None:
+def bus_of(context: Context) -> IntraProcessBus | None:
     """The bus installed on `context`, or None."""
     return _BUSES.get(id(context))
 
@@ -159,7 +167,7 @@ def bus_of(context) -> IntraProcessBus | None:
 class _BusPublisher:
     """A DDS publisher whose messages also (or only) go to the bus; otherwise an rclpy ``Publisher``."""
 
-    def __init__(self, dds, bus: IntraProcessBus, topic: str) -> None:
+    def __init__(self, dds: Publisher, bus: IntraProcessBus, topic: str) -> None:
         self._dds, self._bus, self._topic = dds, bus, topic
         self._external = Throttled(lambda: dds.get_subscription_count() > bus.subscription_count(topic), MATCH_CHECK_S)
         bus.add_publisher(topic)
@@ -174,7 +182,7 @@ class _BusPublisher:
         return getattr(self._dds, name)
 
 
-def create_publisher(node, msg_type: type, topic: Topic):
+def create_publisher(node: Node, msg_type: type, topic: Topic) -> Publisher | _BusPublisher:
     """A publisher of `msg_type` on `topic` (name and QoS from the contract), on the node's bus if any."""
     dds = node.create_publisher(msg_type, topic.name, rclpy_qos(topic))
     bus = bus_of(node.context)
@@ -183,7 +191,7 @@ def create_publisher(node, msg_type: type, topic: Topic):
     return _BusPublisher(dds, bus, topic.name)
 
 
-def create_subscription(node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False):
+def create_subscription(node: Node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Subscription:
     """A subscription to `topic` calling `callback(message or bytes)`, on the node's bus if any.
 
     Returns the rclpy ``Subscription`` (its DDS side).

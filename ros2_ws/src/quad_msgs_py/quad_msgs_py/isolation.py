@@ -43,7 +43,11 @@ ISOLATION_ENV = {
 #: them) turn the participant into a discovery-server client with transports of its own;
 #: RMW_FASTRTPS_USE_QOS_FROM_XML=1 would take the topics' QoS from XML instead of the contract.
 ISOLATION_UNSET = (
-    "ROS_LOCALHOST_ONLY", "ROS_DISCOVERY_SERVER", "ROS_SUPER_CLIENT", "FASTDDS_ENVIRONMENT_FILE", "RMW_FASTRTPS_USE_QOS_FROM_XML",
+    "ROS_LOCALHOST_ONLY",
+    "ROS_DISCOVERY_SERVER",
+    "ROS_SUPER_CLIENT",
+    "FASTDDS_ENVIRONMENT_FILE",
+    "RMW_FASTRTPS_USE_QOS_FROM_XML",
 )
 
 
@@ -62,7 +66,7 @@ class DomainLease:
     def __enter__(self) -> DomainLease:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.release()
 
 
@@ -138,7 +142,7 @@ def bound_sockets(pid: int) -> tuple[BoundSocket, ...]:
         except OSError:  # closed meanwhile
             continue
         if target.startswith("socket:["):
-            inodes.add(int(target[len("socket:["):-1]))
+            inodes.add(int(target[len("socket:[") : -1]))
     found = []
     for protocol in ("udp", "udp6", "tcp", "tcp6"):
         with open(f"/proc/{pid}/net/{protocol}") as table:
@@ -159,5 +163,5 @@ def _proc_net_address(field: str, v6: bool) -> tuple[str, int]:
     """``/proc/net/{udp,tcp}[6]`` ``ADDR:PORT`` (hex, address in host byte order per 32-bit word) as text and int."""
     address, port = field.split(":")
     raw = bytes.fromhex(address)
-    words = b"".join(raw[i:i + 4][::-1] for i in range(0, len(raw), 4))  # each 32-bit word is little-endian
+    words = b"".join(raw[i : i + 4][::-1] for i in range(0, len(raw), 4))  # each 32-bit word is little-endian
     return str(ipaddress.IPv6Address(words) if v6 else ipaddress.IPv4Address(words)), int(port, 16)

@@ -15,10 +15,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any, Union
+from dataclasses import MISSING, Field, dataclass
+from typing import Any
 
-Value = Union[bool, int, float, str, tuple]
+Value = bool | int | float | str | tuple[Any, ...]
+# A checked table of values is a dict[str, Any]: its values differ in type by name, and each
+# reader knows the type of the key it reads (the spec it declared).
+
+
+def field_default(f: Field[Any]) -> Any:
+    """The default of dataclass field `f` (a table built from a dataclass needs every field to have one)."""
+    if f.default is MISSING:
+        raise TypeError(f"dataclass field {f.name!r} has no default to declare as a parameter")
+    return f.default
 
 
 class ParameterValueError(ValueError):
@@ -70,14 +79,14 @@ class ParameterSpec:
         if kind is tuple:
             if not isinstance(value, (list, tuple)):
                 raise ParameterValueError(f"{where}: {noun} '{self.name}' = {value!r}: expected {expected}")
-            strings = bool(self.default) and isinstance(self.default[0], str)
+            strings = isinstance(self.default, tuple) and bool(self.default) and isinstance(self.default[0], str)
             return tuple(self._scalar(v, str if strings else float, where, expected, noun, value) for v in value)
         return self._scalar(value, kind, where, expected, noun, value)
 
     def _expected(self) -> str:
         kind = self.kind
         if kind is tuple:
-            element = "strings" if self.default and isinstance(self.default[0], str) else "numbers"
+            element = "strings" if isinstance(self.default, tuple) and self.default and isinstance(self.default[0], str) else "numbers"
             return f"a list of {element}" + self._range_text()
         names = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
         return names[kind] + self._range_text()
@@ -85,6 +94,7 @@ class ParameterSpec:
     def _range_text(self) -> str:
         if self.low is None and self.high is None:
             return ""
+
         def text(x: float) -> str:
             return str(int(x)) if self.kind is int else f"{x:g}"
 
@@ -130,14 +140,19 @@ def parameter_table(specs: Iterable[ParameterSpec]) -> dict[str, ParameterSpec]:
     return table
 
 
-def defaults(table: Mapping[str, ParameterSpec]) -> dict[str, Value]:
+def defaults(table: Mapping[str, ParameterSpec]) -> dict[str, Any]:
     """Every parameter of `table` at its default."""
     return {name: spec.default for name, spec in table.items()}
 
 
 def check_parameters(
-    table: Mapping[str, ParameterSpec], values: Mapping[str, Any], where: str, *, ignore: Sequence[str] = (), noun: str = "parameter",
-) -> dict[str, Value]:
+    table: Mapping[str, ParameterSpec],
+    values: Mapping[str, Any],
+    where: str,
+    *,
+    ignore: Sequence[str] = (),
+    noun: str = "parameter",
+) -> dict[str, Any]:
     """`values` checked against `table` and completed with the defaults.
 
     Parameters

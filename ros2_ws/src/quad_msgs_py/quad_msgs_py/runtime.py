@@ -10,20 +10,32 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from typing import TYPE_CHECKING, Any, Protocol
 
-from quad_msgs_py.parameters import ParameterSpec, Value, check_parameters
+from quad_msgs_py.parameters import ParameterSpec, check_parameters
 from quad_msgs_py.throttled import Throttled
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.executors import Executor
+    from rclpy.node import Node
 
 EXECUTOR_ENV = "QUADFT_EXECUTOR"
 EXECUTORS = ("events", "single")
 
 
-def make_executor(kind: str | None = None, context=None):
+class Matched(Protocol):
+    """What :class:`EvaluationStream` and :class:`StartGate` ask of a publisher (an rclpy one, or the bus's)."""
+
+    def get_subscription_count(self) -> int: ...
+
+
+def make_executor(kind: str | None = None, context: Context | None = None) -> Executor:
     """Create the executor named `kind` (default: ``$QUADFT_EXECUTOR`` or ``events``) on `context`."""
     kind = kind or os.environ.get(EXECUTOR_ENV, "events")
     if kind == "events":
-        from rclpy.experimental import EventsExecutor
+        from rclpy.experimental.events_executor import EventsExecutor
 
         return EventsExecutor(context=context)
     if kind == "single":
@@ -33,7 +45,7 @@ def make_executor(kind: str | None = None, context=None):
     raise ValueError(f"{EXECUTOR_ENV}={kind!r}: expected one of {EXECUTORS}")
 
 
-def declare_parameters(node, table: Mapping[str, ParameterSpec], *, ignore: tuple[str, ...] = ("use_sim_time",)) -> dict[str, Value]:
+def declare_parameters(node: Node, table: Mapping[str, ParameterSpec], *, ignore: tuple[str, ...] = ("use_sim_time",)) -> dict[str, Any]:
     """Declare every parameter of `table` on `node` (descriptor with description, range, read-only) and return the checked values.
 
     rclpy enforces the ranges of scalar numbers itself (an override out of range raises
@@ -45,21 +57,21 @@ def declare_parameters(node, table: Mapping[str, ParameterSpec], *, ignore: tupl
     for spec in table.values():
         low = -sys.float_info.max if spec.low is None else spec.low
         high = sys.float_info.max if spec.high is None else spec.high
-        ranges = {}
+        ranges: dict[str, list[FloatingPointRange] | list[IntegerRange]] = {}
         if spec.kind is float and (spec.low is not None or spec.high is not None):
             ranges["floating_point_range"] = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
         elif spec.kind is int and (spec.low is not None or spec.high is not None):
-            ranges["integer_range"] = [IntegerRange(from_value=int(max(low, -2**63)), to_value=int(min(high, 2**63 - 1)), step=1)]
-        default = list(spec.default) if spec.kind is tuple else spec.default
+            ranges["integer_range"] = [IntegerRange(from_value=int(max(low, -(2**63))), to_value=int(min(high, 2**63 - 1)), step=1)]
+        default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
         node.declare_parameter(spec.name, default, ParameterDescriptor(description=spec.description, read_only=spec.read_only, **ranges))
-    values = {}
+    values: dict[str, Any] = {}
     for name, spec in table.items():
         value = node.get_parameter(name).value
         values[name] = list(value) if spec.kind is tuple else value
     return check_parameters(table, values, f"{node.get_name()} parameters", ignore=ignore)
 
 
-def run_node(factory: Callable[[], object], args: list[str] | None = None, executor_kind: str | None = None) -> int:
+def run_node(factory: Callable[[], Node], args: list[str] | None = None, executor_kind: str | None = None) -> int:
     """Init rclpy, build the node, spin until it finishes or a signal arrives, clean up.
 
     `factory` builds the node after ``rclpy.init``; a node may define
@@ -72,6 +84,7 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
     from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException
     from rclpy.task import Future
+    from rclpy.utilities import ok, try_shutdown
 
     try:
         rclpy.init(args=args)
@@ -92,11 +105,11 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
         # 0.1 s, on a fresh never-done future each time: rclpy 7.1.6's SingleThreadedExecutor adds a
         # done-callback to the future on every turn, so one future for the whole run grew by
         # ~140 B per message taken (the recorder: +61 MiB per 100 simulated s).
-        while rclpy.ok() and not getattr(node, "finished", False):
+        while ok() and not getattr(node, "finished", False):
             try:
                 executor.spin_until_future_complete(Future(), timeout_sec=0.1)
             except Exception:
-                if rclpy.ok():
+                if ok():
                     raise
                 return 0  # a signal shut the context down while a callback was publishing
         return int(getattr(node, "exit_code", 0))
@@ -107,7 +120,7 @@ def run_node(factory: Callable[[], object], args: list[str] | None = None, execu
             executor.shutdown()
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
 
 
 class EvaluationStream:
@@ -128,7 +141,7 @@ class EvaluationStream:
         Wall time [s] between lookups.
     """
 
-    def __init__(self, publisher, always: bool, period_s: float = 0.05) -> None:
+    def __init__(self, publisher: Matched, always: bool, period_s: float = 0.05) -> None:
         self._always = always
         self._subscribed = Throttled(lambda: publisher.get_subscription_count() > 0, period_s)
 
@@ -154,7 +167,7 @@ class StartGate:
         subscriptions it must have matched.
     """
 
-    def __init__(self, requirements) -> None:
+    def __init__(self, requirements: Iterable[tuple[Matched, int]]) -> None:
         self._requirements = [(p, n) for p, n in requirements if n > 0]
         self._open = not self._requirements
 

@@ -8,6 +8,8 @@ per contract topic and control period, as a flight would.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from rosbags.interfaces import Nodetype
 
@@ -18,7 +20,7 @@ NS = 1_000_000_000
 _DTYPES = {"float64": np.float64, "float32": np.float32, "bool": np.bool_, "byte": np.uint8, "char": np.uint8, "octet": np.uint8}
 
 
-def _scalar(kind: str, i: int):
+def _scalar(kind: str, i: int) -> str | bool | float | int:
     if kind == "string":
         return f"s{i}"
     if kind == "bool":
@@ -28,7 +30,7 @@ def _scalar(kind: str, i: int):
     return i % 100
 
 
-def _field(kind, detail, i: int, stamp_ns: int | None):
+def _field(kind: Nodetype, detail: Any, i: int, stamp_ns: int | None) -> Any:
     if kind == Nodetype.BASE:
         return _scalar(detail[0], i)
     if kind == Nodetype.NAME:
@@ -41,7 +43,7 @@ def _field(kind, detail, i: int, stamp_ns: int | None):
     return [_field(inner_kind, inner, i + k, stamp_ns) for k in range(n)]
 
 
-def sample_message(type_name: str, i: int, stamp_ns: int | None = None):
+def sample_message(type_name: str, i: int, stamp_ns: int | None = None) -> Any:
     """A message of any Jazzy type with every field set from `i`; every Time in it is `stamp_ns` [ns] (or `i` s)."""
     store = jazzy_typestore()
     if type_name == "builtin_interfaces/msg/Time":

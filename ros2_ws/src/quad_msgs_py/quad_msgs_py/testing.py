@@ -25,10 +25,15 @@ import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
 from quad_msgs_py.intra_process import install_bus, spin_once, uninstall_bus
 from quad_msgs_py.isolation import PROFILE_FILE, isolate, lease_domain_id, loopback_violations
 from quad_msgs_py.runtime import make_executor
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.node import Node
 
 
 class GraphTimeout(TimeoutError):
@@ -42,15 +47,15 @@ class NotIsolatedError(RuntimeError):
 class InProcessGraph:
     """Nodes sharing one context and one executor."""
 
-    def __init__(self, context, domain_id: int, executor_kind: str | None, intra_process: bool = False) -> None:
+    def __init__(self, context: Context, domain_id: int, executor_kind: str | None, intra_process: bool = False) -> None:
         self.context = context
         self.domain_id = domain_id
         self.executor = make_executor(executor_kind, context=context)
         self.bus = install_bus(context) if intra_process else None
-        self._nodes = []
+        self._nodes: list[Node] = []
         self._checked = False
 
-    def add(self, *nodes) -> None:
+    def add(self, *nodes: Node) -> None:
         """Spin `nodes` with the graph; the first call checks the process's sockets (see the module doc)."""
         for node in nodes:
             self.executor.add_node(node)
@@ -85,6 +90,7 @@ def isolated_graph(executor_kind: str | None = None, intra_process: bool = False
     """An :class:`InProcessGraph` on its own context and domain; everything torn down on exit."""
     import rclpy
     from rclpy.context import Context
+    from rclpy.utilities import try_shutdown
 
     isolate(os.environ)  # read by rcl and Fast DDS when the context's first node creates the participant
     with lease_domain_id() as lease:
@@ -95,4 +101,4 @@ def isolated_graph(executor_kind: str | None = None, intra_process: bool = False
             yield graph
         finally:
             graph.close()
-            rclpy.try_shutdown(context=context)
+            try_shutdown(context=context)

@@ -10,6 +10,10 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 from enum import Enum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rclpy.qos import QoSProfile
 
 WORLD_FRAME = "world"  # REP-103 ENU-like, z up, gravity along -z (the seed's inertial frame)
 BODY_FRAME = "base_link"  # body FLU: x forward (M1), y left (M4), z up
@@ -85,59 +89,112 @@ _STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10000)
 _LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 100)
 
 CLOCK = Topic(
-    "/clock", "rosgraph_msgs/msg/Clock", _STREAM, "quad_sim",
-    "every control period", "-", "simulated time; other nodes run with use_sim_time",
+    "/clock",
+    "rosgraph_msgs/msg/Clock",
+    _STREAM,
+    "quad_sim",
+    "every control period",
+    "-",
+    "simulated time; nodes that time anything by their clock follow it (use_sim_time: the feedforward pilot), "
+    "the controller and the detector work on the stamps of the samples they answer",
 )
 SENSORS = Topic(
-    "/quad/sensors/odom", "nav_msgs/msg/Odometry", _STREAM, "quad_sim",
-    "every control period", f"{WORLD_FRAME} -> {BODY_FRAME}",
+    "/quad/sensors/odom",
+    "nav_msgs/msg/Odometry",
+    _STREAM,
+    "quad_sim",
+    "every control period",
+    f"{WORLD_FRAME} -> {BODY_FRAME}",
     "measured (noisy, delayed) state: pose.position [m] and pose.orientation (ZYX Euler as quaternion) in world; "
     "twist.linear [m/s] and twist.angular [rad/s] in base_link (REP-105); covariances = noise variances",
 )
 GROUND_TRUTH = Topic(
-    "/quad/ground_truth/odom", "nav_msgs/msg/Odometry", _STREAM, "quad_sim",
-    "every control period", f"{WORLD_FRAME} -> {BODY_FRAME}", "true state, same layout as the sensors; for evaluation only",
+    "/quad/ground_truth/odom",
+    "nav_msgs/msg/Odometry",
+    _STREAM,
+    "quad_sim",
+    "every control period",
+    f"{WORLD_FRAME} -> {BODY_FRAME}",
+    "true state, same layout as the sensors; for evaluation only",
 )
 ROTOR_COMMANDS = Topic(
-    "/quad/rotor_commands", "sensor_msgs/msg/JointState", _STREAM, "inner controller",
-    "one per sensor sample", BODY_FRAME,
+    "/quad/rotor_commands",
+    "sensor_msgs/msg/JointState",
+    _STREAM,
+    "inner controller",
+    "one per sensor sample",
+    BODY_FRAME,
     "name = rotor1..rotor4, effort = demanded thrust f1..f4 [N] >= 0; header.stamp = stamp of the sensor sample it answers",
 )
 ROTOR_FORCES = Topic(
-    "/quad/ground_truth/rotor_forces", "sensor_msgs/msg/JointState", _STREAM, "quad_sim",
-    "every control period", BODY_FRAME, "effort = delivered thrust f1..f4 [N] (after limits, faults and rotor lag)",
+    "/quad/ground_truth/rotor_forces",
+    "sensor_msgs/msg/JointState",
+    _STREAM,
+    "quad_sim",
+    "every control period",
+    BODY_FRAME,
+    "effort = delivered thrust f1..f4 [N] (after limits, faults and rotor lag)",
 )
 FAULT_STATE = Topic(
-    "/quad/ground_truth/faults", "diagnostic_msgs/msg/DiagnosticArray", _LATCHED, "quad_sim",
-    "at start and whenever a motor's condition changes", "-",
+    "/quad/ground_truth/faults",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    _LATCHED,
+    "quad_sim",
+    "at start and whenever a motor's condition changes",
+    "-",
     "one status per motor (name quad_sim/motorN, hardware_id MN): level OK healthy, WARN loss of effectiveness, "
     "ERROR loss of control or motor; values kind, effectiveness, stuck_force [N]; for evaluation only",
 )
 DIAGNOSTICS = Topic(
-    "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", _STREAM, "every node",
-    "every simulated second, on each rejected input and at the end", "-",
+    "/diagnostics",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    _STREAM,
+    "every node",
+    "every simulated second, on each rejected input and at the end",
+    "-",
     "node health: status name = node name; values such as commands_accepted, commands_rejected, rejected_<reason>, outcome",
 )
 
 FDD_DECISION = Topic(
-    "/quad/fdd/decision", "diagnostic_msgs/msg/DiagnosticArray", _STREAM, "quad_fdd",
-    "one per sensor sample, once the rotor command of that sample is in", "-",
+    "/quad/fdd/decision",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    _STREAM,
+    "quad_fdd",
+    "one per sensor sample, once the rotor command of that sample is in",
+    "-",
     "status 'quad_fdd' (level OK healthy, ERROR faulty; values faulty_motors = comma-separated motor numbers or empty) "
     "then one status per motor (quad_fdd/motorN, values residual_n [N]); header.stamp = the sample's stamp",
 )
 FDD_RESIDUALS = Topic(
-    "/quad/fdd/residuals", "sensor_msgs/msg/JointState", _STREAM, "quad_fdd",
-    "one per sensor sample", BODY_FRAME,
+    "/quad/fdd/residuals",
+    "sensor_msgs/msg/JointState",
+    _STREAM,
+    "quad_fdd",
+    "one per sensor sample",
+    BODY_FRAME,
     "effort = estimated input fault d_i per rotor [N] (delivered minus commanded), position = estimated delivered force [N]",
 )
 
 #: Entries of :data:`CONTROL_STATE` (``name`` of the JointState, in this order).
 CONTROL_STATE_FIELDS = (
-    "vx_ref", "vy_ref", "vz_ref", "roll_ref", "pitch_ref", "yaw_ref", "thrust_ref", "controller", "fallback", "saturated",
+    "vx_ref",
+    "vy_ref",
+    "vz_ref",
+    "roll_ref",
+    "pitch_ref",
+    "yaw_ref",
+    "thrust_ref",
+    "controller",
+    "fallback",
+    "saturated",
 )
 CONTROL_STATE = Topic(
-    "/quad/control/state", "sensor_msgs/msg/JointState", _STREAM, "quad_control",
-    "one per sensor sample, with its rotor command", WORLD_FRAME,
+    "/quad/control/state",
+    "sensor_msgs/msg/JointState",
+    _STREAM,
+    "quad_control",
+    "one per sensor sample, with its rotor command",
+    WORLD_FRAME,
     "name = " + ", ".join(CONTROL_STATE_FIELDS) + "; position = world velocity reference [m/s], inner-loop "
     "reference roll/pitch [rad] and yaw [rad] (ILOC, chapter 7) or yaw rate [rad/s] (ILOM), total thrust u_f [N], "
     "active controller index (1 healthy / healthy vertex / constant, 2 faulty / degraded vertex), "
@@ -145,12 +202,25 @@ CONTROL_STATE = Topic(
 )
 
 ALL_TOPICS: tuple[Topic, ...] = (
-    CLOCK, SENSORS, GROUND_TRUTH, ROTOR_COMMANDS, ROTOR_FORCES, FAULT_STATE, DIAGNOSTICS, FDD_DECISION, FDD_RESIDUALS, CONTROL_STATE,
+    CLOCK,
+    SENSORS,
+    GROUND_TRUTH,
+    ROTOR_COMMANDS,
+    ROTOR_FORCES,
+    FAULT_STATE,
+    DIAGNOSTICS,
+    FDD_DECISION,
+    FDD_RESIDUALS,
+    CONTROL_STATE,
 )
 
 RECORDER_PROGRESS = Topic(
-    "/quad/recorder/progress", "rosgraph_msgs/msg/Clock", QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1), "recorder",
-    "every 20 ms of wall time while the bag grows", "-",
+    "/quad/recorder/progress",
+    "rosgraph_msgs/msg/Clock",
+    QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 1),
+    "recorder",
+    "every 20 ms of wall time while the bag grows",
+    "-",
     "clock = stamp of the last sensor sample written to the bag [ns]; flow control: a lockstep simulator with "
     "max_recorder_lag_s > 0 waits while the bag is further behind (not recorded)",
 )
@@ -178,43 +248,81 @@ def _view(name: str, type_name: str, source: Topic, frame: str, content: str) ->
 
 
 TF = _view(
-    "/tf", "tf2_msgs/msg/TFMessage", GROUND_TRUTH, f"{WORLD_FRAME} -> {BODY_FRAME}",
+    "/tf",
+    "tf2_msgs/msg/TFMessage",
+    GROUND_TRUTH,
+    f"{WORLD_FRAME} -> {BODY_FRAME}",
     "one transform: translation = true position [m], rotation = true orientation (ZYX Euler as quaternion), "
     "header.stamp = the sample's stamp; for the 3D panels (Foxglove, RViz)",
 )
 TRUE_VELOCITY = _view(
-    "/quad/ground_truth/velocity", "geometry_msgs/msg/Vector3Stamped", GROUND_TRUTH, WORLD_FRAME,
+    "/quad/ground_truth/velocity",
+    "geometry_msgs/msg/Vector3Stamped",
+    GROUND_TRUTH,
+    WORLD_FRAME,
     "vector = true velocity (vx, vy, vz) in world [m/s]: what the velocity references track (the odometry's twist is in base_link)",
 )
 TRUE_EULER = _view(
-    "/quad/ground_truth/euler", "geometry_msgs/msg/Vector3Stamped", GROUND_TRUTH, WORLD_FRAME,
+    "/quad/ground_truth/euler",
+    "geometry_msgs/msg/Vector3Stamped",
+    GROUND_TRUTH,
+    WORLD_FRAME,
     "vector.x roll phi, .y pitch theta, .z yaw psi [rad] (ZYX) of base_link in world",
 )
 VELOCITY_REFERENCE = _view(
-    "/quad/control/velocity_reference", "geometry_msgs/msg/Vector3Stamped", CONTROL_STATE, WORLD_FRAME,
+    "/quad/control/velocity_reference",
+    "geometry_msgs/msg/Vector3Stamped",
+    CONTROL_STATE,
+    WORLD_FRAME,
     "vector = velocity reference (vx_ref, vy_ref, vz_ref) in world [m/s]",
 )
 ATTITUDE_REFERENCE = _view(
-    "/quad/control/attitude_reference", "geometry_msgs/msg/Vector3Stamped", CONTROL_STATE, WORLD_FRAME,
+    "/quad/control/attitude_reference",
+    "geometry_msgs/msg/Vector3Stamped",
+    CONTROL_STATE,
+    WORLD_FRAME,
     "vector.x roll_ref, .y pitch_ref [rad], .z yaw_ref: yaw [rad] (ILOC, chapter 7) or yaw rate [rad/s] (ILOM)",
 )
 THRUST_REFERENCE = _view(
-    "/quad/control/thrust_reference", "std_msgs/msg/Float64", CONTROL_STATE, "-", "data = total thrust reference u_f [N]",
+    "/quad/control/thrust_reference",
+    "std_msgs/msg/Float64",
+    CONTROL_STATE,
+    "-",
+    "data = total thrust reference u_f [N]",
 )
 CONTROLLER_INDEX = _view(
-    "/quad/control/controller", "std_msgs/msg/UInt8", CONTROL_STATE, "-",
+    "/quad/control/controller",
+    "std_msgs/msg/UInt8",
+    CONTROL_STATE,
+    "-",
     "data = active controller index: 1 healthy / healthy vertex / constant, 2 faulty / degraded vertex",
 )
 FALLBACK = _view(
-    "/quad/control/fallback", "std_msgs/msg/Bool", CONTROL_STATE, "-", "data = true while the detector-free fallback flies",
+    "/quad/control/fallback",
+    "std_msgs/msg/Bool",
+    CONTROL_STATE,
+    "-",
+    "data = true while the detector-free fallback flies",
 )
 SATURATED = _view(
-    "/quad/control/saturated", "std_msgs/msg/UInt8", CONTROL_STATE, "-", "data = number of rotor demands at a force limit (0..4)",
+    "/quad/control/saturated",
+    "std_msgs/msg/UInt8",
+    CONTROL_STATE,
+    "-",
+    "data = number of rotor demands at a force limit (0..4)",
 )
 
 #: Views of the flight (``derived_from`` names each one's source): in every bag and in the live view, not on the graph.
 VIEW_TOPICS: tuple[Topic, ...] = (
-    TF, TRUE_VELOCITY, TRUE_EULER, VELOCITY_REFERENCE, ATTITUDE_REFERENCE, THRUST_REFERENCE, CONTROLLER_INDEX, FALLBACK, SATURATED,
+    TF,
+    TRUE_VELOCITY,
+    TRUE_EULER,
+    VELOCITY_REFERENCE,
+    ATTITUDE_REFERENCE,
+    THRUST_REFERENCE,
+    CONTROLLER_INDEX,
+    FALLBACK,
+    SATURATED,
 )
 
 
@@ -236,12 +344,13 @@ def message_class(type_name: str) -> type:
     """
     package, _, name = type_name.rpartition("/")
     try:
-        return getattr(importlib.import_module(package.replace("/", ".")), name)
+        kind: type = getattr(importlib.import_module(package.replace("/", ".")), name)
+        return kind
     except (ImportError, AttributeError, ValueError):
         raise LookupError(f"message type {type_name!r} is not installed here") from None
 
 
-def rclpy_qos(topic: Topic):
+def rclpy_qos(topic: Topic) -> QoSProfile:
     """The rclpy ``QoSProfile`` of `topic` (imports rclpy lazily; the table itself does not)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 

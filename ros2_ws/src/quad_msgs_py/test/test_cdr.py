@@ -125,13 +125,16 @@ def test_decision_padded_as_between_processes_takes_the_fast_path(faulty, residu
 HEAD, *MOTORS = decision_statuses((2,), (0.0, 0.4, 0.0, 0.0))
 
 
-@pytest.mark.parametrize("statuses", [
-    pytest.param(MOTORS, id="no quad_fdd status"),
-    pytest.param([HEAD, *MOTORS[:3]], id="a motor missing"),
-    pytest.param([HEAD, *MOTORS[:3], MOTORS[3][:4] + ((("residual_n", "lots"),),)], id="unreadable residual"),
-    pytest.param([HEAD[:4] + ((("faulty_motors", "2,x"),),), *MOTORS], id="unreadable motor list"),
-    pytest.param([HEAD[:4] + ((("motors", "2"),),), *MOTORS], id="no faulty_motors value"),
-])
+@pytest.mark.parametrize(
+    "statuses",
+    [
+        pytest.param(MOTORS, id="no quad_fdd status"),
+        pytest.param([HEAD, *MOTORS[:3]], id="a motor missing"),
+        pytest.param([HEAD, *MOTORS[:3], MOTORS[3][:4] + ((("residual_n", "lots"),),)], id="unreadable residual"),
+        pytest.param([HEAD[:4] + ((("faulty_motors", "2,x"),),), *MOTORS], id="unreadable motor list"),
+        pytest.param([HEAD[:4] + ((("motors", "2"),),), *MOTORS], id="no faulty_motors value"),
+    ],
+)
 def test_decision_decoder_refuses_what_diagnostics_to_decision_refuses(statuses):
     raw = cdr.encode_diagnostic_array(5, statuses)
     with pytest.raises(MessageError, match="fault-decision DiagnosticArray is malformed"):
@@ -161,7 +164,11 @@ def test_fixed_layout_decoders_read_our_bytes_as_the_general_reader_reads_rclpy_
     assert cdr.decode_odometry(ours)[0] == cdr.decode_odometry(theirs)[0] == 77
     np.testing.assert_array_equal(cdr.decode_odometry(ours)[1], cdr.decode_odometry(theirs)[1])
     forces = (1.0, 2.5, 0.0, 4.75)
-    assert cdr.decode_rotor_forces(cdr.encode_rotor_forces(forces, 9)) == cdr.decode_rotor_forces(serialize_message(forces_to_joint_state(forces, 9))) == (9, forces)
+    assert (
+        cdr.decode_rotor_forces(cdr.encode_rotor_forces(forces, 9))
+        == cdr.decode_rotor_forces(serialize_message(forces_to_joint_state(forces, 9)))
+        == (9, forces)
+    )
     assert cdr.encode_rotor_forces(np.array(forces), 9) == cdr.encode_rotor_forces(forces, 9)
     wrong_frame = cdr.encode_odometry(STATES[1], 77, COV).replace(b"world", b"earth")
     with pytest.raises(MessageError, match="frames 'earth'"):

@@ -33,6 +33,7 @@ TRUST = (TrustedPublishers(COMMANDS, ("/quad_control", "/feedforward")), Trusted
 
 # --- the classification ---------------------------------------------------------------------------
 
+
 def test_trusted_endpoints_are_latched_and_not_foreign():
     present = (Endpoint(COMMANDS, "/quad_control", "aa"), Endpoint(DECISIONS, "/quad_fdd", "bb"), Endpoint("/other", "/x", "cc"))
     latch, foreign = latch_endpoints(TRUST, present)
@@ -71,12 +72,15 @@ def test_an_impostor_present_at_the_latch_leaves_nothing_trusted_under_that_name
     assert [f.gid for f in foreign_endpoints(TRUST, latch, both[:1])] == ["aa"]  # still foreign when alone
 
 
-@pytest.mark.parametrize("topic, nodes, message", [
-    ("quad/rotor_commands", ("/quad_control",), "topic 'quad/rotor_commands' is not fully qualified"),
-    (COMMANDS, ("quad_control",), "node 'quad_control' is not fully qualified"),
-    (COMMANDS, ("/a", "/a"), "listed twice"),
-    (COMMANDS, "/quad_control", "must be a tuple of names"),
-])
+@pytest.mark.parametrize(
+    "topic, nodes, message",
+    [
+        ("quad/rotor_commands", ("/quad_control",), "topic 'quad/rotor_commands' is not fully qualified"),
+        (COMMANDS, ("quad_control",), "node 'quad_control' is not fully qualified"),
+        (COMMANDS, ("/a", "/a"), "listed twice"),
+        (COMMANDS, "/quad_control", "must be a tuple of names"),
+    ],
+)
 def test_a_wrong_trust_table_is_refused(topic, nodes, message):
     with pytest.raises(GraphGuardError, match=message):
         TrustedPublishers(topic, nodes)
@@ -88,6 +92,7 @@ def test_describe_names_topic_node_gid_and_reason():
 
 
 # --- real graphs ------------------------------------------------------------------------------------
+
 
 def command_publisher(node):
     return node.create_publisher(JointState, COMMANDS, rclpy_qos(topics.ROTOR_COMMANDS))

@@ -82,8 +82,10 @@ def test_the_socket_list_reads_every_family_and_tells_loopback_apart():
     opened = []
     try:
         for family, kind, address in (
-            (socket.AF_INET, socket.SOCK_DGRAM, "127.0.0.1"), (socket.AF_INET6, socket.SOCK_DGRAM, "::1"),
-            (socket.AF_INET, socket.SOCK_STREAM, "0.0.0.0"), (socket.AF_INET6, socket.SOCK_STREAM, "::"),
+            (socket.AF_INET, socket.SOCK_DGRAM, "127.0.0.1"),
+            (socket.AF_INET6, socket.SOCK_DGRAM, "::1"),
+            (socket.AF_INET, socket.SOCK_STREAM, "0.0.0.0"),
+            (socket.AF_INET6, socket.SOCK_STREAM, "::"),
         ):
             sock = socket.socket(family, kind)
             opened.append(sock)
@@ -114,8 +116,13 @@ def test_every_node_process_of_a_flight_binds_only_loopback(tmp_path):
     from quad_bringup.scenario import scenario_from_mapping
 
     scenario = scenario_from_mapping(
-        {"name": "sockets", "duration_s": 300.0, "seed": 1, "controller": "switched",
-         "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[1.0, 2.0]]}]},
+        {
+            "name": "sockets",
+            "duration_s": 300.0,
+            "seed": 1,
+            "controller": "switched",
+            "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[1.0, 2.0]]}],
+        },
         "inline",
     )
     launch = Launch(graph(scenario, tmp_path / "bag"), primary="quad_sim", run_dir=tmp_path, timeout_s=120)
@@ -173,7 +180,9 @@ def test_a_killed_participant_leaves_the_graph_within_the_lease():
         env = isolated_environment(graph.domain_id)
         proc = subprocess.Popen(
             [sys.executable, "-c", NODE.replace('"/x"', repr(topics.FDD_DECISION.name)), "quad_fdd"],
-            env=env, stdout=subprocess.PIPE, text=True,
+            env=env,
+            stdout=subprocess.PIPE,
+            text=True,
         )
         try:
             assert proc.stdout.readline().strip() == "ready"

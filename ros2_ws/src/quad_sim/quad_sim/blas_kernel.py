@@ -30,10 +30,12 @@ from __future__ import annotations
 import ctypes
 import glob
 import os
+from typing import Any
 
 import llvmlite.binding as llvm
 import numpy as np
 from numba import njit, types
+from numpy.typing import NDArray
 
 #: CBLAS enums (cblas.h).
 COL_MAJOR, ROW_MAJOR, TRANS = 102, 101, 112
@@ -61,9 +63,11 @@ def _bind() -> bool:
 
 _I, _L, _D, _P = types.intc, types.int64, types.float64, types.voidptr
 #: ``cblas_dgemv(order, trans, m, n, alpha, a, lda, x, incx, beta, y, incy)`` (64-bit integers).
-DGEMV = types.ExternalFunction(_SYMBOLS["dgemv"], types.void(_I, _I, _L, _L, _D, _P, _L, _P, _L, _D, _P, _L))
+# Any: called only inside compiled kernels, where numba types the call; numba's stubs type a
+# Python-level call of a Type as building a signature.
+DGEMV: Any = types.ExternalFunction(_SYMBOLS["dgemv"], types.void(_I, _I, _L, _L, _D, _P, _L, _P, _L, _D, _P, _L))
 #: ``cblas_ddot(n, x, incx, y, incy) -> float``.
-DDOT = types.ExternalFunction(_SYMBOLS["ddot"], types.float64(_L, _P, _L, _P, _L))
+DDOT: Any = types.ExternalFunction(_SYMBOLS["ddot"], types.float64(_L, _P, _L, _P, _L))
 
 
 def gemv_call(matrix: np.ndarray, *, transposed: bool = False) -> np.ndarray | None:
@@ -99,15 +103,16 @@ def gemv_call(matrix: np.ndarray, *, transposed: bool = False) -> np.ndarray | N
 
 
 @njit(cache=True)
-def gemv(call, a, x, out):  # pragma: no cover - compiled
+def gemv(call: NDArray[np.int64], a: NDArray[np.float64], x: NDArray[np.float64], out: NDArray[np.float64]) -> None:  # pragma: no cover - compiled
     """``out = a @ x`` (or ``x @ a``) as numpy computes it, `call` from :func:`gemv_call` (the form kernels inline)."""
     DGEMV(call[0], TRANS, call[1], call[2], 1.0, a.ctypes, call[3], x.ctypes, 1, 0.0, out.ctypes, 1)
 
 
 @njit(cache=True)
-def dot(x, y):  # pragma: no cover - compiled
+def dot(x: NDArray[np.float64], y: NDArray[np.float64]) -> float:  # pragma: no cover - compiled
     """``x @ y`` of two 1-D arrays as numpy computes it (numpy adds the BLAS sum to 0.0)."""
-    return 0.0 + DDOT(x.shape[0], x.ctypes, 1, y.ctypes, 1)
+    product: float = 0.0 + DDOT(x.shape[0], x.ctypes, 1, y.ctypes, 1)
+    return product
 
 
 def _reproduces_numpy() -> bool:
@@ -119,8 +124,11 @@ def _reproduces_numpy() -> bool:
             x, w = rng.standard_normal(n), rng.standard_normal(m)
             for layout in (a, np.asfortranarray(a)):
                 out, back = np.empty(m), np.empty(n)
-                gemv(gemv_call(layout), layout, x, out)
-                gemv(gemv_call(layout, transposed=True), layout, w, back)
+                call, call_transposed = gemv_call(layout), gemv_call(layout, transposed=True)
+                if call is None or call_transposed is None:
+                    return False
+                gemv(call, layout, x, out)
+                gemv(call_transposed, layout, w, back)
                 if not (np.array_equal(out, layout @ x) and np.array_equal(back, w @ layout)):
                     return False
             if dot(x, x) != x @ x:

@@ -47,6 +47,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from quad_msgs_py.vectors import FloatVector
 from quad_sim.errors import CommandError, SingularAttitudeError
 from quad_sim.faults import MOTOR_COUNT, FaultSchedule, MotorFaultState
 from quad_sim.kinematics import clip, wrap_angle
@@ -62,7 +63,7 @@ DEFAULT_MAX_STEP = 1e-3  # s; the plant integrates at >= 1 kHz
 # makes the Euler rates meaningless (at 89 deg it is already 57).
 _THETA_LIMIT = math.radians(89.0)
 
-Derivative = Callable[[Sequence[float], Sequence[float]], list]
+Derivative = Callable[[FloatVector, FloatVector], list[float]]
 
 
 def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
@@ -75,7 +76,7 @@ def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
     inv_m, g = 1.0 / params.mass, params.gravity
     c_p, c_q, c_r = (izz - iyy) / ixx, (ixx - izz) / iyy, (iyy - ixx) / izz
 
-    def rigid_body_derivative(x: Sequence[float], forces: Sequence[float]) -> list:
+    def rigid_body_derivative(x: FloatVector, forces: FloatVector) -> list[float]:
         phi, theta, psi, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
         f1, f2, f3, f4 = forces[0], forces[1], forces[2], forces[3]
         sf, cf = math.sin(phi), math.cos(phi)
@@ -101,12 +102,12 @@ def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
     return rigid_body_derivative
 
 
-def forces_from_speeds(speeds: Sequence[float]) -> list:
+def forces_from_speeds(speeds: FloatVector) -> list[float]:
     """Delivered forces f_i = s_i |s_i| [N] of scaled rotor speeds s_i [sqrt(N)] (f = k w^2, module docstring)."""
     return [s * abs(s) for s in speeds]
 
 
-def speeds_from_forces(forces: Sequence[float]) -> list:
+def speeds_from_forces(forces: FloatVector) -> list[float]:
     """Scaled rotor speeds s_i = sign(f_i) sqrt(|f_i|) [sqrt(N)] delivering forces `forces` [N]; inverts :func:`forces_from_speeds`."""
     return [math.copysign(math.sqrt(abs(f)), f) for f in forces]
 
@@ -122,7 +123,7 @@ def make_full_derivative(params: VehicleParams) -> Derivative:
     rigid_body = make_rigid_body_derivative(params)
     inv_tau = 1.0 / params.rotor_time_constant
 
-    def full_derivative(x: Sequence[float], u_eff: Sequence[float]) -> list:
+    def full_derivative(x: FloatVector, u_eff: FloatVector) -> list[float]:
         speeds = x[12:16]
         dx = rigid_body(x, forces_from_speeds(speeds))
         dx += [(w - s) * inv_tau for w, s in zip(speeds_from_forces(u_eff), speeds)]  # w: the desired speeds
@@ -131,19 +132,14 @@ def make_full_derivative(params: VehicleParams) -> Derivative:
     return full_derivative
 
 
-def effective_inputs(
-    commands: Sequence[float], fault_states: Sequence[MotorFaultState], params: VehicleParams
-) -> list:
+def effective_inputs(commands: FloatVector, fault_states: Sequence[MotorFaultState], params: VehicleParams) -> list[float]:
     """Force demands after the thrust-limit clip and the faults, four values in [0, f_max] [N].
 
     ``k_i clip(u_i) + F_stuck,i`` (:class:`~quad_sim.faults.MotorFaultState`): what sets
     each rotor's desired speed, s_d = sqrt(u_eff), w_d = sqrt(u_eff / k) (module docstring).
     """
     low, high = params.min_rotor_force, params.max_rotor_force
-    return [
-        state.effectiveness * clip(u, low, high) + state.stuck_force
-        for u, state in zip(commands, fault_states)
-    ]
+    return [state.effectiveness * clip(u, low, high) + state.stuck_force for u, state in zip(commands, fault_states)]
 
 
 def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
@@ -173,7 +169,7 @@ def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
     return values
 
 
-def rk4_step(f: Derivative, x: list, u: Sequence[float], h: float) -> list:
+def rk4_step(f: Derivative, x: FloatVector, u: FloatVector, h: float) -> list[float]:
     """One classical Runge-Kutta step of size `h` [s] with input `u` held constant.
 
     The generic form, for any derivative; the plant and the observer use
@@ -330,7 +326,8 @@ class Plant:
             raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
         n = max(1, math.ceil(dt / self.max_step - 1e-9))
         h = dt / n
-        x, t0, params = self._x, self._time, self.params
+        x: Sequence[float] = self._x
+        t0, params = self._time, self.params
         if self._healthy is not None:  # no faults: the inputs are the same on every sub-step
             x = self._integrate(x, effective_inputs(u, self._healthy, params), h, n)
         else:
@@ -345,13 +342,12 @@ class Plant:
                     j += 1
                 x = self._integrate(x, effective_inputs(u, states, params), h, j - k)
                 k = j
-        x = list(x)
-        x[2] = wrap_angle(x[2])
-        if not math.isfinite(sum(x)) or abs(x[1]) >= _THETA_LIMIT or math.cos(x[0]) * math.cos(x[1]) <= 0.0:
+        state = list(x)
+        state[2] = wrap_angle(state[2])
+        if not math.isfinite(sum(state)) or abs(state[1]) >= _THETA_LIMIT or math.cos(state[0]) * math.cos(state[1]) <= 0.0:
             raise SingularAttitudeError(
-                f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(x[:STATE_SIZE], 4).tolist()} "
-                "(inverted, |theta| >= 89 deg, or diverged)"
+                f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(state[:STATE_SIZE], 4).tolist()} (inverted, |theta| >= 89 deg, or diverged)"
             )
-        self._x = x
+        self._x = state
         self._time = t0 + dt
-        return np.array(x[:STATE_SIZE])
+        return np.array(state[:STATE_SIZE])

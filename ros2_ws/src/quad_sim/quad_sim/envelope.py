@@ -21,9 +21,9 @@ simulator never sees the reference.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
+from quad_msgs_py.vectors import FloatVector
 from quad_sim.errors import ParameterError
 from quad_sim.kinematics import THETA_LIMIT_RAD
 from quad_sim.params import VehicleParams
@@ -62,7 +62,7 @@ class FlightEnvelope:
             return math.radians(self.max_tilt_deg)
         return min(math.acos(min(1.0, params.weight / (4.0 * params.max_rotor_force))), THETA_LIMIT_RAD)
 
-    def violation(self, state: Sequence[float], tilt_limit_rad: float) -> str:
+    def violation(self, state: FloatVector, tilt_limit_rad: float) -> str:
         """Why true `state` (12, seed order) is outside the envelope, or "" when inside.
 
         `tilt_limit_rad` is :meth:`tilt_limit_rad` of the simulated vehicle (computed once per run).

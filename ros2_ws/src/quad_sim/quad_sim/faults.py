@@ -38,9 +38,9 @@ import bisect
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -69,9 +69,7 @@ class Interval:
         if not (math.isfinite(self.start) and self.start >= 0.0):
             raise ParameterError(f"Interval start = {self.start!r}: expected a finite time >= 0 s")
         if math.isnan(self.end) or self.end <= self.start:
-            raise ParameterError(
-                f"Interval [{self.start!r}, {self.end!r}): end must be after start"
-            )
+            raise ParameterError(f"Interval [{self.start!r}, {self.end!r}): end must be after start")
 
 
 @dataclass(frozen=True)
@@ -85,6 +83,9 @@ class IntermittentSchedule:
     """
 
     intervals: tuple[Interval, ...]
+
+    # Derived in __post_init__ (flat sorted breakpoints); not an argument, not compared.
+    _edges: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for previous, current in zip(self.intervals, self.intervals[1:]):
@@ -199,9 +200,7 @@ class EffectivenessProfile:
         times = tuple(float(t) for t in self.times)
         values = tuple(float(v) for v in self.values)
         if not times or len(times) != len(values):
-            raise ParameterError(
-                f"EffectivenessProfile: expected equally many (>= 1) times and values, got {len(times)} and {len(values)}"
-            )
+            raise ParameterError(f"EffectivenessProfile: expected equally many (>= 1) times and values, got {len(times)} and {len(values)}")
         for t in times:
             if not (math.isfinite(t) and t >= 0.0):
                 raise ParameterError(f"EffectivenessProfile: time {t!r} must be finite and >= 0 s")
@@ -303,7 +302,7 @@ class LossOfMotor:
         _check_motor(self.motor, type(self).__name__)
 
 
-Fault = Union[LossOfEffectiveness, LossOfControl, LossOfMotor]
+Fault = LossOfEffectiveness | LossOfControl | LossOfMotor
 
 
 @dataclass(frozen=True)
@@ -340,6 +339,8 @@ class FaultSchedule:
     """
 
     faults: tuple[Fault, ...] = ()
+    # Derived in __post_init__ (each motor's faults); not an argument, not compared.
+    _by_motor: tuple[tuple[Fault, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         loe_motors = [f.motor for f in self.faults if isinstance(f, LossOfEffectiveness)]
@@ -348,10 +349,7 @@ class FaultSchedule:
                 raise ParameterError(f"FaultSchedule: {f!r} is not a fault")
         duplicates = sorted({m for m in loe_motors if loe_motors.count(m) > 1})
         if duplicates:
-            raise ParameterError(
-                f"FaultSchedule: motor(s) {duplicates} have more than one loss-of-effectiveness profile; "
-                "combine them into one profile"
-            )
+            raise ParameterError(f"FaultSchedule: motor(s) {duplicates} have more than one loss-of-effectiveness profile; combine them into one profile")
         by_motor = tuple(tuple(f for f in self.faults if f.motor == m) for m in range(1, MOTOR_COUNT + 1))
         object.__setattr__(self, "_by_motor", by_motor)
 
@@ -391,12 +389,7 @@ class FaultSchedule:
 
     def onsets(self) -> tuple[tuple[int, float], ...]:
         """(motor, time [s]) of every scheduled on/off fault onset, sorted by time."""
-        events = [
-            (f.motor, t)
-            for f in self.faults
-            if not isinstance(f, LossOfEffectiveness)
-            for t in f.schedule.onsets()
-        ]
+        events = [(f.motor, t) for f in self.faults if not isinstance(f, LossOfEffectiveness) for t in f.schedule.onsets()]
         return tuple(sorted(events, key=lambda e: (e[1], e[0])))
 
     @classmethod
@@ -461,10 +454,7 @@ def _refuse_overlaps(faults: Sequence[Fault], source: str) -> None:
     # Sorted by motor and start, an overlap shows between neighbours: whatever overlaps an
     # interval also overlaps every interval starting between the two.
     spans = sorted(
-        (f.motor, iv.start, iv.end, index)
-        for index, f in enumerate(faults)
-        if not isinstance(f, LossOfEffectiveness)
-        for iv in f.schedule.intervals
+        (f.motor, iv.start, iv.end, index) for index, f in enumerate(faults) if not isinstance(f, LossOfEffectiveness) for iv in f.schedule.intervals
     )
     for (motor, _, end, i), (other, start, end2, j) in zip(spans, spans[1:]):
         if motor == other and start < end:
@@ -550,7 +540,7 @@ def _schedule_from_entry(entry: Mapping[str, Any], where: str) -> IntermittentSc
 def _profile_from_entry(profile: Any, where: str) -> EffectivenessProfile:
     if not isinstance(profile, Mapping) or len(profile) != 1:
         raise ParameterError(f"{where}.profile: expected exactly one of 'constant', 'steps', 'ramp', 'points'")
-    (form, spec), = profile.items()
+    ((form, spec),) = profile.items()
     at = f"{where}.profile.{form}"
     if form == "constant":
         return EffectivenessProfile.constant(_number(spec, at))
@@ -558,7 +548,9 @@ def _profile_from_entry(profile: Any, where: str) -> EffectivenessProfile:
         raise ParameterError(f"{at} = {spec!r}: expected a mapping")
     if form == "steps":
         _reject_unknown(spec, {"initial", "steps"}, at)
-        return EffectivenessProfile.steps(_number(spec.get("initial", 1.0), f"{at}.initial"), _pairs(_require(spec, "steps", at), f"{at}.steps", "[t, k] pairs"))
+        return EffectivenessProfile.steps(
+            _number(spec.get("initial", 1.0), f"{at}.initial"), _pairs(_require(spec, "steps", at), f"{at}.steps", "[t, k] pairs")
+        )
     if form == "ramp":
         keys = ("t_start", "t_end", "k_start", "k_end")
         _reject_unknown(spec, set(keys), at)
@@ -582,7 +574,4 @@ def _fault_from_entry(entry: Any, where: str) -> Fault:
     if kind == FaultKind.LOSS_OF_MOTOR.value:
         _reject_unknown(entry, {"type", "motor", "intervals", "random"}, where)
         return LossOfMotor(motor, _schedule_from_entry(entry, where))
-    raise ParameterError(
-        f"{where}: unknown fault type {kind!r}; expected one of "
-        f"{[k.value for k in FaultKind if k is not FaultKind.HEALTHY]}"
-    )
+    raise ParameterError(f"{where}: unknown fault type {kind!r}; expected one of {[k.value for k in FaultKind if k is not FaultKind.HEALTHY]}")

@@ -50,9 +50,7 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def attitude_from_virtual_input(
-    u_x: float, u_y: float, u_z: float, psi: float, weight: float
-) -> tuple[float, float, float]:
+def attitude_from_virtual_input(u_x: float, u_y: float, u_z: float, psi: float, weight: float) -> tuple[float, float, float]:
     """Desired roll, pitch and total thrust for virtual inputs (eqs. 6.12-6.14, 6.21-6.22).
 
     Exact inverse of ``u_hat = R(phi, theta, psi) e3 u_f - m g e3`` at the given yaw.

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_msgs_py.vectors import FloatVector
 from quad_sim.dynamics import ROTOR_COUNT, STATE_SIZE, make_full_derivative, make_rigid_body_derivative, speeds_from_forces
 from quad_sim.errors import ParameterError
 from quad_sim.kinematics import attitude_from_virtual_input
@@ -88,7 +89,7 @@ class LinearModel:
                 raise ValueError(f"LinearModel.{name}: expected shape {shape}, got {np.shape(matrix)}")
 
 
-def jacobian(f: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, step: float = _STEP) -> np.ndarray:
+def jacobian(f: Callable[[np.ndarray], FloatVector], x0: np.ndarray, step: float = _STEP) -> np.ndarray:
     """Central-difference Jacobian of `f` at `x0`, shape (len(f(x0)), len(x0))."""
     x0 = np.asarray(x0, dtype=float)
     columns = []
@@ -123,9 +124,7 @@ def lost_motor_trim(params: VehicleParams, lost_motor: int) -> TrimPoint:
     return TrimPoint(state, forces)
 
 
-def rigid_body_jacobians(
-    params: VehicleParams, trim: TrimPoint, effectiveness: Sequence[float] = (1.0,) * ROTOR_COUNT
-) -> tuple[np.ndarray, np.ndarray]:
+def rigid_body_jacobians(params: VehicleParams, trim: TrimPoint, effectiveness: Sequence[float] = (1.0,) * ROTOR_COUNT) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) of the 12-state rigid body with rotor forces as inputs.
 
     The input is the commanded force of each rotor; `effectiveness` k_i scales
@@ -236,7 +235,7 @@ def translational_model(params: VehicleParams, psi: float = 0.0) -> LinearModel:
     trim = hover_trim(params)
 
     def acceleration(velocity: np.ndarray, u_hat: np.ndarray) -> np.ndarray:
-        phi, theta, thrust = attitude_from_virtual_input(*u_hat, psi, params.weight)
+        phi, theta, thrust = attitude_from_virtual_input(u_hat[0], u_hat[1], u_hat[2], psi, params.weight)
         x = np.zeros(STATE_SIZE)
         x[[PHI, THETA, PSI]] = phi, theta, psi
         x[[VX, VY, VZ]] = velocity

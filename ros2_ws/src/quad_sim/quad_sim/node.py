@@ -14,11 +14,14 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Sequence
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.clock import Clock as SteadyClock, ClockType
+from rclpy.clock import Clock as SteadyClock
+from rclpy.clock_type import ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -26,7 +29,6 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from quad_msgs_py import intra_process, topics
-from quad_msgs_py.graph_guard import GraphGuard, publishers as graph_publishers, trusted_publishers
 from quad_msgs_py.cdr import decode_rotor_forces, encode_clock, encode_odometry, encode_rotor_forces, peek_stamp_ns
 from quad_msgs_py.conversions import (
     MessageError,
@@ -34,7 +36,10 @@ from quad_msgs_py.conversions import (
     odometry_covariances,
     status_message,
 )
+from quad_msgs_py.graph_guard import ForeignPublisher, GraphGuard, trusted_publishers
+from quad_msgs_py.graph_guard import publishers as graph_publishers
 from quad_msgs_py.runtime import EvaluationStream, declare_parameters, run_node
+from quad_msgs_py.vectors import FloatVector
 from quad_sim.errors import ParameterError
 from quad_sim.sim_parameters import NODE_NAME, SIM_PARAMETERS, sim_config_from_parameters
 from quad_sim.simulation import NS_PER_S, Outcome, RejectReason, Sample, SimConfig, SimMode, Simulation
@@ -47,7 +52,7 @@ _GUARD_PERIOD_S = 0.25  # steady time between full looks at the guarded topics' 
 class SimNode(Node):
     """The simulator node; see the module docstring and the package README."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         self._declare_parameters()
         if self.get_parameter("use_sim_time").value:
@@ -56,10 +61,11 @@ class SimNode(Node):
         self.finished = False
         self.exit_code = 0
         self._started = False
-        self._last_faults = None
+        self._last_faults: tuple[tuple[str, float, float], ...] | None = None
         # As tuples once: the encoder would convert the arrays on every sample.
-        self._covariances = tuple(tuple(c.tolist()) for c in odometry_covariances(self.sim.config.noise.variances()))
-        self._zero_covariances = None  # ground truth: all-zero covariances
+        pose_covariance, twist_covariance = odometry_covariances(self.sim.config.noise.variances())
+        self._covariances = (tuple(pose_covariance.tolist()), tuple(twist_covariance.tolist()))
+        self._zero_covariances: tuple[FloatVector, FloatVector] | None = None  # ground truth: all-zero covariances
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
         self._last_rejection_status = -_REJECTION_STATUS_PERIOD_S
@@ -75,7 +81,7 @@ class SimNode(Node):
         # objects cost more per period than the physics.
         self._sub_commands = intra_process.create_subscription(self, JointState, topics.ROTOR_COMMANDS, self._on_command, raw=True)
         # Backpressure from a recorder (max_recorder_lag_s): the bag's progress, and whether a sample waits for it.
-        self._max_lag_ns = round(self.get_parameter("max_recorder_lag_s").value * NS_PER_S)
+        self._max_lag_ns: int = round(self.get_parameter("max_recorder_lag_s").value * NS_PER_S)
         self._recorded_ns = 0  # a bag with nothing in it yet counts as at t = 0
         self._held = False
         self._sub_progress = None
@@ -118,7 +124,8 @@ class SimNode(Node):
         return SetParametersResult(successful=True)
 
     def _realtime_period(self) -> float:
-        return self.sim.period_ns / NS_PER_S / self.get_parameter("realtime_factor").value
+        factor: float = self.get_parameter("realtime_factor").value
+        return self.sim.period_ns / NS_PER_S / factor
 
     # -- time stepping ----------------------------------------------------------------
 
@@ -162,8 +169,7 @@ class SimNode(Node):
             return
         waited = (time.monotonic_ns() - self._stall_wall_ns) / NS_PER_S
         if waited > self.get_parameter("stall_warning_s").value:
-            why = (f"the bag is at t = {self._recorded_ns / NS_PER_S:.3f} s (max_recorder_lag_s)" if self._held
-                   else "no valid command")
+            why = f"the bag is at t = {self._recorded_ns / NS_PER_S:.3f} s (max_recorder_lag_s)" if self._held else "no valid command"
             self.get_logger().warn(
                 f"lockstep stalled: {why} for t = {self.sim.stamp_ns / NS_PER_S:.3f} s after {waited:.1f} s wall",
                 throttle_duration_sec=5.0,
@@ -190,7 +196,9 @@ class SimNode(Node):
         self._publish_sample(self.sim.sample())
         if outcome is Outcome.COMPLETED:
             wall = self.flight_wall_s
-            self.get_logger().info(f"simulation completed at t = {self.sim.stamp_ns / NS_PER_S:.3f} s in {wall:.2f} s wall ({self.sim.stamp_ns / NS_PER_S / wall:.2f}x real time)")
+            self.get_logger().info(
+                f"simulation completed at t = {self.sim.stamp_ns / NS_PER_S:.3f} s in {wall:.2f} s wall ({self.sim.stamp_ns / NS_PER_S / wall:.2f}x real time)"
+            )
             self._publish_status()
             self._finish()
 
@@ -219,10 +227,10 @@ class SimNode(Node):
 
     def _watch_graph(self) -> None:
         """Look for foreign publishers on every guarded topic (also while the flight waits for a command)."""
-        if self._started and not self.sim.finished:
+        if self._guard is not None and self._started and not self.sim.finished:
             self._foreign(self._guard.check())
 
-    def _foreign(self, found) -> bool:
+    def _foreign(self, found: Sequence[ForeignPublisher]) -> bool:
         """Report publishers not yet reported; in lockstep, any foreign publisher aborts the flight. True once aborted."""
         if self.sim.finished:
             return self.sim.outcome is Outcome.ABORTED
@@ -235,7 +243,9 @@ class SimNode(Node):
                 self._publish_status()
             return False
         self.sim.abort("foreign publisher(s) on the vehicle's topics: " + "; ".join(f.describe() for f in found))
-        self.get_logger().error(f"t = {self.sim.stamp_ns / NS_PER_S:.3f} s: {self.sim.abort_reason}; the flight is stopped (lockstep flies on known input only)")
+        self.get_logger().error(
+            f"t = {self.sim.stamp_ns / NS_PER_S:.3f} s: {self.sim.abort_reason}; the flight is stopped (lockstep flies on known input only)"
+        )
         self._publish_status()
         self._finish()
         return True
@@ -280,8 +290,7 @@ class SimNode(Node):
 
     def _report_rejection(self, reason: RejectReason, stamp_ns: int, detail: str) -> None:
         self.get_logger().warn(
-            f"rejected rotor command stamped {stamp_ns / NS_PER_S:.6f} s at t = {self.sim.stamp_ns / NS_PER_S:.6f} s "
-            f"({reason.value}): {detail}",
+            f"rejected rotor command stamped {stamp_ns / NS_PER_S:.6f} s at t = {self.sim.stamp_ns / NS_PER_S:.6f} s ({reason.value}): {detail}",
             throttle_duration_sec=1.0,
         )
         # A hostile or broken publisher may send thousands per second: one status per

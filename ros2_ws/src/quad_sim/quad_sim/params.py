@@ -68,21 +68,13 @@ class VehicleParams:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(
-                    f"VehicleParams.{field.name}: expected a real number, got {value!r}"
-                )
+                raise ParameterError(f"VehicleParams.{field.name}: expected a real number, got {value!r}")
             object.__setattr__(self, field.name, float(value))
             low, high = VEHICLE_PARAM_RANGES[field.name]
             if not (math.isfinite(value) and low <= value <= high):
-                raise ParameterError(
-                    f"VehicleParams.{field.name} = {value!r}: expected a finite value "
-                    f"in [{low:g}, {high:g}]"
-                )
+                raise ParameterError(f"VehicleParams.{field.name} = {value!r}: expected a finite value in [{low:g}, {high:g}]")
         if self.max_rotor_force <= self.min_rotor_force:
-            raise ParameterError(
-                f"VehicleParams.max_rotor_force = {self.max_rotor_force:g} must exceed "
-                f"min_rotor_force = {self.min_rotor_force:g}"
-            )
+            raise ParameterError(f"VehicleParams.max_rotor_force = {self.max_rotor_force:g} must exceed min_rotor_force = {self.min_rotor_force:g}")
         if not (self.min_rotor_force <= self.hover_force <= self.max_rotor_force):
             raise ParameterError(
                 f"VehicleParams: hover force m g / 4 = {self.hover_force:g} N is outside the "
@@ -123,9 +115,7 @@ class VehicleParams:
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise ParameterError(
-                f"{source}: unknown vehicle parameter(s) {unknown}; expected some of {sorted(known)}"
-            )
+            raise ParameterError(f"{source}: unknown vehicle parameter(s) {unknown}; expected some of {sorted(known)}")
         try:
             return cls(**dict(data))
         except ParameterError as exc:

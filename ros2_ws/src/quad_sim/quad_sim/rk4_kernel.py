@@ -27,29 +27,54 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from numba import njit, types
+from numpy.typing import NDArray
 
 from quad_sim.params import VehicleParams
 
 #: ``integrate(x16, u_eff, h, steps) -> x16``: `steps` RK4 steps of size `h` [s] (see :func:`make_rk4_integrator`).
-Rk4Integrator = Callable[[Sequence[float], Sequence[float], float, int], tuple]
+Rk4Integrator = Callable[[Sequence[float], Sequence[float], float, int], tuple[float, ...]]
 
 
 def model_constants(params: VehicleParams) -> np.ndarray:
     """The model's constants in the kernel's order, shape (13,), each computed as the derivative computes it."""
     ixx, iyy, izz = params.inertia_xx, params.inertia_yy, params.inertia_zz
     inv_m = 1.0 / params.mass
-    return np.array([
-        ixx, iyy, izz,
-        params.arm_length, params.yaw_moment_coefficient, params.rotational_drag,
-        inv_m, params.gravity,
-        params.translational_drag * inv_m,  # the k_t inv_m product of (4.42)-(4.44), evaluated first there too
-        (izz - iyy) / ixx, (ixx - izz) / iyy, (iyy - ixx) / izz,
-        1.0 / params.rotor_time_constant,
-    ])
+    return np.array(
+        [
+            ixx,
+            iyy,
+            izz,
+            params.arm_length,
+            params.yaw_moment_coefficient,
+            params.rotational_drag,
+            inv_m,
+            params.gravity,
+            params.translational_drag * inv_m,  # the k_t inv_m product of (4.42)-(4.44), evaluated first there too
+            (izz - iyy) / ixx,
+            (ixx - izz) / iyy,
+            (iyy - ixx) / izz,
+            1.0 / params.rotor_time_constant,
+        ]
+    )
 
 
 @njit(cache=True)
-def _rates(c, phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4):  # pragma: no cover - compiled
+def _rates(
+    c: NDArray[np.float64],
+    phi: float,
+    theta: float,
+    psi: float,
+    p: float,
+    q: float,
+    r: float,
+    vx: float,
+    vy: float,
+    vz: float,
+    f1: float,
+    f2: float,
+    f3: float,
+    f4: float,
+) -> tuple[float, ...]:  # pragma: no cover - compiled
     # Eqs. (4.36)-(4.44) as in make_rigid_body_derivative, without the position rows.
     ixx, iyy, izz, arm, d, kr, inv_m, g, drag, c_p, c_q, c_r = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
     sf, cf = math.sin(phi), math.cos(phi)
@@ -73,42 +98,107 @@ def _rates(c, phi, theta, psi, p, q, r, vx, vy, vz, f1, f2, f3, f4):  # pragma: 
 # An explicit signature: compiled (or loaded from the cache) at import, not on a flight's first
 # sample, and integer inputs are converted rather than compiled for anew.
 _SIGNATURE = types.UniTuple(types.float64, 16)(
-    types.float64[::1], types.UniTuple(types.float64, 16), types.UniTuple(types.float64, 4), types.float64, types.int64,
+    types.float64[::1],
+    types.UniTuple(types.float64, 16),
+    types.UniTuple(types.float64, 4),
+    types.float64,
+    types.int64,
 )
 
 
 @njit(_SIGNATURE, cache=True)
-def _integrate(c, x, u, h, steps):  # pragma: no cover - compiled
+def _integrate(c: NDArray[np.float64], x: tuple[float, ...], u: tuple[float, ...], h: float, steps: int) -> tuple[float, ...]:  # pragma: no cover - compiled
     inv_tau = c[12]
     phi, theta, psi, p, q, r, px, py, pz, vx, vy, vz, s1, s2, s3, s4 = (
-        x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15])
+        x[0],
+        x[1],
+        x[2],
+        x[3],
+        x[4],
+        x[5],
+        x[6],
+        x[7],
+        x[8],
+        x[9],
+        x[10],
+        x[11],
+        x[12],
+        x[13],
+        x[14],
+        x[15],
+    )
     # desired scaled speeds s_d = sign(u) sqrt(|u|), held over the steps
-    w1, w2, w3, w4 = (math.copysign(math.sqrt(abs(u[0])), u[0]), math.copysign(math.sqrt(abs(u[1])), u[1]),
-                      math.copysign(math.sqrt(abs(u[2])), u[2]), math.copysign(math.sqrt(abs(u[3])), u[3]))
+    w1, w2, w3, w4 = (
+        math.copysign(math.sqrt(abs(u[0])), u[0]),
+        math.copysign(math.sqrt(abs(u[1])), u[1]),
+        math.copysign(math.sqrt(abs(u[2])), u[2]),
+        math.copysign(math.sqrt(abs(u[3])), u[3]),
+    )
     hh = 0.5 * h
     h6 = h / 6.0
     for _ in range(steps):
         # k1 at x (a*: rigid-body rates, l*: rotor-speed rates; forces f = s |s|)
-        a0, a1, a2, a3, a4, a5, a6, a7, a8 = _rates(c, phi, theta, psi, p, q, r, vx, vy, vz,
-                                                    s1 * abs(s1), s2 * abs(s2), s3 * abs(s3), s4 * abs(s4))
+        a0, a1, a2, a3, a4, a5, a6, a7, a8 = _rates(c, phi, theta, psi, p, q, r, vx, vy, vz, s1 * abs(s1), s2 * abs(s2), s3 * abs(s3), s4 * abs(s4))
         l1, l2, l3, l4 = (w1 - s1) * inv_tau, (w2 - s2) * inv_tau, (w3 - s3) * inv_tau, (w4 - s4) * inv_tau
         # k2 at x + h/2 k1 (b*, m*; vx2.. the stage velocities = its position rates, g* the stage speeds)
         vx2, vy2, vz2 = vx + hh * a6, vy + hh * a7, vz + hh * a8
         g1, g2, g3, g4 = s1 + hh * l1, s2 + hh * l2, s3 + hh * l3, s4 + hh * l4
-        b0, b1, b2, b3, b4, b5, b6, b7, b8 = _rates(c, phi + hh * a0, theta + hh * a1, psi + hh * a2, p + hh * a3, q + hh * a4, r + hh * a5,
-                                                    vx2, vy2, vz2, g1 * abs(g1), g2 * abs(g2), g3 * abs(g3), g4 * abs(g4))
+        b0, b1, b2, b3, b4, b5, b6, b7, b8 = _rates(
+            c,
+            phi + hh * a0,
+            theta + hh * a1,
+            psi + hh * a2,
+            p + hh * a3,
+            q + hh * a4,
+            r + hh * a5,
+            vx2,
+            vy2,
+            vz2,
+            g1 * abs(g1),
+            g2 * abs(g2),
+            g3 * abs(g3),
+            g4 * abs(g4),
+        )
         m1, m2, m3, m4 = (w1 - g1) * inv_tau, (w2 - g2) * inv_tau, (w3 - g3) * inv_tau, (w4 - g4) * inv_tau
         # k3 at x + h/2 k2 (c*, n*)
         vx3, vy3, vz3 = vx + hh * b6, vy + hh * b7, vz + hh * b8
         g1, g2, g3, g4 = s1 + hh * m1, s2 + hh * m2, s3 + hh * m3, s4 + hh * m4
-        c0, c1, c2, c3, c4, c5, c6, c7, c8 = _rates(c, phi + hh * b0, theta + hh * b1, psi + hh * b2, p + hh * b3, q + hh * b4, r + hh * b5,
-                                                    vx3, vy3, vz3, g1 * abs(g1), g2 * abs(g2), g3 * abs(g3), g4 * abs(g4))
+        c0, c1, c2, c3, c4, c5, c6, c7, c8 = _rates(
+            c,
+            phi + hh * b0,
+            theta + hh * b1,
+            psi + hh * b2,
+            p + hh * b3,
+            q + hh * b4,
+            r + hh * b5,
+            vx3,
+            vy3,
+            vz3,
+            g1 * abs(g1),
+            g2 * abs(g2),
+            g3 * abs(g3),
+            g4 * abs(g4),
+        )
         n1, n2, n3, n4 = (w1 - g1) * inv_tau, (w2 - g2) * inv_tau, (w3 - g3) * inv_tau, (w4 - g4) * inv_tau
         # k4 at x + h k3 (e*, o*)
         vx4, vy4, vz4 = vx + h * c6, vy + h * c7, vz + h * c8
         g1, g2, g3, g4 = s1 + h * n1, s2 + h * n2, s3 + h * n3, s4 + h * n4
-        e0, e1, e2, e3, e4, e5, e6, e7, e8 = _rates(c, phi + h * c0, theta + h * c1, psi + h * c2, p + h * c3, q + h * c4, r + h * c5,
-                                                    vx4, vy4, vz4, g1 * abs(g1), g2 * abs(g2), g3 * abs(g3), g4 * abs(g4))
+        e0, e1, e2, e3, e4, e5, e6, e7, e8 = _rates(
+            c,
+            phi + h * c0,
+            theta + h * c1,
+            psi + h * c2,
+            p + h * c3,
+            q + h * c4,
+            r + h * c5,
+            vx4,
+            vy4,
+            vz4,
+            g1 * abs(g1),
+            g2 * abs(g2),
+            g3 * abs(g3),
+            g4 * abs(g4),
+        )
         o1, o2, o3, o4 = (w1 - g1) * inv_tau, (w2 - g2) * inv_tau, (w3 - g3) * inv_tau, (w4 - g4) * inv_tau
         phi, theta, psi, p, q, r, px, py, pz, vx, vy, vz, s1, s2, s3, s4 = (
             phi + h6 * (a0 + 2.0 * (b0 + c0) + e0),
@@ -142,7 +232,7 @@ def make_rk4_integrator(params: VehicleParams) -> Rk4Integrator:
     """
     constants = model_constants(params)
 
-    def integrate(x: Sequence[float], u_eff: Sequence[float], h: float, steps: int = 1) -> tuple:
+    def integrate(x: Sequence[float], u_eff: Sequence[float], h: float, steps: int = 1) -> tuple[float, ...]:
         # Numba reflects lists slowly (and deprecates them): hand it tuples.
         return _integrate(constants, tuple(x), tuple(u_eff), float(h), int(steps))
 

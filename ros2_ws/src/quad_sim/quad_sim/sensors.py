@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from quad_msgs_py.vectors import FloatVector
 from quad_sim.dynamics import STATE_SIZE
 from quad_sim.errors import ParameterError
 from quad_sim.kinematics import wrap_angle
@@ -79,11 +81,7 @@ class NoiseSpec:
 
     def variances(self) -> np.ndarray:
         """Per-state variances, shape (12,), the state order of quad_msgs_py/README.md, Conventions."""
-        return np.array(
-            [self.roll, self.pitch, self.yaw, self.roll_rate, self.pitch_rate, self.yaw_rate]
-            + [self.position] * 3
-            + [self.velocity] * 3
-        )
+        return np.array([self.roll, self.pitch, self.yaw, self.roll_rate, self.pitch_rate, self.yaw_rate] + [self.position] * 3 + [self.velocity] * 3)
 
 
 class SensorModel:
@@ -114,11 +112,11 @@ class SensorModel:
         self.delay_samples = delay_samples
         self._sigma = np.sqrt(noise.variances())
         self._rng = rng
-        self._noise = np.empty((0, STATE_SIZE))  # drawn ahead in blocks (see _draw)
+        self._noise: NDArray[np.float64] = np.empty((0, STATE_SIZE))  # drawn ahead in blocks (see _draw)
         self._next = 0
         self._line: deque[np.ndarray] = deque(maxlen=delay_samples + 1)
 
-    def measure(self, true_state: Sequence[float]) -> np.ndarray:
+    def measure(self, true_state: FloatVector) -> np.ndarray:
         """Return the measurement of `true_state` (delayed, noisy), shape (12,).
 
         Yaw is wrapped to [-pi, pi) after the noise is added.
@@ -129,13 +127,13 @@ class SensorModel:
         if self.delay_samples:
             # The line keeps copies: the caller may reuse its array for the next sample.
             if not self._line:
-                self._line.extend([x.copy()] * self._line.maxlen)
+                self._line.extend([x.copy()] * (self.delay_samples + 1))  # the line's maxlen
             else:
                 self._line.append(x.copy())
             x = self._line[0]
         if self._next == len(self._noise):
             self._draw()
-        measured = self._noise[self._next]  # sigma * noise, drawn ahead (see _draw); used once, so written in place
+        measured: NDArray[np.float64] = self._noise[self._next]  # sigma * noise, drawn ahead (see _draw); used once, so written in place
         self._next += 1
         np.add(x, measured, out=measured)
         measured[2] = wrap_angle(measured.item(2))

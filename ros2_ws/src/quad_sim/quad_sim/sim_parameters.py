@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from quad_msgs_py.parameters import ParameterSpec, check_parameters, parameter_table
+from quad_msgs_py.parameters import ParameterSpec, check_parameters, field_default, parameter_table
 from quad_sim.envelope import DEFAULT_MAX_SPEED_M_S, FlightEnvelope
 from quad_sim.errors import ParameterError
 from quad_sim.faults import FaultSchedule
@@ -32,14 +32,12 @@ MAX_SENSOR_DELAY_S = 10.0
 
 def vehicle_parameters(description: str) -> list[ParameterSpec]:
     """``vehicle.*``: one parameter per :class:`~quad_sim.params.VehicleParams` field, with its range."""
-    return [
-        ParameterSpec(f"vehicle.{f.name}", f.default, description, *VEHICLE_PARAM_RANGES[f.name]) for f in fields(VehicleParams)
-    ]
+    return [ParameterSpec(f"vehicle.{f.name}", field_default(f), description, *VEHICLE_PARAM_RANGES[f.name]) for f in fields(VehicleParams)]
 
 
 def noise_parameters(description: str) -> list[ParameterSpec]:
     """``noise.*``: one variance per :class:`~quad_sim.sensors.NoiseSpec` field, in [0, :data:`MAX_VARIANCE`]."""
-    return [ParameterSpec(f"noise.{f.name}", f.default, description, 0.0, MAX_VARIANCE) for f in fields(NoiseSpec)]
+    return [ParameterSpec(f"noise.{f.name}", field_default(f), description, 0.0, MAX_VARIANCE) for f in fields(NoiseSpec)]
 
 
 def group(values: Mapping[str, Any], prefix: str) -> dict[str, Any]:
@@ -64,28 +62,49 @@ def checked_parameters(table: Mapping[str, ParameterSpec], values: Mapping[str, 
     return checked, vehicle, noise
 
 
-SIM_PARAMETERS = parameter_table([
-    ParameterSpec("mode", "lockstep", "lockstep | realtime"),
-    ParameterSpec("seed", 0, "sensor-noise seed", 0, 2**31 - 1),
-    ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]", 1, 10000),
-    ParameterSpec("physics_rate_hz", 1000, "RK4 rate [Hz], a multiple of control_rate_hz, >= 1000", 1000, 100000),
-    ParameterSpec("duration_s", 0.0, "run length [s]; 0 = until stopped", 0.0, 1e6),
-    ParameterSpec("sensor_delay_s", 0.0, "measurement delay [s], whole control periods", 0.0, MAX_SENSOR_DELAY_S),
-    ParameterSpec("initial_state", (0.0,) * 12, "[phi theta psi p q r x y z vx vy vz] (rad, rad/s, m, m/s)"),
-    ParameterSpec("faults", "[]", "fault list as YAML text (see quad_sim.faults.FaultSchedule.from_config)"),
-    ParameterSpec("wait_for_sensor_subscribers", 1, "start once this many subscriptions match the sensor topic", 0, 100),
-    ParameterSpec("wait_for_command_publishers", 1, "start once this many publishers match the command topic", 0, 100),
-    ParameterSpec("wait_for_all_topics", False, "also wait until every published topic has a matched subscription (set when a recorder must see everything)"),
-    ParameterSpec("max_recorder_lag_s", 0.0, "lockstep: start once a recorder's progress is matched, and hold a sample while the bag is more than this far behind [simulated s] (0 = no recorder to follow)", 0.0, 1000.0),
-    ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per topic the vehicle depends on: any other publisher ends a lockstep flight (real time: reported)"),
-    ParameterSpec("realtime_factor", 1.0, "real-time mode: simulated seconds per wall second", 0.01, 100.0, read_only=False),
-    ParameterSpec("stall_warning_s", 5.0, "lockstep: warn when a command is awaited this long [wall s]", 0.1, 3600.0, read_only=False),
-    ParameterSpec("envelope.max_tilt_deg", 0.0, "tilt [deg] beyond which the vehicle is lost; 0 = where full thrust no longer holds the weight, arccos(m g / 4 F_max) (quad_sim.envelope)", 0.0, 89.0),
-    ParameterSpec("envelope.max_speed_m_s", DEFAULT_MAX_SPEED_M_S, "speed [m/s] beyond which the vehicle is lost (quad_sim.envelope)", 0.01, 1000.0),
-    ParameterSpec("linger_s", 5.0, "after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", 0.0, 60.0),
-    *vehicle_parameters("simulated vehicle, see quad_sim.VehicleParams"),
-    *noise_parameters("sensor-noise variance, see quad_sim.sensors.NoiseSpec"),
-])
+SIM_PARAMETERS = parameter_table(
+    [
+        ParameterSpec("mode", "lockstep", "lockstep | realtime"),
+        ParameterSpec("seed", 0, "sensor-noise seed", 0, 2**31 - 1),
+        ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]", 1, 10000),
+        ParameterSpec("physics_rate_hz", 1000, "RK4 rate [Hz], a multiple of control_rate_hz, >= 1000", 1000, 100000),
+        ParameterSpec("duration_s", 0.0, "run length [s]; 0 = until stopped", 0.0, 1e6),
+        ParameterSpec("sensor_delay_s", 0.0, "measurement delay [s], whole control periods", 0.0, MAX_SENSOR_DELAY_S),
+        ParameterSpec("initial_state", (0.0,) * 12, "[phi theta psi p q r x y z vx vy vz] (rad, rad/s, m, m/s)"),
+        ParameterSpec("faults", "[]", "fault list as YAML text (see quad_sim.faults.FaultSchedule.from_config)"),
+        ParameterSpec("wait_for_sensor_subscribers", 1, "start once this many subscriptions match the sensor topic", 0, 100),
+        ParameterSpec("wait_for_command_publishers", 1, "start once this many publishers match the command topic", 0, 100),
+        ParameterSpec(
+            "wait_for_all_topics", False, "also wait until every published topic has a matched subscription (set when a recorder must see everything)"
+        ),
+        ParameterSpec(
+            "max_recorder_lag_s",
+            0.0,
+            "lockstep: start once a recorder's progress is matched, and hold a sample while the bag is more than this far behind "
+            "[simulated s] (0 = no recorder to follow)",
+            0.0,
+            1000.0,
+        ),
+        ParameterSpec(
+            "trusted_publishers",
+            ("",),
+            "'TOPIC=/node,/node' per topic the vehicle depends on: any other publisher ends a lockstep flight (real time: reported)",
+        ),
+        ParameterSpec("realtime_factor", 1.0, "real-time mode: simulated seconds per wall second", 0.01, 100.0, read_only=False),
+        ParameterSpec("stall_warning_s", 5.0, "lockstep: warn when a command is awaited this long [wall s]", 0.1, 3600.0, read_only=False),
+        ParameterSpec(
+            "envelope.max_tilt_deg",
+            0.0,
+            "tilt [deg] beyond which the vehicle is lost; 0 = where full thrust no longer holds the weight, arccos(m g / 4 F_max) (quad_sim.envelope)",
+            0.0,
+            89.0,
+        ),
+        ParameterSpec("envelope.max_speed_m_s", DEFAULT_MAX_SPEED_M_S, "speed [m/s] beyond which the vehicle is lost (quad_sim.envelope)", 0.01, 1000.0),
+        ParameterSpec("linger_s", 5.0, "after the end, wait up to this long [wall s] for subscribers to acknowledge the last messages", 0.0, 60.0),
+        *vehicle_parameters("simulated vehicle, see quad_sim.VehicleParams"),
+        *noise_parameters("sensor-noise variance, see quad_sim.sensors.NoiseSpec"),
+    ]
+)
 
 
 def sim_config_from_parameters(values: Mapping[str, Any], where: str = f"{NODE_NAME} parameters", *, noun: str = "parameter") -> SimConfig:

@@ -118,19 +118,16 @@ class SimConfig:
                 raise ParameterError(f"SimConfig.{name} = {value!r}: expected a positive integer [Hz]")
         if NS_PER_S % self.control_rate_hz:
             raise ParameterError(
-                f"SimConfig.control_rate_hz = {self.control_rate_hz}: the period must be a whole number of "
-                "nanoseconds (e.g. 100, 200, 250, 400, 500, 1000 Hz)"
+                f"SimConfig.control_rate_hz = {self.control_rate_hz}: the period must be a whole number of nanoseconds (e.g. 100, 200, 250, 400, 500, 1000 Hz)"
             )
         if self.physics_rate_hz < 1000 or self.physics_rate_hz % self.control_rate_hz:
             raise ParameterError(
-                f"SimConfig.physics_rate_hz = {self.physics_rate_hz}: expected >= 1000 Hz and an integer "
-                f"multiple of control_rate_hz = {self.control_rate_hz}"
+                f"SimConfig.physics_rate_hz = {self.physics_rate_hz}: expected >= 1000 Hz and an integer multiple of control_rate_hz = {self.control_rate_hz}"
             )
         delay = self.sensor_delay_s * self.control_rate_hz
         if not (math.isfinite(delay) and delay >= 0 and abs(delay - round(delay)) < 1e-9):
             raise ParameterError(
-                f"SimConfig.sensor_delay_s = {self.sensor_delay_s!r}: expected >= 0 and a whole number of "
-                f"control periods ({1.0 / self.control_rate_hz:g} s)"
+                f"SimConfig.sensor_delay_s = {self.sensor_delay_s!r}: expected >= 0 and a whole number of control periods ({1.0 / self.control_rate_hz:g} s)"
             )
         if not (self.duration_s > 0):
             raise ParameterError(f"SimConfig.duration_s = {self.duration_s!r}: expected > 0 s (inf for unlimited)")
@@ -234,6 +231,7 @@ class Simulation:
         """
         if self.finished:
             return RejectReason.FINISHED  # answers to the final sample are expected; not counted
+        reason: RejectReason | None
         try:
             command = validate_rotor_command(forces)
         except CommandError as exc:

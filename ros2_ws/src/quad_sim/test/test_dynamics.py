@@ -70,7 +70,7 @@ def test_rotor_speed_lags_the_demanded_speed_with_tau_and_the_force_is_its_squar
     tau, h = P.rotor_time_constant, P.hover_force
     plant = Plant()
     plant.step([2.0, h, h, h], 0.2)
-    decay = math.exp(-1.0)
+    decay = math.exp(-0.2 / tau)
     speed = math.sqrt(2.0) + (math.sqrt(h) - math.sqrt(2.0)) * decay
     assert plant.rotor_speeds[0] == pytest.approx(speed, rel=1e-10)  # RK4 at 1 kHz on a linear lag
     assert plant.rotor_forces[0] == pytest.approx(speed**2, rel=1e-10)
@@ -129,7 +129,9 @@ def test_derivative_matches_seed_equations_at_a_generic_state():
         (L * (f[3] - f[1]) - q * r * (izz - iyy) - kr * p) / ixx,
         (L * (f[2] - f[0]) - p * r * (ixx - izz) - kr * q) / iyy,
         (d * (f[0] - f[1] + f[2] - f[3]) - p * q * (iyy - ixx) - kr * r) / izz,
-        x[9], x[10], x[11],
+        x[9],
+        x[10],
+        x[11],
         uf / m * (math.cos(phi) * math.cos(psi) * math.sin(th) + math.sin(phi) * math.sin(psi)) - kt / m * x[9],
         uf / m * (math.cos(phi) * math.sin(th) * math.sin(psi) - math.cos(psi) * math.sin(phi)) - kt / m * x[10],
         uf / m * math.cos(th) * math.cos(phi) - kt / m * x[11] - g,

@@ -59,7 +59,9 @@ def test_intermittent_schedule_is_closed_open():
 
 
 def test_random_schedule_is_seeded_and_respects_min_dwell():
-    make = lambda seed: IntermittentSchedule.random(np.random.default_rng(seed), 0.0, 200.0, mean_on=4.0, mean_off=6.0, min_dwell=1.5)
+    def make(seed: int) -> IntermittentSchedule:
+        return IntermittentSchedule.random(np.random.default_rng(seed), 0.0, 200.0, mean_on=4.0, mean_off=6.0, min_dwell=1.5)
+
     a, b, c = make(7), make(7), make(8)
     assert a == b and a != c
     edges = [0.0] + [e for iv in a.intervals for e in (iv.start, iv.end)]

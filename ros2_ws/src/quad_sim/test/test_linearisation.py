@@ -78,10 +78,7 @@ def test_ilom_faulty_model_matches_eq_6_11_at_r_eq():
             [0, 0, 0, 0, -kr / izz],
         ]
     )
-    b = np.array(
-        [[0] * 4] * 2
-        + [[0, -L / ixx, 0, L / ixx], [-L / iyy, 0, 0, 0], [d / izz, -d / izz, 0, -d / izz]]
-    )
+    b = np.array([[0] * 4] * 2 + [[0, -L / ixx, 0, L / ixx], [-L / iyy, 0, 0, 0], [d / izz, -d / izz, 0, -d / izz]])
     model = reduced_rotational_model(P, lost_motor=3)
     assert model.trim.state[5] == pytest.approx(r_eq, rel=1e-12)
     np.testing.assert_allclose(model.trim.forces, [0, m * P.gravity / 2, 0, m * P.gravity / 2])

@@ -5,11 +5,12 @@ import time
 
 import numpy as np
 import pytest
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
 from quad_msgs_py import topics
 from quad_msgs_py.conversions import (
     diagnostics_to_motor_conditions,
@@ -20,7 +21,6 @@ from quad_msgs_py.conversions import (
 from quad_msgs_py.testing import isolated_graph
 from quad_sim.node import SimNode
 from quad_sim.params import VehicleParams
-from sensor_msgs.msg import JointState
 
 pytestmark = [pytest.mark.ros]
 HOVER = VehicleParams().hover_force
@@ -36,7 +36,12 @@ class Pilot(Node):
         self.pub = self.create_publisher(JointState, topics.ROTOR_COMMANDS.name, topics.rclpy_qos(topics.ROTOR_COMMANDS))
         self.create_subscription(Odometry, topics.SENSORS.name, self.on_sensor, topics.rclpy_qos(topics.SENSORS))
         self.create_subscription(Odometry, topics.GROUND_TRUTH.name, lambda m: self.truth.append(odometry_to_state(m)), topics.rclpy_qos(topics.GROUND_TRUTH))
-        self.create_subscription(DiagnosticArray, topics.FAULT_STATE.name, lambda m: self.faults.append((ns_from_stamp(m.header.stamp), diagnostics_to_motor_conditions(m))), topics.rclpy_qos(topics.FAULT_STATE))
+        self.create_subscription(
+            DiagnosticArray,
+            topics.FAULT_STATE.name,
+            lambda m: self.faults.append((ns_from_stamp(m.header.stamp), diagnostics_to_motor_conditions(m))),
+            topics.rclpy_qos(topics.FAULT_STATE),
+        )
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, lambda m: self.diagnostics.append(m), topics.rclpy_qos(topics.DIAGNOSTICS))
 
     def on_sensor(self, msg):
@@ -173,19 +178,25 @@ def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
     # A stand-in recorder reports progress by hand: the simulator waits for it to be matched,
     # runs ahead of the bag by at most max_recorder_lag_s (an empty bag counts as at t = 0),
     # holds, and goes on when the bag catches up.
-    from quad_msgs_py.cdr import encode_clock
     from rosgraph_msgs.msg import Clock
+
+    from quad_msgs_py.cdr import encode_clock
 
     lag = 0.1
     with isolated_graph() as graph:
-        sim = SimNode(context=graph.context, parameter_overrides=[
-            Parameter("duration_s", value=2.0), Parameter("linger_s", value=0.0), Parameter("max_recorder_lag_s", value=lag),
-        ])
+        sim = SimNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("duration_s", value=2.0),
+                Parameter("linger_s", value=0.0),
+                Parameter("max_recorder_lag_s", value=lag),
+            ],
+        )
         pilot = Pilot(graph.context)
         graph.add(sim, pilot)
         graph.spin_until(lambda: sim._sub_commands.get_publisher_count() > 0, timeout_s=30)
         waited_until = time.monotonic() + 0.3
-        graph.spin_until(lambda: time.monotonic() > waited_until, timeout_s=5)
+        graph.spin_until(lambda waited_until=waited_until: time.monotonic() > waited_until, timeout_s=5)
         assert not sim._started  # no recorder's progress matched yet
         recorder = Node("fake_recorder", context=graph.context)
         progress = recorder.create_publisher(Clock, topics.RECORDER_PROGRESS.name, topics.rclpy_qos(topics.RECORDER_PROGRESS))
@@ -194,10 +205,10 @@ def test_a_sample_waits_while_the_bag_is_more_than_max_recorder_lag_s_behind():
             if bag_at:
                 progress.publish(encode_clock(bag_at))
             limit = bag_at + round(lag * 1e9)
-            graph.spin_until(lambda: sim._held and sim.sim.stamp_ns > limit, timeout_s=60)
+            graph.spin_until(lambda limit=limit: sim._held and sim.sim.stamp_ns > limit, timeout_s=60)
             assert sim.sim.stamp_ns == limit + sim.sim.period_ns  # the first sample more than the lag ahead
             waited_until = time.monotonic() + 0.3
-            graph.spin_until(lambda: time.monotonic() > waited_until, timeout_s=5)
+            graph.spin_until(lambda waited_until=waited_until: time.monotonic() > waited_until, timeout_s=5)
             assert sim._held and sim.sim.stamp_ns == limit + sim.sim.period_ns  # held: nothing moves however long we wait
             assert pilot.samples[-1][0] == sim.sim.stamp_ns  # the held sample is out; the next advance waits
         progress.publish(encode_clock(2_000_000_000))

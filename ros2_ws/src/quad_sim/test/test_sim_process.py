@@ -18,7 +18,9 @@ def start(tmp_path, params: str):
     lease = lease_domain_id()
     proc = subprocess.Popen(
         [sys.executable, "-m", "quad_sim.node", "--ros-args", "--params-file", str(path)],
-        env=isolated_environment(lease.domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        env=isolated_environment(lease.domain_id),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
     )
     return proc, lease
 

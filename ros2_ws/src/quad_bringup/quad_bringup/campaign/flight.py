@@ -28,9 +28,10 @@ from __future__ import annotations
 import re
 import time
 import traceback
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from quad_bringup.campaign.identity import code_digest
 from quad_bringup.kpi import FlightKpis, jsonable

@@ -29,7 +29,7 @@ import json
 import platform
 import subprocess
 from collections.abc import Mapping
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -73,13 +73,14 @@ def gains_digest(directory: str | Path) -> str:
     return digest.hexdigest()
 
 
-@lru_cache(maxsize=None)
+@cache
 def code_digest() -> str:
     """sha256 of the code and data every flight depends on (see the module docstring)."""
-    from quad_control.synthesis.cli import GAINS_DIR
     import numba
     import numpy
     import scipy
+
+    from quad_control.gains.catalogue import GAINS_DIR
 
     digest = hashlib.sha256()
     digest.update(f"row {ROW_FORMAT}; python {platform.python_version()}; ".encode())

@@ -164,7 +164,7 @@ def boundaries(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 "vz_rms_median": _median([r["vz_rms_m_s"] for r in at if r["vz_rms_m_s"] is not None]),
             })
         first = group[0]
-        passed = lambda verdict: [(r["dwell_s"], r["status"] == "flown" and (r["outcome"] == "completed" if verdict == "survived" else bool(r[verdict]))) for r in group]  # noqa: E731
+        passed = lambda verdict, group=group: [(r["dwell_s"], r["status"] == "flown" and (r["outcome"] == "completed" if verdict == "survived" else bool(r[verdict]))) for r in group]  # noqa: E731
         out.append({
             "design": design,
             "schemes": sorted({r["scheme"] for r in group}),

@@ -29,7 +29,8 @@ for YAML flow mappings, where ``[`` is special)
 mapping keys are created, list indices must exist, and ``null`` removes a key. A value
 ``{template: "ch6_{family[kind]}_inner{motor[suffix]}"}`` is a Python format string
 evaluated once every axis has its point: ``{axis}`` is that axis's label, ``{axis[var]}``
-one of its point's ``vars``. Within a flight the axes are applied in the listed order
+one of its point's ``vars``; ``as: int`` (or ``float``) converts the formatted string
+(``{template: "{motor[opposite]}", as: int}`` is a motor number). Within a flight the axes are applied in the listed order
 (a later axis overrides an earlier one on the same key), then the templates.
 
 Random draws use ``numpy.random.default_rng(seed)``, ``count`` values at once:
@@ -246,8 +247,12 @@ class _Label:
         return self._point.vars[var]
 
 
+#: What a template's ``as:`` may convert its formatted string to (a motor number must be an int).
+_TEMPLATE_TYPES = {"str": str, "int": int, "float": float}
+
+
 def _is_template(value: Any) -> bool:
-    return isinstance(value, Mapping) and set(value) == {"template"}
+    return isinstance(value, Mapping) and "template" in value and set(value) <= {"template", "as"}
 
 
 def _evaluate(value: Any, namespace: Mapping[str, _Label], where: str) -> Any:
@@ -256,10 +261,17 @@ def _evaluate(value: Any, namespace: Mapping[str, _Label], where: str) -> Any:
         template = value["template"]
         if not isinstance(template, str):
             raise CampaignError(f"{where}: template {template!r}: expected a string")
+        kind = value.get("as", "str")
+        if kind not in _TEMPLATE_TYPES:
+            raise CampaignError(f"{where}: template {template!r}: as {kind!r}: expected one of {sorted(_TEMPLATE_TYPES)}")
         try:
-            return template.format(**namespace)
+            text = template.format(**namespace)
         except (KeyError, IndexError, ValueError, AttributeError) as exc:
             raise CampaignError(f"{where}: template {template!r}: {type(exc).__name__} {exc}; axes are {sorted(namespace)}") from None
+        try:
+            return _TEMPLATE_TYPES[kind](text)
+        except ValueError:
+            raise CampaignError(f"{where}: template {template!r} gives {text!r}: not an {kind}") from None
     if isinstance(value, dict):
         return {k: _evaluate(v, namespace, where) for k, v in value.items()}
     if isinstance(value, list):

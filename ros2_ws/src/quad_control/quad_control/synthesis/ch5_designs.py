@@ -17,7 +17,7 @@ synthesis imposes it on the closed-loop poles. Every reported norm is
 ``||[W1 S; W2 K S; W3 T]||_inf`` of the loop with the true plant, cross-checked
 by :func:`quad_control.synthesis.hinf_norm.hinf_norm`. ``quad synth`` and
 ``bench/bench_synth.py`` time the designs for the open-source analog of Table 5.3
-(times are not part of a :class:`~quad_control.synthesis.design.Design`, so gain
+(times are not part of a :class:`~quad_control.gains.design.Design`, so gain
 files stay reproducible).
 """
 
@@ -26,7 +26,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable, Mapping
 
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.full_order import glover_doyle, lmi_full_order
 from quad_control.synthesis.models import attitude_altitude
 from quad_control.synthesis.structured_hinf import Parametrisation, StructuredOptions, synthesise

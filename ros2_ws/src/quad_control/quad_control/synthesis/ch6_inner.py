@@ -1,6 +1,6 @@
 """Chapter 6 inner-loop controllers: healthy and faulty mode, ILOC and ILOM (seed 6.3.1).
 
-Each design is a two-mode :attr:`~quad_control.synthesis.design.DesignKind.SWITCHED_OUTPUT_FEEDBACK`
+Each design is a two-mode :attr:`~quad_control.gains.design.DesignKind.SWITCHED_OUTPUT_FEEDBACK`
 pair ``{"healthy": K1, "faulty": K2}``, each controller a structured H-infinity
 mixed-sensitivity design (:mod:`quad_control.synthesis.structured_hinf`) for its
 own plant with first-order weights chosen by the procedure of seed 5.2.1
@@ -34,7 +34,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.full_order import reduced_glover_doyle
 from quad_control.synthesis.models import ModeSet, closed_loop_matrix, iloc_rotational, ilom_rotational
 from quad_control.synthesis.structured_hinf import Parametrisation, StructuredOptions, synthesise

@@ -16,8 +16,8 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
+from quad_control.gains.design import Design
 from quad_control.synthesis import output_feedback_ch7, switched_h2, switched_hinf
-from quad_control.synthesis.design import Design
 from quad_sim.params import VehicleParams
 
 _H = "quad_control.synthesis.switched_hinf"

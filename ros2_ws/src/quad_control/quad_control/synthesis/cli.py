@@ -17,6 +17,7 @@ at the top level or under ``vehicle``), loadable with ``gains_dir=DIR``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import dataclasses
 import math
@@ -32,9 +33,9 @@ from pathlib import Path
 
 import yaml
 
-from quad_control.synthesis.catalogue import GAINS_DIR, PACKAGE_DIR
-from quad_control.synthesis.design import Design
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file, write_gain_file
+from quad_control.gains.catalogue import GAINS_DIR, PACKAGE_DIR
+from quad_control.gains.design import Design
+from quad_control.gains.gainfile import GainFileError, load_gain_file, write_gain_file
 from quad_control.synthesis.registry import builder, load_specs, spec_motors
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
@@ -275,10 +276,14 @@ def _variant_files(names: list[str], specs: Mapping[str, Mapping]) -> list[str]:
     return out
 
 
-def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, progress=print, jobs: int = 1) -> list[SynthOutcome]:
+def synthesise(
+    names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, progress=print, jobs: int = 1, *, advance=None
+) -> list[SynthOutcome]:
     """Build, write and re-load each design and its per-motor variants, `jobs` designs at a time.
 
     Returns the outcomes in `names` order, each design followed by its variants.
+    `progress(text)` gets a line per design and file; `advance(n)`, if given, the number
+    of gain files each finished design wrote (a progress bar's step).
     Designs are independent and deterministic, so running them in parallel
     processes gives the same files as running them one after the other.
     """
@@ -290,6 +295,8 @@ def synthesise(names: list[str], specs: Mapping[str, Mapping], params: VehiclePa
         for f in files:
             what = done if f.name == name else f"      {f.name} ({f.derivation})"
             progress(f"{what} FAILED after {f.seconds:.1f} s: {f.error}" if f.error else f"{what} done in {f.seconds:.1f} s{' (file changed)' if f.changed else ''}")
+        if advance is not None:
+            advance(len(files))
 
     progress(f"synthesising {len(names)} design(s), {jobs} at a time: {', '.join(names)}")
     jobs = min(jobs, len(names))
@@ -337,6 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--specs", type=Path, default=SPECS_FILE, help=f"design settings (default {SPECS_FILE})")
     parser.add_argument("--out", type=Path, default=None, help=f"gain file directory (default {GAINS_DIR}; required with --vehicle)")
     parser.add_argument("--vehicle", type=Path, default=None, metavar="FILE", help="design for this vehicle (YAML of VehicleParams fields) instead of the default (seed Table 4.1)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="a progress bar over the gain files (done/total, elapsed, ETA); default: on when stderr is a terminal")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="designs built in parallel (default: 2 or the CPU count)")
     args = parser.parse_args(argv)
     try:
@@ -366,14 +375,35 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"quad synth: --vehicle: {exc}", file=sys.stderr)
         return 2
-    progress = lambda text: print(text, file=sys.stderr, flush=True)  # noqa: E731
+    with _progress_bar(len(_variant_files(names, specs)), args.progress) as bar:
+        return _run(args, names, specs, params, out_dir, bar)
+
+
+@contextlib.contextmanager
+def _progress_bar(total: int, wanted: bool | None):
+    """A tqdm bar over `total` gain files on stderr (`wanted` None: when stderr is a terminal), else None."""
+    if not (wanted or (wanted is None and sys.stderr.isatty())):
+        yield None
+        return
+    from tqdm import tqdm  # lazy: only a terminal (or --progress) needs it
+
+    with tqdm(total=total, unit="file", desc="quad synth", file=sys.stderr, dynamic_ncols=True, leave=True) as bar:
+        yield bar
+
+
+def _run(args: argparse.Namespace, names: list[str], specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path, bar) -> int:
+    """Synthesise (or check) `names` into `out_dir`, the lines above `bar` when there is one."""
+    if bar is None:
+        progress, advance = (lambda text: print(text, file=sys.stderr, flush=True)), None
+    else:
+        progress, advance = (lambda text: bar.write(text, file=sys.stderr)), bar.update
     if args.check:
         with tempfile.TemporaryDirectory() as tmp:
             for stem in _variant_files(names, specs):
                 src = out_dir / f"{stem}.yaml"
                 if src.exists():
                     (Path(tmp) / src.name).write_bytes(src.read_bytes())
-            outcomes = synthesise(names, specs, params, Path(tmp), progress, args.jobs)
+            outcomes = synthesise(names, specs, params, Path(tmp), progress, args.jobs, advance=advance)
             stale = [o.name for o in outcomes if o.changed or o.design is None]
         if stale:
             print(f"quad synth --check: would change {stale}", file=sys.stderr)
@@ -381,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"quad synth --check: {len(outcomes)} gain file(s) up to date")
         return 0
     out_dir.mkdir(parents=True, exist_ok=True)
-    outcomes = synthesise(names, specs, params, out_dir, progress, args.jobs)
+    outcomes = synthesise(names, specs, params, out_dir, progress, args.jobs, advance=advance)
     report = out_dir / "REPORT.md"
     rebuilt = {o.name: o for o in outcomes}
     listed = [rebuilt.get(stem) or _committed(stem, specs, params, out_dir) for stem in _variant_files(list(specs), specs)]

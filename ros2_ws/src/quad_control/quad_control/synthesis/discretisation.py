@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg
 
-from quad_control.synthesis.design import Design, StateSpace
+from quad_control.gains.design import Design, StateSpace
 from quad_control.synthesis.models import build_model, closed_loop_matrix
 from quad_sim.params import VehicleParams
 

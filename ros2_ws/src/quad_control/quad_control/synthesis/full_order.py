@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from quad_control.gains.design import StateSpace
 from quad_control.synthesis import lmi
-from quad_control.synthesis.design import StateSpace
 from quad_control.synthesis.weights import GeneralisedPlant, MixedSensitivityWeights, mixed_sensitivity_plant
 from quad_sim.linearisation import LinearModel
 

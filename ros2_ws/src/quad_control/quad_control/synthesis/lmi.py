@@ -7,7 +7,8 @@
 - Status is checked: anything but ``optimal`` raises :class:`LmiInfeasible`.
 - :func:`solver_record` gives the solver name, version and status for gain files
   (timings go to the report, so gain files stay reproducible).
-- Certificates are re-verified with numpy (:func:`max_eig`, :func:`is_pd`) from the
+- Certificates are re-verified with numpy (:func:`max_eig`, :func:`is_pd`, from
+  :mod:`quad_control.gains.matrix_checks`, which the gain-file loader uses too) from the
   stored matrices, never by trusting the solver.
 """
 
@@ -15,7 +16,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from quad_control.gains.matrix_checks import is_pd, max_eig
+
+__all__ = ["MARGIN", "SOLVER", "TOLERANCES", "LmiInfeasible", "SolveStats", "is_pd", "max_eig", "solve", "solver_record", "sym"]
 
 SOLVER = "CLARABEL"
 TOLERANCES = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_iter": 500}
@@ -64,20 +67,3 @@ def solver_record(stats: SolveStats | None = None) -> dict:
     if stats is not None:
         record.update({"status": stats.status, "iterations": stats.iterations})
     return record
-
-
-def max_eig(m: np.ndarray) -> float:
-    """Largest eigenvalue of the symmetric part of `m`."""
-    m = np.asarray(m, dtype=float)
-    return float(np.linalg.eigvalsh(0.5 * (m + m.T)).max())
-
-
-def is_pd(m: np.ndarray, tol: float = 0.0) -> bool:
-    """Whether `m` is symmetric (to 1e-9 relative) and positive definite beyond `tol`."""
-    m = np.asarray(m, dtype=float)
-    if m.ndim != 2 or m.shape[0] != m.shape[1]:
-        return False
-    scale = max(1.0, float(np.abs(m).max()))
-    if np.abs(m - m.T).max() > 1e-9 * scale:
-        return False
-    return float(np.linalg.eigvalsh(m).min()) > tol

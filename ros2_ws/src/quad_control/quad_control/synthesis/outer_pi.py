@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import scipy
 
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.models import ModeSet, closed_loop_matrix, translational
 from quad_sim.linearisation import LinearModel
 from quad_sim.params import VehicleParams

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_output_feedback_weights, weighted_polytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -53,7 +54,6 @@ from quad_control.synthesis.certificates_ch7 import (
     require_positive_definite,
     solve_preconditioned,
 )
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.line_search import line_search
 from quad_control.synthesis.models import ModeSet, ch7_rotational, closed_loop_matrix
 from quad_control.synthesis.switched_state_feedback import certified
@@ -348,8 +348,8 @@ def physical_controllers(pre: Preconditioner, ps: WeightedPolytope, v: Mapping) 
 
 
 def _sigma(ps, i, j, v, z, rho, gamma, exact_cross: bool, bmat: Callable):
-    n, q, p = ps.n, ps.q, ps.p
-    y, x, w, l = v["Y"], v["X"][i], v["W"][i], v["L"][i]
+    q, p = ps.q, ps.p
+    y, x, w, l = v["Y"], v["X"][i], v["W"][i], v["L"][i]  # noqa: E741 - the LMI's L_i, named as in the thesis
     top = y @ ps.a + l @ ps.c
     mid = ps.a @ x + ps.b[j] @ w
     b22 = mid + mid.T

@@ -11,7 +11,7 @@ import importlib
 from collections.abc import Mapping
 from typing import Any
 
-from quad_control.synthesis.design import Design
+from quad_control.gains.design import Design
 from quad_control.synthesis.discretisation import discretise_design
 from quad_sim.params import VehicleParams
 

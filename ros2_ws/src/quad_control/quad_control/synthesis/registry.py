@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_control.synthesis.design import Design, DesignKind
+from quad_control.gains.design import Design, DesignKind
 from quad_control.synthesis.models import ModeSet, closed_loop_matrix
 
 STABILITY_MARGIN = 1e-6  # [1/s]; closed-loop eigenvalues must have Re < -margin
@@ -169,7 +169,7 @@ register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer
 for _name in ("ch5_glover_doyle", "ch5_lmi_full_order", "ch5_structured"):
     register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}"))
 for _name in ("ch6_iloc_inner", "ch6_ilom_inner"):
-    register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}", "quad_control.synthesis.dwell_time:verify_switched_design"))
+    register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}", "quad_control.gains.switching_certificates:verify_switched_design"))
 
 
 def _register_chapter7() -> None:

@@ -39,7 +39,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import nnls
 
-from quad_control.synthesis.design import StateSpace
+from quad_control.gains.design import StateSpace
 from quad_control.synthesis.hinf_norm import HinfNorm, hinf_norm, peak_gain
 from quad_control.synthesis.weights import GeneralisedPlant
 

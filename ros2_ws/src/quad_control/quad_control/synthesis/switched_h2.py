@@ -31,6 +31,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_h2_weights, weighted_polytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -45,7 +46,6 @@ from quad_control.synthesis.certificates_ch7 import (
     require_positive_definite,
     solve_preconditioned,
 )
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.line_search import line_search
 from quad_control.synthesis.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis.switched_state_feedback import (
@@ -53,10 +53,10 @@ from quad_control.synthesis.switched_state_feedback import (
     block_scales,
     certified,
     check_frozen_loops,
-    check_pole_radius,
-    check_scalars,
     check_model,
     check_pair_lmis,
+    check_pole_radius,
+    check_scalars,
     disk_lmi,
     mu_of_pair,
     physical_solution,
@@ -363,7 +363,7 @@ def _design_switched(name: str, params: VehicleParams, spec: Mapping | None, rel
             try:
                 solution = _solve_h2(poly, modeset, gamma, initial, mu, on_diagonal, radius)
                 certified(
-                    lambda: check_switched_h2(
+                    lambda solution=solution, initial=initial: check_switched_h2(
                         name, modeset.modes, poly, solution.preconditioner, solution.gains, solution.lyapunov, solution.value, initial, gamma, mu, on_diagonal, radius
                     )
                 )

@@ -30,6 +30,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from quad_control.gains.design import Design
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_hinf_weights, weighted_polytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -40,16 +41,15 @@ from quad_control.synthesis.certificates_ch7 import (
     require_equal,
     solve_preconditioned,
 )
-from quad_control.synthesis.design import Design
 from quad_control.synthesis.line_search import line_search
 from quad_control.synthesis.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis.switched_state_feedback import (
     StateFeedbackSolution,
     certified,
     check_frozen_loops,
-    check_scalars,
     check_model,
     check_pair_lmis,
+    check_scalars,
     disk_lmi,
     mu_of_pair,
     physical_solution,

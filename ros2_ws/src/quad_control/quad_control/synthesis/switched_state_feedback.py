@@ -2,7 +2,7 @@
 
 Convention (seed 7.3): ``u = +K_sigma x~`` with the 9-state augmented model of
 :func:`quad_control.synthesis.models.ch7_augmented_rotational`; sigma is chosen
-by :mod:`quad_control.synthesis.switching_rules` from the ``lyapunov/<mode>``
+by :mod:`quad_control.switching_rules` from the ``lyapunov/<mode>``
 certificates (and ``mu`` for the relaxed rule). Frozen closed loops are
 ``A + B_j K_i`` for every controller i and vertex j.
 
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -35,7 +36,6 @@ from quad_control.synthesis.certificates_ch7 import (
     require_negative_definite,
     require_positive_definite,
 )
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
 from quad_control.synthesis.line_search import SearchResult
 from quad_control.synthesis.models import ModeSet
 

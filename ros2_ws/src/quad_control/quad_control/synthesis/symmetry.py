@@ -74,8 +74,8 @@ from typing import Any
 
 import numpy as np
 
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
-from quad_control.synthesis.gainfile import is_lyapunov_key
+from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.gainfile import is_lyapunov_key
 from quad_control.synthesis.models import ModeSet, build_model
 from quad_sim.params import VehicleParams
 

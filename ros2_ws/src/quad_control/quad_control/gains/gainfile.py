@@ -51,8 +51,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from quad_control.synthesis.design import Design, DesignKind, StateSpace
-from quad_control.synthesis.lmi import is_pd
+from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.matrix_checks import is_pd
 from quad_control.synthesis.models import MODELS, build_model
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams

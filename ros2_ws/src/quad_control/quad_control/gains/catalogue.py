@@ -3,7 +3,7 @@
 A design is always given by name, never by path: :func:`resolve_design` accepts a plain
 name (:data:`DESIGN_NAME`, ``[a-z0-9_]+``) and finds ``<gains_dir>/<name>.yaml``, refusing
 anything else (``../x``, ``/abs/x``, ``x.yaml``, a file outside the directory through a
-link) with one :class:`~quad_control.synthesis.gainfile.GainFileError` line naming the
+link) with one :class:`~quad_control.gains.gainfile.GainFileError` line naming the
 key and the value.
 
 Per-motor designs
@@ -26,8 +26,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from types import MappingProxyType
 
-from quad_control.synthesis.design import Design
-from quad_control.synthesis.gainfile import GainFileError, load_gain_file
+from quad_control.gains.design import Design
+from quad_control.gains.gainfile import GainFileError, load_gain_file
 from quad_msgs_py.package_data import package_share
 from quad_sim.params import VehicleParams
 
@@ -91,7 +91,7 @@ def design_for_motor(name: str, motor: int, gains_dir: str | Path = GAINS_DIR) -
 
 
 def load_design(name: str, params: VehicleParams | None, *, gains_dir: str | Path = GAINS_DIR, motor: int | None = None, key: str = "design") -> Design:
-    """Load and re-certify design `name` from `gains_dir` (:func:`~quad_control.synthesis.gainfile.load_gain_file`).
+    """Load and re-certify design `name` from `gains_dir` (:func:`~quad_control.gains.gainfile.load_gain_file`).
 
     Parameters
     ----------
