@@ -27,10 +27,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from quad_bringup.command_source import COMMAND_SOURCE_PARAMETERS, build_command_source, parameters_from_values
-from quad_control.pipeline_inputs import PipelineInputs
 from quad_msgs_py import intra_process, topics
-from quad_msgs_py.cdr import encode_joint_state, encode_rotor_forces
-from quad_msgs_py.conversions import status_message
+from quad_msgs_py.cdr import decode_decision_residuals, decode_odometry, encode_joint_state, encode_rotor_forces
+from quad_msgs_py.conversions import MessageError, status_message
 from quad_msgs_py.graph_guard import trusted_publishers
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
 
@@ -39,7 +38,7 @@ _NS_PER_S = 1_000_000_000
 _WATCH_PERIOD_S = 0.1  # steady time between looks at the start gate and the detector's publisher
 
 
-class CommandSourceNode(PipelineInputs, Node):
+class CommandSourceNode(Node):
     """The generic controller node; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
@@ -53,19 +52,66 @@ class CommandSourceNode(PipelineInputs, Node):
         self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         self._gate = StartGate([(self._pub, values["wait_for_command_subscribers"])])
         allowed = {t.topic: len(t.nodes) for t in trusted_publishers(values["trusted_publishers"], f"{where}: 'trusted_publishers'")}
-        self._init_inputs()
+        self._held: list[tuple[int, object]] = []  # readings received before the gate opened
+        self._refusing = ""
         self._sub_sensors = intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
         self._sub_decisions = None
         if self.pipeline.reads_decisions:
             self._sub_decisions = intra_process.create_subscription(self, DiagnosticArray, topics.FDD_DECISION, self._on_decision, raw=True)
+        self._detector_seen = False
         self._allowed = [(s.topic_name, allowed[s.topic_name]) for s in (self._sub_sensors, self._sub_decisions) if s is not None and s.topic_name in allowed]
         self.create_timer(_WATCH_PERIOD_S, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         reads = "reads the detector's decisions" if self.pipeline.reads_decisions else "reads no detector"
         self.get_logger().info(f"command source {self.pipeline.spec} ({reads})")
 
+    def _unknown_input(self) -> bool:
+        """True (for good) once an input topic has more publishers than the graph's own."""
+        if not self._refusing:
+            for topic, allowed in self._allowed:
+                count = self.count_publishers(topic)
+                if count > allowed:
+                    self._refusing = f"{topic} has {count} publishers, the graph has {allowed}: its input is refused from now on"
+                    self.get_logger().error(self._refusing)
+                    self._publish_status(0, DiagnosticStatus.ERROR, self._refusing)
+        return bool(self._refusing)
+
+    def _on_sensors(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
+        try:
+            stamp, state = decode_odometry(raw)
+        except MessageError as exc:
+            self.get_logger().warn(f"ignored sensor sample: {exc}", throttle_duration_sec=1.0)
+            return
+        if not self._gate.is_open():
+            self._held.append((stamp, state))
+            return
+        self._send(self.pipeline.add_sensor(stamp, state))
+
+    def _on_decision(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
+        try:
+            stamp, faulty, residuals = decode_decision_residuals(raw)
+        except MessageError as exc:
+            self.get_logger().warn(f"ignored decision: {exc}", throttle_duration_sec=1.0)
+            return
+        self._send(self.pipeline.add_decision(stamp, faulty, residuals))
+
+    def _watch(self) -> None:
+        if self._held and self._gate.is_open():
+            held, self._held = self._held, []
+            for stamp, state in held:
+                self._send(self.pipeline.add_sensor(stamp, state))
+        if self._sub_decisions is None:
+            return
+        if self._sub_decisions.get_publisher_count() > 0:
+            self._detector_seen = True
+        elif self._detector_seen:
+            self._send(self.pipeline.detector_gone(f"the detector's publisher of {topics.FDD_DECISION.name} is gone"))
+
     def _send(self, answers) -> None:
         for stamp, out, fallback in answers:
-            self._last_stamp = stamp
             if fallback:
                 self.get_logger().warn(f"t = {stamp / _NS_PER_S:.3f} s: {fallback}")
                 self._publish_status(stamp, DiagnosticStatus.WARN, fallback)

@@ -38,10 +38,9 @@ from sensor_msgs.msg import JointState
 
 from quad_control.configuration import CONTROLLER_PARAMETERS, NODE_NAME, build_controller_pipeline, controller_config_from_parameters
 from quad_control.pipeline import NS_PER_S, Answer
-from quad_control.pipeline_inputs import PipelineInputs
 from quad_msgs_py import intra_process, topics
-from quad_msgs_py.cdr import encode_joint_state, encode_rotor_forces
-from quad_msgs_py.conversions import status_message
+from quad_msgs_py.cdr import decode_decision_residuals, decode_odometry, encode_joint_state, encode_rotor_forces
+from quad_msgs_py.conversions import MessageError, status_message
 from quad_msgs_py.graph_guard import trusted_publishers
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
@@ -49,7 +48,7 @@ from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
 _WATCH_PERIOD_S = 0.1  # steady time between looks at the detector's publisher and at the start gate
 
 
-class ControllerNode(PipelineInputs, Node):
+class ControllerNode(Node):
     """The flight controller node; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
@@ -65,10 +64,13 @@ class ControllerNode(PipelineInputs, Node):
         self._pub_diag = intra_process.create_publisher(self, DiagnosticArray, topics.DIAGNOSTICS)
         self._gate = StartGate([(self._pub, values["wait_for_command_subscribers"])])
         allowed = {t.topic: len(t.nodes) for t in trusted_publishers(values["trusted_publishers"], f"{NODE_NAME} parameter 'trusted_publishers'")}
-        self._init_inputs()
+        self._refusing = ""  # why inputs are refused (a foreign publisher), once one is
+        self._last_stamp = 0  # of the last sample answered [ns]
+        self._held: list[tuple[int, object]] = []  # readings received before the gate opened
         # Serialized bytes on the hot path (quad_msgs_py.cdr): rclpy's message objects cost more than the controller.
         self._sub_sensors = intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors, raw=True)
         self._sub_decisions = None
+        self._detector_seen = False
         if self.pipeline.reads_decisions:
             self._sub_decisions = intra_process.create_subscription(self, DiagnosticArray, topics.FDD_DECISION, self._on_decision, raw=True)
         self._allowed = [(sub.topic_name, allowed[sub.topic_name]) for sub in (self._sub_sensors, self._sub_decisions) if sub is not None and sub.topic_name in allowed]
@@ -80,6 +82,56 @@ class ControllerNode(PipelineInputs, Node):
             f"{config.inner_design} + {config.outer_design}, mode source {source}, {config.timing.value} timing, "
             f"fallback {fallback or 'none'}; certificate {self.core.supervisor.certificate.describe()}"
         )
+
+    def _unknown_input(self) -> bool:
+        """True (for good) once an input topic has more publishers than the graph's own: its messages could be anyone's."""
+        if not self._refusing:
+            # The graph's count, not the subscription's matched count: the graph knows a writer
+            # before it is matched with our reader, so this sees the sender of the message at hand.
+            for topic, allowed in self._allowed:
+                count = self.count_publishers(topic)
+                if count > allowed:
+                    self._refusing = f"{topic} has {count} publishers, the graph has {allowed}"
+                    text = f"{self._refusing}: its input is refused from now on (a foreign publisher; the flight cannot go on safely)"
+                    self.get_logger().error(text)
+                    self._publish_status(self._last_stamp, DiagnosticStatus.ERROR, text)
+        return bool(self._refusing)
+
+    def _on_sensors(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
+        try:
+            stamp, state = decode_odometry(raw)
+        except MessageError as exc:
+            self.get_logger().warn(f"ignored sensor sample: {exc}", throttle_duration_sec=1.0)
+            return
+        if not self._gate.is_open():
+            self._held.append((stamp, state))
+            return
+        self._send(self.pipeline.add_sensor(stamp, state))
+
+    def _on_decision(self, raw: bytes) -> None:
+        if self._unknown_input():
+            return
+        try:
+            stamp, faulty, residuals = decode_decision_residuals(raw)
+        except MessageError as exc:
+            self.get_logger().warn(f"ignored decision: {exc}", throttle_duration_sec=1.0)
+            return
+        self._send(self.pipeline.add_decision(stamp, faulty, residuals))
+
+    def _watch(self) -> None:
+        """Release the readings held at the start once the gate opens; notice the detector's departure."""
+        if self._held and self._gate.is_open():
+            held, self._held = self._held, []
+            for stamp, state in held:
+                self._send(self.pipeline.add_sensor(stamp, state))
+        if self._sub_decisions is None or not self.pipeline.reads_decisions:
+            return
+        if self._sub_decisions.get_publisher_count() > 0:
+            self._detector_seen = True
+        elif self._detector_seen:
+            self._send(self.pipeline.detector_gone(f"the detector's publisher of {topics.FDD_DECISION.name} is gone"))
 
     def _send(self, answers: list[Answer]) -> None:
         for stamp, out, fallback in answers:
