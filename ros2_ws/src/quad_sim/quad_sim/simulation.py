@@ -182,6 +182,7 @@ class Simulation:
         self.config = config
         self.plant = Plant(config.params, config.faults, max_step=1.0 / config.physics_rate_hz)
         self.plant.reset(state=config.initial_state)
+        self._state = self.plant.state  # the true state at stamp_ns (one copy per period: the envelope and the sample share it)
         self.sensors = SensorModel(
             config.noise,
             np.random.default_rng(config.seed),
@@ -212,7 +213,7 @@ class Simulation:
 
     def sample(self) -> Sample:
         """Sensor reading and ground truth at the current time; call once per period."""
-        true_state = self.plant.state
+        true_state = self._state
         return Sample(
             stamp_ns=self.stamp_ns,
             measured=self.sensors.measure(true_state),
@@ -280,12 +281,14 @@ class Simulation:
             self.outcome = Outcome.VEHICLE_LOST
             self.lost_reason = str(exc)
             return self.outcome
-        outside = self.config.envelope.violation(self.plant.state, self._tilt_limit_rad)
+        state = self.plant.state
+        outside = self.config.envelope.violation(state, self._tilt_limit_rad)
         if outside:  # as for the singularity, the last sample is the last one inside
             self.outcome = Outcome.VEHICLE_LOST
             self.lost_reason = f"t = {(self.stamp_ns + self.period_ns) / NS_PER_S:.3f} s: {outside}"
             return self.outcome
         self.stamp_ns += self.period_ns
+        self._state = state
         if self.stamp_ns >= self._end_ns:
             self.outcome = Outcome.COMPLETED
         return self.outcome
