@@ -44,7 +44,7 @@ EXIT_USAGE = 2
 #: Exit status of a command that met an unexpected exception (sysexits' EX_SOFTWARE): a bug to report.
 EXIT_INTERNAL = 70
 #: Set to a non-empty value, an unexpected exception shows its traceback instead of one line.
-TRACEBACK_ENV = 'QUADFT_TRACEBACK'
+TRACEBACK_ENV = "QUADFT_TRACEBACK"
 
 
 def repo_root() -> Path:
@@ -62,14 +62,14 @@ def repo_root() -> Path:
     SystemExit
         If no such directory is found.
     """
-    env = os.environ.get('QUADFT_ROOT')
+    env = os.environ.get("QUADFT_ROOT")
     if env:
         return Path(env).resolve()
     for start in (Path(__file__).resolve().parent, Path.cwd().resolve()):
         for candidate in (start, *start.parents):
-            if (candidate / 'pytest.ini').is_file() and (candidate / 'ros2_ws').is_dir():
+            if (candidate / "pytest.ini").is_file() and (candidate / "ros2_ws").is_dir():
                 return candidate
-    raise SystemExit('quad: cannot find the quadft repository root; set QUADFT_ROOT')
+    raise SystemExit("quad: cannot find the quadft repository root; set QUADFT_ROOT")
 
 
 def output_dir_problem(path: Path, *, must_be_empty: bool = False) -> str | None:
@@ -85,19 +85,19 @@ def output_dir_problem(path: Path, *, must_be_empty: bool = False) -> str | None
     try:
         if path.exists():
             if not path.is_dir():
-                return f'{path}: exists and is not a directory'
+                return f"{path}: exists and is not a directory"
             if must_be_empty and any(path.iterdir()):
-                return f'{path}: exists and is not empty; choose another --out'
+                return f"{path}: exists and is not empty; choose another --out"
             if not os.access(path, os.W_OK | os.X_OK):
-                return f'{path}: not writable'
+                return f"{path}: not writable"
             return None
         existing = next(p for p in path.absolute().parents if p.exists())
     except OSError as exc:
-        return f'{path}: cannot be used as an output directory: {exc.strerror or exc}'
+        return f"{path}: cannot be used as an output directory: {exc.strerror or exc}"
     if not existing.is_dir():
-        return f'{path}: cannot be created: {existing} is not a directory'
+        return f"{path}: cannot be created: {existing} is not a directory"
     if not os.access(existing, os.W_OK | os.X_OK):
-        return f'{path}: cannot be created: {existing} is not writable'
+        return f"{path}: cannot be created: {existing} is not writable"
     return None
 
 
@@ -124,9 +124,10 @@ def _guarded(prog: str, command: Callable[[Sequence[str]], int]) -> Callable[[Se
         except Exception as exc:  # noqa: BLE001 - the last resort of the command line, see the module docstring
             if os.environ.get(TRACEBACK_ENV):
                 raise
-            what = ' '.join(str(exc).split())[:300]
-            print(f'quad {prog}: internal error: {type(exc).__name__}: {what} '
-                  f'(a bug, please report it; {TRACEBACK_ENV}=1 shows the traceback)', file=sys.stderr)
+            what = " ".join(str(exc).split())[:300]
+            print(
+                f"quad {prog}: internal error: {type(exc).__name__}: {what} (a bug, please report it; {TRACEBACK_ENV}=1 shows the traceback)", file=sys.stderr
+            )
             return EXIT_INTERNAL
         return 0 if rc is None else int(rc)
 
@@ -143,17 +144,17 @@ def _module_main(module: str, prog: str) -> Callable[[Sequence[str]], int]:
         except ModuleNotFoundError as exc:
             if exc.name != module:
                 raise
-            print(f'quad {prog}: {module} is not available', file=sys.stderr)
+            print(f"quad {prog}: {module} is not available", file=sys.stderr)
             return 1
         rc = target.main(list(argv))
         return 0 if rc is None else int(rc)
 
-    command.__doc__ = f'Run ``{module}.main`` with the arguments after ``{prog}``.'
+    command.__doc__ = f"Run ``{module}.main`` with the arguments after ``{prog}``."
     return _guarded(prog, command)
 
 
 #: pytest options whose next argument is a value, never a test path.
-_PYTEST_VALUE_OPTIONS = frozenset({'-k', '-m', '-p', '-o', '-W', '-c', '--deselect'})
+_PYTEST_VALUE_OPTIONS = frozenset({"-k", "-m", "-p", "-o", "-W", "-c", "--deselect"})
 
 
 def _absolute_test_paths(argv: Sequence[str]) -> list[str]:
@@ -164,10 +165,10 @@ def _absolute_test_paths(argv: Sequence[str]) -> list[str]:
     still find the file.
     """
     out: list[str] = []
-    previous = ''
+    previous = ""
     for arg in argv:
-        if not arg.startswith('-') and previous not in _PYTEST_VALUE_OPTIONS:
-            path, sep, node = arg.partition('::')
+        if not arg.startswith("-") and previous not in _PYTEST_VALUE_OPTIONS:
+            path, sep, node = arg.partition("::")
             if path and Path(path).exists():
                 arg = str(Path(path).resolve()) + sep + node
         out.append(arg)
@@ -190,16 +191,19 @@ def _cmd_test(argv: Sequence[str]) -> int:
     """
     root = repo_root()
     cmd = [
-        sys.executable, '-m', 'pytest',
-        '-c', str(root / 'pytest.ini'),
-        '--rootdir', str(root),
+        sys.executable,
+        "-m",
+        "pytest",
+        "-c",
+        str(root / "pytest.ini"),
+        "--rootdir",
+        str(root),
         *_absolute_test_paths(argv),
     ]
     rc = subprocess.call(cmd, cwd=root)
     if rc == PYTEST_NO_TESTS_COLLECTED:
         print(
-            'quad test: FAILED: pytest collected no tests '
-            '(looked in ros2_ws/src/*/test and tests/; check the paths and any -k/-m filter)',
+            "quad test: FAILED: pytest collected no tests (looked in ros2_ws/src/*/test and tests/; check the paths and any -k/-m filter)",
             file=sys.stderr,
         )
         return 1
@@ -208,16 +212,19 @@ def _cmd_test(argv: Sequence[str]) -> int:
 
 #: Subcommands; their arguments bypass argparse: name -> (handler, help).
 COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
-    'run': (_module_main('quad_bringup.run', 'run'), 'fly a scenario and write its bag, plots and report'),
-    'replay': (_module_main('quad_bringup.replay', 'replay'), 'republish a bag with /clock; --through fdd re-runs the detector'),
-    'plot': (_module_main('quad_bringup.plot', 'plot'), 'seed-style figures of one or more bags, overlaid'),
-    'report': (_module_main('quad_bringup.report', 'report'), 'KPI table of one or more bags (markdown and JSON)'),
-    'recover': (_module_main('quad_bringup.recording', 'recover'), 'rebuild a readable bag from one whose recorder was killed'),
-    'campaign': (_module_main('quad_bringup.campaign.cli', 'campaign'), 'fly a campaign spec on a Dask cluster; campaign report DIR, campaign reflight DIR ROW'),
-    'thesis': (_module_main('quad_bringup.thesis', 'thesis'), "fly the thesis's scenarios; write docs/fidelity.md and the figure replicas (--check)"),
-    'equations': (_module_main('quad_bringup.equation_index', 'equations'), 'write docs/equations.md, thesis equations and theorems -> code (--check)'),
-    'test': (_guarded('test', _cmd_test), 'run the test suite with pytest (extra args go to pytest)'),
-    'synth': (_guarded('synth', _cmd_synth), 'regenerate the gain files from designs.yaml (--only, --check, --list)'),
+    "run": (_module_main("quad_bringup.run", "run"), "fly a scenario and write its bag, plots and report"),
+    "replay": (_module_main("quad_bringup.replay", "replay"), "republish a bag with /clock; --through fdd re-runs the detector"),
+    "plot": (_module_main("quad_bringup.plot", "plot"), "seed-style figures of one or more bags, overlaid"),
+    "report": (_module_main("quad_bringup.report", "report"), "KPI table of one or more bags (markdown and JSON)"),
+    "recover": (_module_main("quad_bringup.recording", "recover"), "rebuild a readable bag from one whose recorder was killed"),
+    "campaign": (
+        _module_main("quad_bringup.campaign.cli", "campaign"),
+        "fly a campaign spec on a Dask cluster; campaign report DIR, campaign reflight DIR ROW",
+    ),
+    "thesis": (_module_main("quad_bringup.thesis", "thesis"), "fly the thesis's scenarios; write docs/fidelity.md and the figure replicas (--check)"),
+    "equations": (_module_main("quad_bringup.equation_index", "equations"), "write docs/equations.md, thesis equations and theorems -> code (--check)"),
+    "test": (_guarded("test", _cmd_test), "run the test suite with pytest (extra args go to pytest)"),
+    "synth": (_guarded("synth", _cmd_synth), "regenerate the gain files from designs.yaml (--only, --check, --list)"),
 }
 
 
@@ -230,26 +237,25 @@ def build_parser() -> argparse.ArgumentParser:
         Parser with one subparser per entry of :data:`COMMANDS`.
     """
     parser = argparse.ArgumentParser(
-        prog='quad',
-        description='quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).',
-        epilog=f'Exit status {EXIT_USAGE}: bad input (one line naming the file and key), nothing started; '
-               f'{EXIT_INTERNAL}: an unexpected error (a bug). Each command lists its others in its --help.',
+        prog="quad",
+        description="quadft: quadcopter fault-tolerant control suite (ROS 2 Jazzy).",
+        epilog=f"Exit status {EXIT_USAGE}: bad input (one line naming the file and key), nothing started; "
+        f"{EXIT_INTERNAL}: an unexpected error (a bug). Each command lists its others in its --help.",
     )
-    sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
-    for name in ('run', 'replay', 'plot', 'report', 'recover', 'campaign', 'thesis', 'equations'):
-        passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False,
-                                     description=f'{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.')
-        passthrough.add_argument('args', nargs=argparse.REMAINDER, help=f'arguments for quad {name}')
-    synth = sub.add_parser('synth', help=COMMANDS['synth'][1], add_help=False,
-                           description='Regenerate gain files; arguments go to quad_control.synthesis.cli.')
-    synth.add_argument('args', nargs=argparse.REMAINDER, help='arguments for quad synth')
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in ("run", "replay", "plot", "report", "recover", "campaign", "thesis", "equations"):
+        passthrough = sub.add_parser(name, help=COMMANDS[name][1], add_help=False, description=f"{COMMANDS[name][1]}; arguments go to quad_bringup.{name}.")
+        passthrough.add_argument("args", nargs=argparse.REMAINDER, help=f"arguments for quad {name}")
+    synth = sub.add_parser("synth", help=COMMANDS["synth"][1], add_help=False, description="Regenerate gain files; arguments go to quad_control.synthesis.cli.")
+    synth.add_argument("args", nargs=argparse.REMAINDER, help="arguments for quad synth")
     test = sub.add_parser(
-        'test', help=COMMANDS['test'][1],
-        description='Run pytest with the repository pytest.ini over ros2_ws/src/*/test '
-                    'and tests/. Any further arguments (e.g. -k EXPR, -x, a test path) '
-                    'are passed to pytest unchanged. Exits non-zero if no test is collected.',
+        "test",
+        help=COMMANDS["test"][1],
+        description="Run pytest with the repository pytest.ini over ros2_ws/src/*/test "
+        "and tests/. Any further arguments (e.g. -k EXPR, -x, a test path) "
+        "are passed to pytest unchanged. Exits non-zero if no test is collected.",
     )
-    test.add_argument('pytest_args', nargs=argparse.REMAINDER, help='arguments for pytest')
+    test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="arguments for pytest")
     return parser
 
 
@@ -273,15 +279,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             name, rest = argv[0], argv[1:]
             # `quad test -h` shows our help; every other argument is passed through
             # verbatim (argparse would mangle pytest options such as `-k EXPR`).
-            if name == 'test' and rest in (['-h'], ['--help']):
+            if name == "test" and rest in (["-h"], ["--help"]):
                 parser.parse_args(argv)
             return COMMANDS[name][0](rest)
         parser.parse_args(argv)  # prints help / usage error and exits
-        parser.error('no command given')  # not reached: a command is required
+        parser.error("no command given")  # not reached: a command is required
     except SystemExit as exc:
         return _exit_status(exc.code)
     return EXIT_USAGE
 
 
-if __name__ == '__main__':
+if __name__ == "__main__":
     sys.exit(main())

@@ -63,17 +63,19 @@ _SPEC = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)
 INTERFACE = ("add_sensor", "add_decision", "detector_gone")
 
 #: Parameters of the generic node (:mod:`quad_bringup.command_source_node`), as the scenario sets them.
-COMMAND_SOURCE_PARAMETERS = parameter_table([
-    ParameterSpec("command_source", "", "the controller factory, 'package.module:callable' (importable in this process)"),
-    ParameterSpec("command_source_options", "{}", "YAML mapping handed to the factory (CommandSourceParameters.options)"),
-    ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
-    ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]", 1, 10000),
-    ParameterSpec("timing", PipelineTiming.LOCKSTEP.value, "lockstep: the simulator waits for every answer; realtime: it does not"),
-    ParameterSpec("wait_for_command_subscribers", 1, "hold the first command until this many subscriptions match the command topic", 0, 100),
-    ParameterSpec("always_publish_evaluation", False, "publish the controller state every sample even with no subscriber yet (set when recording)"),
-    ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per input topic: with more publishers than listed, its messages are refused"),
-    *vehicle_parameters("design model the controller is given (CommandSourceParameters.vehicle)"),
-])
+COMMAND_SOURCE_PARAMETERS = parameter_table(
+    [
+        ParameterSpec("command_source", "", "the controller factory, 'package.module:callable' (importable in this process)"),
+        ParameterSpec("command_source_options", "{}", "YAML mapping handed to the factory (CommandSourceParameters.options)"),
+        ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
+        ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]", 1, 10000),
+        ParameterSpec("timing", PipelineTiming.LOCKSTEP.value, "lockstep: the simulator waits for every answer; realtime: it does not"),
+        ParameterSpec("wait_for_command_subscribers", 1, "hold the first command until this many subscriptions match the command topic", 0, 100),
+        ParameterSpec("always_publish_evaluation", False, "publish the controller state every sample even with no subscriber yet (set when recording)"),
+        ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per input topic: with more publishers than listed, its messages are refused"),
+        *vehicle_parameters("design model the controller is given (CommandSourceParameters.vehicle)"),
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -239,7 +241,9 @@ class CommandSource:
         """Status values (``/diagnostics`` and the report): the source, samples, switches, and the source's own ``status()``."""
         own = self.source.status() if callable(getattr(self.source, "status", None)) else {}
         return {
-            "command_source": self.spec, "samples": str(self.samples), "switches": str(self.switches),
+            "command_source": self.spec,
+            "samples": str(self.samples),
+            "switches": str(self.switches),
             **{str(k): str(v) for k, v in dict(own).items()},
         }
 

@@ -197,7 +197,9 @@ def read_recorded_run(bag: str | Path) -> RecordedRun:
             try:
                 decisions[m.stamp_ns] = diagnostics_to_decision(store.deserialize_cdr(m.raw, m.msgtype))
             except BAD_MESSAGE_ERRORS as exc:
-                raise FddRerunError(f"{bag}: decision at {m.stamp_ns} ns is not a detector decision: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+                raise FddRerunError(
+                    f"{bag}: decision at {m.stamp_ns} ns is not a detector decision: {' '.join(str(exc).split()) or type(exc).__name__}"
+                ) from None
         elif m.topic != topics.CLOCK.name:
             inputs.append((m.topic, bytes(m.raw)))
     return RecordedRun(str(bag), tuple(inputs), MappingProxyType(decisions))
@@ -358,4 +360,3 @@ def rerun_fdd(bag: str | Path, parameters: FddParameters) -> FddComparison:
     """
     run = read_recorded_run(bag)
     return compare(run.decisions, rerun_detector(run.inputs, parameters), run.bag, parameters.source)
-

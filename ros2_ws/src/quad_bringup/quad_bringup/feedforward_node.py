@@ -40,9 +40,7 @@ class FeedforwardNode(Node):
         self._forces = (force,) * 4
         self._pub = intra_process.create_publisher(self, JointState, topics.ROTOR_COMMANDS)
         intra_process.create_subscription(self, Odometry, topics.SENSORS, self._on_sensors)
-        self.get_logger().warn(
-            f"open loop: every rotor gets the hover feed-forward {force:.4f} N, no feedback"
-        )
+        self.get_logger().warn(f"open loop: every rotor gets the hover feed-forward {force:.4f} N, no feedback")
 
     def _on_sensors(self, msg: Odometry) -> None:
         self._pub.publish(forces_to_joint_state(self._forces, ns_from_stamp(msg.header.stamp)))

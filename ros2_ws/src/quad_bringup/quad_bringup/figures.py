@@ -412,10 +412,19 @@ def fault_and_controller(
 
 #: Quantities :func:`series` draws: name -> (y label, unit conversion of the recorded value).
 _QUANTITIES = {
-    "vx": "x' [m/s]", "vy": "y' [m/s]", "vz": "z' [m/s]",
-    "phi": "phi [deg]", "theta": "theta [deg]", "psi": "psi [deg]", "r": "r [deg/s]",
-    "f1": "f1 [N]", "f2": "f2 [N]", "f3": "f3 [N]", "f4": "f4 [N]",
-    "index": "mode, controller index", "loe": "loss of effectiveness",
+    "vx": "x' [m/s]",
+    "vy": "y' [m/s]",
+    "vz": "z' [m/s]",
+    "phi": "phi [deg]",
+    "theta": "theta [deg]",
+    "psi": "psi [deg]",
+    "r": "r [deg/s]",
+    "f1": "f1 [N]",
+    "f2": "f2 [N]",
+    "f3": "f3 [N]",
+    "f4": "f4 [N]",
+    "index": "mode, controller index",
+    "loe": "loss of effectiveness",
 }
 
 
@@ -469,7 +478,10 @@ def _series(log: FlightLog, name: str, label: str) -> list[Series]:
         return [Series(label, log.t, log.truth[:, 9 + i]), Series(f"{name}_ref", log.control_t, log.control[:, _CONTROL[f"{name}_ref"]], "dashed")]
     if name in ("phi", "theta"):
         i, ref = (0, "roll_ref") if name == "phi" else (1, "pitch_ref")
-        return [Series(label, log.t, np.degrees(log.truth[:, i])), Series(f"{label}: {name}_ref", log.control_t, np.degrees(log.control[:, _CONTROL[ref]]), "reference")]
+        return [
+            Series(label, log.t, np.degrees(log.truth[:, i])),
+            Series(f"{label}: {name}_ref", log.control_t, np.degrees(log.control[:, _CONTROL[ref]]), "reference"),
+        ]
     if name == "psi":
         out = [Series(label, log.t, _unwrapped_degrees(log.truth[:, 2]))]
         if yaw_reference_of(log) == "angle" and log.control.size:
@@ -524,8 +536,11 @@ def replica(
         fig = Figure(figsize=(6.0 * ncol + 1.0, 1.0 + 2.2 * nrow), layout="constrained")
     axes = fig.subplots(nrow, ncol, sharex=True, squeeze=False)
     styles = {
-        "solid": {"ls": "-", "lw": 1.2}, "dashed": {"ls": "--", "lw": 1.0, "color": "k"}, "reference": {"ls": "--", "lw": 0.8},
-        "dotted": {"ls": ":", "lw": 1.8, "drawstyle": "steps-post"}, "steps": {"ls": "-", "lw": 1.2, "drawstyle": "steps-post"},
+        "solid": {"ls": "-", "lw": 1.2},
+        "dashed": {"ls": "--", "lw": 1.0, "color": "k"},
+        "reference": {"ls": "--", "lw": 0.8},
+        "dotted": {"ls": ":", "lw": 1.8, "drawstyle": "steps-post"},
+        "steps": {"ls": "-", "lw": 1.2, "drawstyle": "steps-post"},
     }
     for k, (quantity, lines) in enumerate(panels):
         ax = axes[k // ncol, k % ncol]

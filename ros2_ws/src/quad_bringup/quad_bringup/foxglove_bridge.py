@@ -65,16 +65,31 @@ class FoxgloveBridgeNode(Node):
 
         super().__init__(NODE_NAME, **kwargs)
         fixed = {"read_only": True}
-        self.declare_parameter("host", "127.0.0.1", ParameterDescriptor(description="address the WebSocket server binds (127.0.0.1: this machine only)", **fixed))
-        self.declare_parameter("port", DEFAULT_PORT, ParameterDescriptor(
-            description="TCP port of the WebSocket server (0: any free port)", integer_range=[IntegerRange(from_value=0, to_value=65535, step=1)], **fixed))
-        self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once the server listens (holds the port), for a launcher", **fixed))
-        self.declare_parameter("wait_for_client", False, ParameterDescriptor(description="write ready_file only once a client has subscribed to a channel", **fixed))
+        self.declare_parameter(
+            "host", "127.0.0.1", ParameterDescriptor(description="address the WebSocket server binds (127.0.0.1: this machine only)", **fixed)
+        )
+        self.declare_parameter(
+            "port",
+            DEFAULT_PORT,
+            ParameterDescriptor(
+                description="TCP port of the WebSocket server (0: any free port)", integer_range=[IntegerRange(from_value=0, to_value=65535, step=1)], **fixed
+            ),
+        )
+        self.declare_parameter(
+            "ready_file", "", ParameterDescriptor(description="file created once the server listens (holds the port), for a launcher", **fixed)
+        )
+        self.declare_parameter(
+            "wait_for_client", False, ParameterDescriptor(description="write ready_file only once a client has subscribed to a channel", **fixed)
+        )
         host, port = self.get_parameter("host").value, self.get_parameter("port").value
         self._foxglove = foxglove.Context()
         try:
             self.server = foxglove.start_server(
-                name="quadft", host=host, port=port, context=self._foxglove, capabilities=[foxglove.Capability.Time],
+                name="quadft",
+                host=host,
+                port=port,
+                context=self._foxglove,
+                capabilities=[foxglove.Capability.Time],
             )
         except RuntimeError as exc:  # FoxgloveError: failed to bind the port
             raise BridgeError(f"{NODE_NAME}: cannot serve on {host}:{port}: {exc}") from None
@@ -125,7 +140,11 @@ class FoxgloveBridgeNode(Node):
     def _subscribe(self, topic: topics.Topic):
         forward = self._forward_log if topic is ROSOUT else self._forward
         return intra_process.create_subscription(
-            self, topics.message_class(topic.type_name), topic, lambda raw, name=topic.name: forward(name, raw), raw=True,
+            self,
+            topics.message_class(topic.type_name),
+            topic,
+            lambda raw, name=topic.name: forward(name, raw),
+            raw=True,
         )
 
     def _forward(self, name: str, raw: bytes) -> None:

@@ -56,8 +56,9 @@ class InProcessLaunch:
         Carry messages between the nodes on an intra-process bus (default) or over DDS only.
     """
 
-    def __init__(self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float, executor_kind: str | None = None,
-                 intra_process: bool = True) -> None:
+    def __init__(
+        self, nodes: list[NodeSpec], primary: str, run_dir: Path, timeout_s: float, executor_kind: str | None = None, intra_process: bool = True
+    ) -> None:
         if primary not in {n.name for n in nodes}:
             raise ValueError(f"primary node {primary!r} is not among {[n.name for n in nodes]}")
         self.nodes, self.primary, self.run_dir = nodes, primary, Path(run_dir)
@@ -85,8 +86,13 @@ class InProcessLaunch:
         codes = {name: int(getattr(node, "exit_code", 0)) for name, node in self.instances.items()}
         exits = () if self.aborted is None else (self.aborted,)
         return LaunchResult(
-            codes, time.monotonic() - t0, domain_id, interrupted=self._stop_signal is not None,
-            exits=exits, aborted=self.aborted, timed_out=self.timed_out,
+            codes,
+            time.monotonic() - t0,
+            domain_id,
+            interrupted=self._stop_signal is not None,
+            exits=exits,
+            aborted=self.aborted,
+            timed_out=self.timed_out,
         )
 
     def _on_signal(self, signum, _frame) -> None:

@@ -528,12 +528,22 @@ def _events(log: FlightLog, conditions: _Conditions, p: _Paired | None, lost: bo
         if p is not None:
             switched = _first(switches, t_c, end)
             recovery, recovery_s = _recovery(p.t, error_inf, t_c, end, lost and not later.size, band, hold)
-        events.append(FaultEvent(
-            motor=motor, t_s=t_c, event="onset" if faulty else "recovery", previous=previous, kind=kind,
-            next_change_s=float(later[0]) if later.size else None,
-            detection=detection, detected_t_s=detected, latency_s=_since(detected, t_c),
-            switch_latency_s=_since(switched, t_c), recovery=recovery, recovery_s=recovery_s,
-        ))
+        events.append(
+            FaultEvent(
+                motor=motor,
+                t_s=t_c,
+                event="onset" if faulty else "recovery",
+                previous=previous,
+                kind=kind,
+                next_change_s=float(later[0]) if later.size else None,
+                detection=detection,
+                detected_t_s=detected,
+                latency_s=_since(detected, t_c),
+                switch_latency_s=_since(switched, t_c),
+                recovery=recovery,
+                recovery_s=recovery_s,
+            )
+        )
     return tuple(events)
 
 
@@ -618,8 +628,10 @@ def flight_kpis(
     diverged = None if p is None or lost else _diverged_at(p, divergence_m_s, divergence_for_s)
     if diverged is not None:
         outcome, lost, lost_at = "vehicle_lost", True, diverged
-        lost_reason = (f"diverged: the velocity error stayed above {divergence_m_s:g} m/s for {divergence_for_s:g} s "
-                       f"from t = {diverged:.3f} s (the sustained tracking-error bound)")
+        lost_reason = (
+            f"diverged: the velocity error stayed above {divergence_m_s:g} m/s for {divergence_for_s:g} s "
+            f"from t = {diverged:.3f} s (the sustained tracking-error bound)"
+        )
     yaw_reference = _yaw_reference(log)
     usage = {}
     if p is not None:

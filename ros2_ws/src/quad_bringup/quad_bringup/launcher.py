@@ -240,7 +240,12 @@ class Launch:
             log = open(logs / f"{node.name}.log", "wb")
             cmd = [sys.executable, "-m", node.module, "--ros-args", "-r", f"__node:={node.name}", "--params-file", str(params)]
             self.processes[node.name] = subprocess.Popen(
-                cmd, env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                cmd,
+                env=env,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
                 preexec_fn=_start_node(node),
             )
             log.close()
@@ -255,7 +260,9 @@ class Launch:
                 if proc.poll() is not None:
                     raise LaunchError(self._failure(name, f"exited with status {proc.returncode} before the graph was connected"))
             if time.monotonic() > deadline:
-                raise LaunchError(f"node(s) {[n.name for n in pending]} not connected within {CONNECT_TIMEOUT_S:.0f} s (see their logs in {self.run_dir / 'logs'})")
+                raise LaunchError(
+                    f"node(s) {[n.name for n in pending]} not connected within {CONNECT_TIMEOUT_S:.0f} s (see their logs in {self.run_dir / 'logs'})"
+                )
             time.sleep(0.02)
 
     def wait(self) -> None:
@@ -302,10 +309,7 @@ class Launch:
         # -- closing nodes (recorder): bounded wait before any signal; a close takes well under a
         # second, the bound is for a recorder stuck in it (a full disk), which SIGKILL then ends.
         close_wait_s = 120.0
-        closing_files = {
-            n.name: Path(n.parameters["closing_file"]) for n in self.nodes
-            if n.parameters.get("closing_file") and n.name in self.processes
-        }
+        closing_files = {n.name: Path(n.parameters["closing_file"]) for n in self.nodes if n.parameters.get("closing_file") and n.name in self.processes}
 
         def closing() -> list[str]:
             return [name for name, f in closing_files.items() if self.processes[name].poll() is None and f.exists()]
@@ -316,8 +320,11 @@ class Launch:
                 time.sleep(0.02)
             for name in closing():
                 marker = closing_files.pop(name)  # waited for once: from now on it is stopped like the others
-                print(f"launcher: node '{name}' still closing after {close_wait_s:.0f} s ({marker} exists); "
-                      f"stopping it anyway (see {self._log(name)})", file=sys.stderr)
+                print(
+                    f"launcher: node '{name}' still closing after {close_wait_s:.0f} s ({marker} exists); stopping it anyway (see {self._log(name)})",
+                    file=sys.stderr,
+                )
+
         # -- end of the closing-node wait
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             await_closes()
@@ -358,8 +365,13 @@ class Launch:
             for s, handler in previous.items():
                 signal.signal(s, handler)
         return LaunchResult(
-            codes, time.monotonic() - t0, domain, interrupted=self._stop_signal is not None,
-            exits=tuple(self.exits), aborted=self.aborted, timed_out=self.timed_out,
+            codes,
+            time.monotonic() - t0,
+            domain,
+            interrupted=self._stop_signal is not None,
+            exits=tuple(self.exits),
+            aborted=self.aborted,
+            timed_out=self.timed_out,
         )
 
     def _log(self, name: str) -> Path:

@@ -63,7 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--labels", nargs="+", default=None, metavar="NAME", help="legend name of each bag (default: its run directory)")
     parser.add_argument("--figures", type=_figure_list, default=list(FIGURE_NAMES), help=f"comma-separated subset of {','.join(FIGURE_NAMES)} (default: all)")
     parser.add_argument(
-        "--yaw-reference", choices=figures.YAW_REFERENCES, default=None,
+        "--yaw-reference",
+        choices=figures.YAW_REFERENCES,
+        default=None,
         help="what the controller's yaw_ref is: rate (ILOM) or angle (ILOC, chapter 7); default: each bag's own controller status",
     )
     parser.add_argument("--motor", type=int, choices=(1, 2, 3, 4), default=None, help="motor of the fault figure (default: the first faulty one)")

@@ -76,7 +76,11 @@ class FlightProgress:
         context = Context()
         rclpy.init(args=[], context=context, domain_id=self._launch.domain_id)
         self._bar = tqdm(
-            total=self._duration_s, unit="sim s", file=self._stream, dynamic_ncols=True, leave=True,
+            total=self._duration_s,
+            unit="sim s",
+            file=self._stream,
+            dynamic_ncols=True,
+            leave=True,
             bar_format="{l_bar}{bar}| {n:.2f}/{total:g} s simulated [{elapsed}<{remaining}, {rate_noinv_fmt} = real-time factor]",
         )
         try:

@@ -82,8 +82,12 @@ _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLAT
 #: Every node's log (rcl publishes it: reliable, transient local, keep last 1000, lifespan 10 s; the
 #: bag's offered QoS is this profile's, which has no lifespan).
 ROSOUT = topics.Topic(
-    "/rosout", "rcl_interfaces/msg/Log", topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.TRANSIENT_LOCAL, 1000),
-    "every node (rcl)", "on each log line", "-",
+    "/rosout",
+    "rcl_interfaces/msg/Log",
+    topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.TRANSIENT_LOCAL, 1000),
+    "every node (rcl)",
+    "on each log line",
+    "-",
     "stamp = the logging node's wall clock; written at the newest simulated stamp in the bag when it arrives",
 )
 
@@ -111,30 +115,48 @@ class RecorderNode(Node):
         self.declare_parameter("output", "", ParameterDescriptor(description="bag directory to create", **fixed))
         self.declare_parameter("storage", "mcap", ParameterDescriptor(description=" | ".join(STORAGES), **fixed))
         self.declare_parameter(
-            "compression", "",
+            "compression",
+            "",
             ParameterDescriptor(
                 description=f"MCAP chunk compression, {' | '.join(COMPRESSIONS)} (empty: {DEFAULT_COMPRESSION['mcap']} for mcap; "
-                "sqlite3 bags are stored uncompressed)", **fixed,
+                "sqlite3 bags are stored uncompressed)",
+                **fixed,
             ),
         )
-        self.declare_parameter("closing_file", "", ParameterDescriptor(description="file that exists while the bag is being closed (for a launcher: do not signal the recorder then)", **fixed))
-        self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", **fixed))
-        self.declare_parameter("expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", **fixed))
-        self.declare_parameter("ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", **fixed))
         self.declare_parameter(
-            "flush_period_s", 0.5,
+            "closing_file",
+            "",
+            ParameterDescriptor(description="file that exists while the bag is being closed (for a launcher: do not signal the recorder then)", **fixed),
+        )
+        self.declare_parameter("overwrite", False, ParameterDescriptor(description="replace an existing bag", **fixed))
+        self.declare_parameter(
+            "expected_topics", [""], ParameterDescriptor(description="topics whose publishers must be matched before ready_file is written", **fixed)
+        )
+        self.declare_parameter(
+            "ready_file", "", ParameterDescriptor(description="file created once every expected topic has a matched publisher (for a launcher)", **fixed)
+        )
+        self.declare_parameter(
+            "flush_period_s",
+            0.5,
             ParameterDescriptor(
                 description="wall seconds between commits of the bag: what a hard kill can lose at most",
-                floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)], **fixed,
+                floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)],
+                **fixed,
             ),
         )
-        self.declare_parameter("extra_topics", [""], ParameterDescriptor(description="non-contract topics to record too, '/name:package/msg/Type' each, stamped on arrival", **fixed))
         self.declare_parameter(
-            "max_file_bytes", DEFAULT_MAX_FILE_BYTES,
+            "extra_topics",
+            [""],
+            ParameterDescriptor(description="non-contract topics to record too, '/name:package/msg/Type' each, stamped on arrival", **fixed),
+        )
+        self.declare_parameter(
+            "max_file_bytes",
+            DEFAULT_MAX_FILE_BYTES,
             ParameterDescriptor(
                 description="split the bag into data files of about this size [bytes] (0: one file): the recorder's memory "
                 "then stays bounded however long the flight (an MCAP file's index grows with its chunks)",
-                integer_range=[IntegerRange(from_value=0, to_value=2**62, step=1)], **fixed,
+                integer_range=[IntegerRange(from_value=0, to_value=2**62, step=1)],
+                **fixed,
             ),
         )
         output = self.get_parameter("output").value
@@ -152,8 +174,12 @@ class RecorderNode(Node):
             raise RecorderError(f"{NODE_NAME}: expected_topics {unknown} are not recorded topics")
         classes = {t.name: _message_class(t.type_name) for t in recorded}
         self.bag = BagRecorder(
-            output, self.get_parameter("storage").value, self.get_parameter("overwrite").value, topics=[*recorded, *topics.VIEW_TOPICS],
-            compression=self.get_parameter("compression").value or None, max_file_bytes=self.get_parameter("max_file_bytes").value,
+            output,
+            self.get_parameter("storage").value,
+            self.get_parameter("overwrite").value,
+            topics=[*recorded, *topics.VIEW_TOPICS],
+            compression=self.get_parameter("compression").value or None,
+            max_file_bytes=self.get_parameter("max_file_bytes").value,
         )
         self._closing_file = self.get_parameter("closing_file").value
         self._newest_ns = 0  # the newest simulated stamp written: where /rosout lines go
@@ -266,9 +292,7 @@ class RecorderNode(Node):
                 self.bag.close()
             held = self.bag.held_signals
             names = ", ".join(f"{signal.Signals(s).name} x{held.count(s)}" for s in dict.fromkeys(held))
-            self.get_logger().info(
-                f"closed {self.bag.path}: {sum(self.bag.counts.values())} messages" + (f" (held during the close: {names})" if held else "")
-            )
+            self.get_logger().info(f"closed {self.bag.path}: {sum(self.bag.counts.values())} messages" + (f" (held during the close: {names})" if held else ""))
         finally:
             super().destroy_node()
 

@@ -233,8 +233,11 @@ class _McapFile:
         self.path = path
         self._file = path.open("xb")
         self._writer = McapWriter(
-            self._file, chunk_size=_NO_AUTOMATIC_CHUNKS, compression=_MCAP_COMPRESSION[compression],
-            enable_crcs=True, enable_data_crcs=True,
+            self._file,
+            chunk_size=_NO_AUTOMATIC_CHUNKS,
+            compression=_MCAP_COMPRESSION[compression],
+            enable_crcs=True,
+            enable_data_crcs=True,
         )
         self._writer.start(profile="ros2", library=f"quadft recorder, mcap-python {version('mcap')}")
         self._schemas: dict[str, int] = {}
@@ -242,9 +245,7 @@ class _McapFile:
     def add(self, connection: Connection) -> int:
         schema = self._schemas.get(connection.msgtype)
         if schema is None:
-            schema = self._schemas[connection.msgtype] = self._writer.register_schema(
-                connection.msgtype, "ros2msg", connection.msgdef.encode()
-            )
+            schema = self._schemas[connection.msgtype] = self._writer.register_schema(connection.msgtype, "ros2msg", connection.msgdef.encode())
         metadata = {"offered_qos_profiles": connection.qos, "topic_type_hash": connection.digest}
         return self._writer.register_channel(connection.topic, "cdr", schema, metadata)
 
@@ -294,8 +295,7 @@ class _Sqlite3File:
         if connection.msgtype not in self._types:
             self._types.add(connection.msgtype)
             self._conn.execute(
-                "INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, type_description_hash)"
-                " VALUES (?, 'ros2msg', ?, ?)",
+                "INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, type_description_hash) VALUES (?, 'ros2msg', ?, ?)",
                 (connection.msgtype, connection.msgdef, connection.digest),
             )
         self._topics += 1
@@ -780,10 +780,16 @@ def _salvage_mcap(path: Path) -> _Salvage:
                     schemas[record.id] = record
                 elif isinstance(record, Channel) and record.schema_id in schemas:
                     schema = schemas[record.schema_id]
-                    yield _Found(record.id, Connection(
-                        record.topic, schema.name, schema.data.decode(), record.metadata.get("topic_type_hash", ""),
-                        record.metadata.get("offered_qos_profiles", "[]"),
-                    ))
+                    yield _Found(
+                        record.id,
+                        Connection(
+                            record.topic,
+                            schema.name,
+                            schema.data.decode(),
+                            record.metadata.get("topic_type_hash", ""),
+                            record.metadata.get("offered_qos_profiles", "[]"),
+                        ),
+                    )
                 elif isinstance(record, Message):
                     yield record.channel_id, record.log_time, record.data
         except InvalidMagic:

@@ -208,8 +208,11 @@ class Replayer:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``quad replay`` argument parser."""
-    parser = argparse.ArgumentParser(prog="quad replay", description=__doc__.split("\n\n")[0].replace("``", ""),
-                                     epilog="Exit status: 0 ok / identical decisions, 1 decisions differ or the replay failed, 2 bad arguments or bag, 130 interrupted.")
+    parser = argparse.ArgumentParser(
+        prog="quad replay",
+        description=__doc__.split("\n\n")[0].replace("``", ""),
+        epilog="Exit status: 0 ok / identical decisions, 1 decisions differ or the replay failed, 2 bad arguments or bag, 130 interrupted.",
+    )
     parser.add_argument("bag", help="bag directory (e.g. runs/<name>/bag) or its .mcap file")
     pace = parser.add_mutually_exclusive_group()
     pace.add_argument("--rate", type=float, default=1.0, metavar="FACTOR", help="bag seconds per wall second (default 1; 0 = as fast as possible)")
@@ -218,13 +221,27 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--remap", action="append", default=[], metavar="FROM:=TO", help="publish bag topic FROM as TO (repeatable)")
     parser.add_argument("--wait-subscribers", type=int, default=0, metavar="N", help="start once every replayed topic has N matched subscribers")
     parser.add_argument("--wait-timeout", type=float, default=30.0, metavar="S", help="how long to wait for them [s] (default 30)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="a progress bar of bag time (rate = bag s per wall s, ETA) on stderr; default: on when stderr is a terminal")
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar of bag time (rate = bag s per wall s, ETA) on stderr; default: on when stderr is a terminal",
+    )
     parser.add_argument("--isolated", action="store_true", help="run on a private ROS domain, localhost only (default: $ROS_DOMAIN_ID)")
-    parser.add_argument("--through", choices=("fdd", "fdd-node"), help="re-run the detector and compare its decisions with the recorded ones "
-                        "(fdd: ROS-free, exact and fast; fdd-node: a quad_fdd node fed over ROS)")
+    parser.add_argument(
+        "--through",
+        choices=("fdd", "fdd-node"),
+        help="re-run the detector and compare its decisions with the recorded ones (fdd: ROS-free, exact and fast; fdd-node: a quad_fdd node fed over ROS)",
+    )
     parser.add_argument("--params", metavar="FILE", help="detector parameter file (default: params/quad_fdd.yaml of the run, else the node's defaults)")
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides", help="override a detector parameter, e.g. detector.threshold_n=0.5 (repeatable)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        dest="overrides",
+        help="override a detector parameter, e.g. detector.threshold_n=0.5 (repeatable)",
+    )
     return parser
 
 
@@ -329,8 +346,10 @@ def _replay(bag: ReplayBag, rate: float, wait_subscribers: int, wait_timeout_s: 
             replayer.wait_for_subscribers(executor, wait_subscribers, wait_timeout_s)
         with _bag_time_bar(bag.span_s, show_progress) as advance:
             result = replayer.run(executor, progress=advance)
-        print(f"quad replay: published {result.messages} messages in {result.wall_s:.3f} s wall: "
-              f"{result.messages_per_s:.0f} msg/s, {result.real_time_factor:.2f} bag s per wall s")
+        print(
+            f"quad replay: published {result.messages} messages in {result.wall_s:.3f} s wall: "
+            f"{result.messages_per_s:.0f} msg/s, {result.real_time_factor:.2f} bag s per wall s"
+        )
         return 0
     finally:
         executor.shutdown()
@@ -345,9 +364,17 @@ def _bag_time_bar(span_s: float, show: bool):
         return
     from tqdm import tqdm  # lazy: only a terminal (or --progress) needs it
 
-    bar = tqdm(total=round(span_s, 3), unit="bag s", desc="quad replay", file=sys.stderr, dynamic_ncols=True, leave=True,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} bag s [{elapsed}<{remaining}, {rate_noinv_fmt}]")
+    bar = tqdm(
+        total=round(span_s, 3),
+        unit="bag s",
+        desc="quad replay",
+        file=sys.stderr,
+        dynamic_ncols=True,
+        leave=True,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} bag s [{elapsed}<{remaining}, {rate_noinv_fmt}]",
+    )
     with bar:
+
         def advance(bag_s: float) -> None:
             bar.update(min(bag_s, bar.total) - bar.n)
 

@@ -180,18 +180,21 @@ def _status_or(value: float | None, status: str) -> str:
 def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
     """Markdown sections of one run's KPIs (flight, tracking, fault events, detector, switching)."""
     lines = [f"{heading} Flight", ""]
-    lines += _table(["quantity", "value"], [
-        ["outcome", kpis.outcome],
-        ["duration [s]", kpis.duration_s],
-        ["vehicle lost at [s]", kpis.lost_at_s],
-        *([["why lost", kpis.lost_reason]] if kpis.lost_reason else []),
-        *([["unrecoverable", kpis.unrecoverable]] if kpis.unrecoverable else []),
-        ["max abs roll [rad]", kpis.max_abs_roll_rad],
-        ["max abs pitch [rad]", kpis.max_abs_pitch_rad],
-        ["time saturated [s]", kpis.saturated_s],
-        ["fraction saturated", kpis.saturated_fraction],
-        ["fallback flown [s]", kpis.fallback_s],
-    ])
+    lines += _table(
+        ["quantity", "value"],
+        [
+            ["outcome", kpis.outcome],
+            ["duration [s]", kpis.duration_s],
+            ["vehicle lost at [s]", kpis.lost_at_s],
+            *([["why lost", kpis.lost_reason]] if kpis.lost_reason else []),
+            *([["unrecoverable", kpis.unrecoverable]] if kpis.unrecoverable else []),
+            ["max abs roll [rad]", kpis.max_abs_roll_rad],
+            ["max abs pitch [rad]", kpis.max_abs_pitch_rad],
+            ["time saturated [s]", kpis.saturated_s],
+            ["fraction saturated", kpis.saturated_fraction],
+            ["fallback flown [s]", kpis.fallback_s],
+        ],
+    )
     lines += ["", f"{heading} Tracking error (truth - reference)", ""]
     if kpis.velocity_error is None:
         lines.append("n/a: the bag has no controller state (/quad/control/state).")
@@ -202,7 +205,10 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
     if kpis.events:
         lines += _table(
             ["t [s]", "motor", "change", "detection latency [s]", "controller switch latency [s]", "recovery time [s]"],
-            [[e.t_s, e.motor, f"{e.previous} -> {e.kind}", _status_or(e.latency_s, e.detection), e.switch_latency_s, _status_or(e.recovery_s, e.recovery)] for e in kpis.events],
+            [
+                [e.t_s, e.motor, f"{e.previous} -> {e.kind}", _status_or(e.latency_s, e.detection), e.switch_latency_s, _status_or(e.recovery_s, e.recovery)]
+                for e in kpis.events
+            ],
         )
         lines += ["", f"Recovery: velocity error inf-norm within {kpis.band_m_s:g} m/s for {kpis.hold_s:g} s, before the next fault change."]
     else:
@@ -211,8 +217,11 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
     if kpis.detector is None:
         lines.append("n/a: the bag has no detector decisions.")
     else:
-        for name, alarms in (("False alarms", kpis.detector.false_alarms), ("Wrong isolations", kpis.detector.wrong_isolations),
-                             ("Spurious recoveries", kpis.detector.spurious_recoveries)):
+        for name, alarms in (
+            ("False alarms", kpis.detector.false_alarms),
+            ("Wrong isolations", kpis.detector.wrong_isolations),
+            ("Spurious recoveries", kpis.detector.spurious_recoveries),
+        ):
             listed = ", ".join(f"M{a.motor} at {a.t_s:.3f} s" for a in alarms)
             lines.append(f"- {name}: {len(alarms)}" + (f" ({listed})" if alarms else ""))
     lines += ["", f"{heading} Switching", ""]
@@ -220,13 +229,16 @@ def kpi_markdown(kpis: FlightKpis, heading: str = "##") -> list[str]:
     if sw is None:
         lines.append("n/a: the bag has no controller state.")
         return lines
-    lines += _table(["quantity", "value"], [
-        ["controller switches", sw.count],
-        ["switches per second", sw.per_s],
-        ["shortest interval [s]", sw.min_interval_s],
-        ["certificate", sw.certificate or "none (not audited)"],
-        ["violations", None if sw.violations is None else len(sw.violations)],
-    ])
+    lines += _table(
+        ["quantity", "value"],
+        [
+            ["controller switches", sw.count],
+            ["switches per second", sw.per_s],
+            ["shortest interval [s]", sw.min_interval_s],
+            ["certificate", sw.certificate or "none (not audited)"],
+            ["violations", None if sw.violations is None else len(sw.violations)],
+        ],
+    )
     if sw.violations:
         by_kind = Counter(v.kind.value for v in sw.violations)
         lines += ["", "Violations by kind: " + ", ".join(f"{k} {n}" for k, n in sorted(by_kind.items())), ""]

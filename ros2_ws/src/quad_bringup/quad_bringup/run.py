@@ -27,9 +27,7 @@ from quad_bringup.scenario import Scenario, ScenarioError, dump_resolved, load_s
 from quad_msgs_py import topics
 from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
 
-NOT_BUILT = (
-    "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."
-)
+NOT_BUILT = "Open-loop feed-forward: the rotors get the hover thrust m g / 4 and nothing corrects a fault or a disturbance."
 
 #: Exit statuses of ``quad run`` (documented in the README).
 EXIT_COMPLETED = 0  # flown to the end, every sample in the bag
@@ -80,7 +78,12 @@ class LiveView:
 
 
 def graph(
-    scenario: Scenario, bag: Path | None, run_dir: Path | None = None, *, storage: str = "mcap", compression: str | None = None,
+    scenario: Scenario,
+    bag: Path | None,
+    run_dir: Path | None = None,
+    *,
+    storage: str = "mcap",
+    compression: str | None = None,
     live_view: LiveView | None = None,
 ) -> list[NodeSpec]:
     """The node processes flying `scenario`, recording to `bag` (the simulator held to the bag's pace,
@@ -120,17 +123,25 @@ def graph(
     # No use_sim_time: the recorder stamps from the messages, and a second /clock reader
     # in its process (rclpy's time source) was seen to coincide with a lost /clock tail.
     recorder = {
-        "output": str(bag), "use_sim_time": False, "expected_topics": expected, "ready_file": str(bag.parent / "recorder.ready"),
-        "storage": storage, "compression": compression or DEFAULT_COMPRESSION.get(storage, ""),
+        "output": str(bag),
+        "use_sim_time": False,
+        "expected_topics": expected,
+        "ready_file": str(bag.parent / "recorder.ready"),
+        "storage": storage,
+        "compression": compression or DEFAULT_COMPRESSION.get(storage, ""),
         "closing_file": str(bag.parent / "recorder.closing"),  # the launcher waits while it exists (Launch.stop)
     }
     nodes = [NodeSpec("recorder", "quad_bringup.recorder", recorder, ready_file=recorder["ready_file"], finishes_itself=True)]
     if live_view is not None:
         bridge = {
-            "host": live_view.host, "port": live_view.port, "wait_for_client": live_view.wait_for_client,
+            "host": live_view.host,
+            "port": live_view.port,
+            "wait_for_client": live_view.wait_for_client,
             "ready_file": str(bag.parent / "foxglove_bridge.ready"),
         }
-        nodes.append(NodeSpec("foxglove_bridge", "quad_bringup.foxglove_bridge", bridge, ready_file=bridge["ready_file"], finishes_itself=True, essential=False))
+        nodes.append(
+            NodeSpec("foxglove_bridge", "quad_bringup.foxglove_bridge", bridge, ready_file=bridge["ready_file"], finishes_itself=True, essential=False)
+        )
     return nodes + flight
 
 
@@ -142,7 +153,9 @@ def trusted_publishers(params: dict, recording: bool) -> list[str]:
     """
     source = "/feedforward" if "feedforward" in params else "/quad_control"
     table = {
-        topics.SENSORS.name: "/quad_sim", topics.CLOCK.name: "/quad_sim", topics.ROTOR_COMMANDS.name: source,
+        topics.SENSORS.name: "/quad_sim",
+        topics.CLOCK.name: "/quad_sim",
+        topics.ROTOR_COMMANDS.name: source,
         **({topics.FDD_DECISION.name: "/quad_fdd"} if "quad_fdd" in params else {}),
         **({topics.RECORDER_PROGRESS.name: "/recorder"} if recording else {}),
     }
@@ -188,27 +201,52 @@ def _port(text: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     names = ", ".join(shipped_scenarios())
-    parser = argparse.ArgumentParser(prog="quad run", description=__doc__.splitlines()[0],
-                                     epilog=f"shipped scenarios: {names} (quad run --list says what each flies)")
+    parser = argparse.ArgumentParser(
+        prog="quad run", description=__doc__.splitlines()[0], epilog=f"shipped scenarios: {names} (quad run --list says what each flies)"
+    )
     parser.add_argument("scenario", nargs="?", help="scenario file or shipped scenario name (default: default)")
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios with what each flies, and exit")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default: runs/<name>-<time>)")
-    parser.add_argument("--timeout", type=float, default=600.0, help="wall-clock limit of the flight [s] from the simulator's start (default 600); a flight it stops is reported as aborted, with its report")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=600.0,
+        help="wall-clock limit of the flight [s] from the simulator's start (default 600); a flight it stops is reported as aborted, with its report",
+    )
     placement = parser.add_mutually_exclusive_group()
     placement.add_argument("--in-process", action="store_true", help="every node in this process on one executor (tests, batch runs)")
-    placement.add_argument("--pin", action="store_true", help="one process per node, placed on CPUs for lockstep (simulator and controller on one, detector on another; launcher.pinned)")
+    placement.add_argument(
+        "--pin",
+        action="store_true",
+        help="one process per node, placed on CPUs for lockstep (simulator and controller on one, detector on another; launcher.pinned)",
+    )
     parser.add_argument("--executor", choices=EXECUTORS, default=None, help=f"executor of the lockstep nodes (default ${EXECUTOR_ENV} or events)")
     parser.add_argument("--storage", choices=STORAGES, default="mcap", help="bag storage (default mcap)")
     parser.add_argument("--compression", choices=COMPRESSIONS, default=None, help="MCAP chunk compression (default zstd; sqlite3 bags are uncompressed)")
-    parser.add_argument("--check", action="store_true", help="validate the scenario (and --out) completely and print what it resolves to "
-                        "(every node's parameters, the gain files, simulated and design vehicle, the faults); start nothing. Exit 0 valid, 2 not")
-    parser.add_argument("--foxglove", nargs="?", type=_port, const=DEFAULT_FOXGLOVE_PORT, default=None, metavar="PORT",
-                        help=f"serve the live flight to Foxglove (WebSocket, default port {DEFAULT_FOXGLOVE_PORT}; layouts/ has a layout for it)")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="validate the scenario (and --out) completely and print what it resolves to "
+        "(every node's parameters, the gain files, simulated and design vehicle, the faults); start nothing. Exit 0 valid, 2 not",
+    )
+    parser.add_argument(
+        "--foxglove",
+        nargs="?",
+        type=_port,
+        const=DEFAULT_FOXGLOVE_PORT,
+        default=None,
+        metavar="PORT",
+        help=f"serve the live flight to Foxglove (WebSocket, default port {DEFAULT_FOXGLOVE_PORT}; layouts/ has a layout for it)",
+    )
     parser.add_argument("--foxglove-host", default="127.0.0.1", metavar="HOST", help="address the live view binds (default 127.0.0.1: this machine only)")
     parser.add_argument("--foxglove-wait", action="store_true", help="start the flight once a Foxglove client subscribes (within 120 s)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="a progress bar (simulated time, real-time factor, ETA) with faults and switches as they happen "
-                             "(default: when stderr is a terminal; not with --in-process)")
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar (simulated time, real-time factor, ETA) with faults and switches as they happen "
+        "(default: when stderr is a terminal; not with --in-process)",
+    )
     args = parser.parse_args(argv)
     if args.list:
         for name, description in shipped_scenarios().items():
@@ -255,7 +293,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.in_process:
         from quad_bringup.in_process import InProcessLaunch
 
-        launch = InProcessLaunch(graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
+        launch = InProcessLaunch(
+            graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout
+        )
     else:
         nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression, live_view=live_view)
         try:
@@ -377,10 +417,7 @@ def _finish(scenario: Scenario, run_dir: Path, bag: Path, result: LaunchResult, 
     notes += [f"FOREIGN PUBLISHER: {f}" for f in log.sim_status.get("foreign_publishers", "").split("; ") if f]
     notes += [f"messages left out of {topic} (foreign, malformed or duplicated): {n}" for topic, n in sorted(log.rejected.items())]
     write_report(summary, kpis, scenario.name, notes, report_md, report_json)
-    print(
-        f"quad run: {kpis.outcome} after {kpis.duration_s:.2f} s simulated in {result.wall_s:.1f} s wall "
-        f"({summary['real_time_factor']:.1f}x real time)"
-    )
+    print(f"quad run: {kpis.outcome} after {kpis.duration_s:.2f} s simulated in {result.wall_s:.1f} s wall ({summary['real_time_factor']:.1f}x real time)")
     print(f"  bag:    {bag}")
     print(f"  plots:  {plot}")
     print(f"  report: {report_md} (+ {report_json.name})")

@@ -77,15 +77,42 @@ COMMAND_SOURCE_NODE = "quad_bringup.command_source_node"
 CONTROLLER_KEYS = ("inner_design", "reinitialise", "switching_rule", "fallback_design")
 #: quad_control parameters a scenario may set through ``controller_options``.
 CONTROLLER_OPTIONS = (
-    "outer_design", "rotor_lag_compensation_s", "ch7_rotor_lag_compensation", "yaw_rate_reference_time_constant_s", "lost_motor_probe_n",
+    "outer_design",
+    "rotor_lag_compensation_s",
+    "ch7_rotor_lag_compensation",
+    "yaw_rate_reference_time_constant_s",
+    "lost_motor_probe_n",
     "detector_timeout_samples",
 )
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
-    "name", "description", "duration_s", "seed", "mode", "control_rate_hz", "physics_rate_hz",
-    "sensor_delay_s", "vehicle", "noise", "model", "initial_state", "envelope", "faults", "controller",
-    "inner_design", "reinitialise", "switching_rule", "fallback_design", "gains_dir", "controller_options",
-    "reference", "detector", "ideal_detector_delay_s", "node_modules", "command_source", "command_source_options",
+    "name",
+    "description",
+    "duration_s",
+    "seed",
+    "mode",
+    "control_rate_hz",
+    "physics_rate_hz",
+    "sensor_delay_s",
+    "vehicle",
+    "noise",
+    "model",
+    "initial_state",
+    "envelope",
+    "faults",
+    "controller",
+    "inner_design",
+    "reinitialise",
+    "switching_rule",
+    "fallback_design",
+    "gains_dir",
+    "controller_options",
+    "reference",
+    "detector",
+    "ideal_detector_delay_s",
+    "node_modules",
+    "command_source",
+    "command_source_options",
 }
 #: The module each node runs by default (``node_modules`` replaces them).
 NODE_MODULES = {"feedforward": "quad_bringup.feedforward_node", "quad_fdd": "quad_fdd.node", "quad_control": "quad_control.node", "quad_sim": "quad_sim.node"}
@@ -273,7 +300,11 @@ def dump_resolved(document: Mapping[str, Any]) -> str:
 def _fault_summary(fault) -> dict[str, Any]:
     """One fault as it acts: motor, type and its intervals [s] or effectiveness knots [[t, k], ...]."""
     if isinstance(fault, LossOfEffectiveness):
-        return {"motor": fault.motor, "type": FaultKind.LOSS_OF_EFFECTIVENESS.value, "effectiveness": [[t, k] for t, k in zip(fault.profile.times, fault.profile.values)]}
+        return {
+            "motor": fault.motor,
+            "type": FaultKind.LOSS_OF_EFFECTIVENESS.value,
+            "effectiveness": [[t, k] for t, k in zip(fault.profile.times, fault.profile.values)],
+        }
     kind = FaultKind.LOSS_OF_CONTROL if isinstance(fault, LossOfControl) else FaultKind.LOSS_OF_MOTOR
     summary: dict[str, Any] = {"motor": fault.motor, "type": kind.value}
     if isinstance(fault, LossOfControl):
@@ -340,7 +371,9 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 
 
 _UniqueKeyLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"),
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
 )
 
 

@@ -170,34 +170,58 @@ def replica_specs(flights: Mapping[str, fidelity.Flight]) -> dict[str, tuple]:
         if all(any(len(s.t) for s in lines) for _, lines in panels):
             specs[stem] = (title, panels, options)
 
-    add("fig_6_13", "Fig. 6.13: LOC profile of motor 3 (1 fault-free, 2 loss of control) and the controller index, T_D = 0.5 s",
-        [("index", _lines(f, "index", [(fidelity.ILOC, "ideal FDD"), (fidelity.ILOC_FDD, "residual detector")]))])
+    add(
+        "fig_6_13",
+        "Fig. 6.13: LOC profile of motor 3 (1 fault-free, 2 loss of control) and the controller index, T_D = 0.5 s",
+        [("index", _lines(f, "index", [(fidelity.ILOC, "ideal FDD"), (fidelity.ILOC_FDD, "residual detector")]))],
+    )
     add("fig_6_14", "Fig. 6.14: heave velocity tracking, intermittent LOC of motor 3", [("vz", _lines(f, "vz", iloc))])
     add("fig_6_15", "Fig. 6.15: x-velocity while tracking the heave demand, LOC of motor 3", [("vx", _lines(f, "vx", iloc))])
     add("fig_6_16", "Fig. 6.16: y-velocity while tracking the heave demand, LOC of motor 3", [("vy", _lines(f, "vy", iloc))])
     add("fig_6_17", "Fig. 6.17: Euler angles corresponding to Fig. 6.14", [(q, _lines(f, q, iloc)) for q in ("phi", "theta", "psi")])
     add("fig_6_18", "Fig. 6.18: rotor forces of the switched controller under LOC", [(q, _lines(f, q, iloc[:1])) for q in forces])
     for stem, q, what in (("fig_6_19", "vz", "heave velocity"), ("fig_6_20", "vx", "x-velocity"), ("fig_6_21", "vy", "y-velocity")):
-        add(stem, f"Fig. {stem[4]}.{stem[6:]}: {what}, intermittent loss of motor 3 (a) without, (b) with the re-initialisation (6.61)",
-            [(q, _lines(f, q, [run])) for run in ilom_ab], columns=["(a) without (6.61)", "(b) with (6.61)"])
-    add("fig_6_22", "Fig. 6.22: intermittent loss of motor 3 (1 fault-free, 2 lost) and the controller index; zooms on the first loss and return",
-        [("index", _lines(f, "index", [(fidelity.ILOM, "with (6.61)")]))] * 3, columns=["whole flight", "loss at 20 s", "return at 39 s"],
-        zooms=[None, (19.9, 20.3), (38.9, 39.4)])
+        add(
+            stem,
+            f"Fig. {stem[4]}.{stem[6:]}: {what}, intermittent loss of motor 3 (a) without, (b) with the re-initialisation (6.61)",
+            [(q, _lines(f, q, [run])) for run in ilom_ab],
+            columns=["(a) without (6.61)", "(b) with (6.61)"],
+        )
+    add(
+        "fig_6_22",
+        "Fig. 6.22: intermittent loss of motor 3 (1 fault-free, 2 lost) and the controller index; zooms on the first loss and return",
+        [("index", _lines(f, "index", [(fidelity.ILOM, "with (6.61)")]))] * 3,
+        columns=["whole flight", "loss at 20 s", "return at 39 s"],
+        zooms=[None, (19.9, 20.3), (38.9, 39.4)],
+    )
     add("fig_6_23", "Fig. 6.23: roll, pitch and yaw rate, switched recovery with (6.61)", [(q, _lines(f, q, ilom_ab[1:])) for q in ("phi", "theta", "r")])
     add("fig_6_24", "Fig. 6.24: rotor forces of the switched controller with (6.61)", [(q, _lines(f, q, ilom_ab[1:])) for q in forces])
     if fidelity.HINF in f and f[fidelity.HINF].effectiveness:
         add("fig_7_10", "Fig. 7.10: loss of effectiveness of motor 3 (1 - k_3)", [("loe", [_loe_series(f[fidelity.HINF], "LOE of motor 3")])])
-    add("fig_7_11", "Fig. 7.11: velocities under the time-varying LOE of motor 3: constant H2, switched H2 and switched H-inf",
-        [(q, _lines(f, q, ch7)) for q in ("vz", "vx", "vy")])
+    add(
+        "fig_7_11",
+        "Fig. 7.11: velocities under the time-varying LOE of motor 3: constant H2, switched H2 and switched H-inf",
+        [(q, _lines(f, q, ch7)) for q in ("vz", "vx", "vy")],
+    )
     add("fig_7_12", "Fig. 7.12: switched H-inf state feedback control output", [(q, _lines(f, q, [(fidelity.HINF, "switched H-inf")])) for q in forces])
     add("fig_7_13", "Fig. 7.13: switched H2 state feedback control output", [(q, _lines(f, q, [(fidelity.H2, "switched H2")])) for q in forces])
-    add("fig_7_14", "Fig. 7.14: velocities under the LOE, relaxed min-switching: switched H2 and H-inf", [(q, _lines(f, q, relaxed)) for q in ("vz", "vx", "vy")])
-    add("fig_7_15", "Fig. 7.15: switched H-inf state feedback control output, relaxed min-switching",
-        [(q, _lines(f, q, relaxed[1:])) for q in forces])
+    add(
+        "fig_7_14",
+        "Fig. 7.14: velocities under the LOE, relaxed min-switching: switched H2 and H-inf",
+        [(q, _lines(f, q, relaxed)) for q in ("vz", "vx", "vy")],
+    )
+    add("fig_7_15", "Fig. 7.15: switched H-inf state feedback control output, relaxed min-switching", [(q, _lines(f, q, relaxed[1:])) for q in forces])
     add("fig_7_16", "Fig. 7.16: switched H2 state feedback control output, relaxed min-switching", [(q, _lines(f, q, relaxed[:1])) for q in forces])
-    add("fig_7_17", "Fig. 7.17: velocities under the LOE, switched H-inf dynamic output feedback",
-        [(q, _lines(f, q, [(fidelity.OUTPUT, "output feedback")])) for q in ("vz", "vx", "vy")])
-    add("fig_7_18", "Fig. 7.18: switched dynamic output feedback H-inf control outputs", [(q, _lines(f, q, [(fidelity.OUTPUT, "output feedback")])) for q in forces])
+    add(
+        "fig_7_17",
+        "Fig. 7.17: velocities under the LOE, switched H-inf dynamic output feedback",
+        [(q, _lines(f, q, [(fidelity.OUTPUT, "output feedback")])) for q in ("vz", "vx", "vy")],
+    )
+    add(
+        "fig_7_18",
+        "Fig. 7.18: switched dynamic output feedback H-inf control outputs",
+        [(q, _lines(f, q, [(fidelity.OUTPUT, "output feedback")])) for q in forces],
+    )
     return specs
 
 

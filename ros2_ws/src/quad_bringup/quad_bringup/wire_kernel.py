@@ -38,9 +38,15 @@ def _rotation(phi, theta, psi):  # pragma: no cover - compiled; quad_msgs_py.con
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
     return (
-        ct * cp, cp * st * sf - cf * sp, cf * cp * st + sf * sp,
-        ct * sp, st * sf * sp + cf * cp, cf * st * sp - cp * sf,
-        -st, ct * sf, ct * cf,
+        ct * cp,
+        cp * st * sf - cf * sp,
+        cf * cp * st + sf * sp,
+        ct * sp,
+        st * sf * sp + cf * cp,
+        cf * st * sp - cp * sf,
+        -st,
+        ct * sf,
+        ct * cf,
     )
 
 

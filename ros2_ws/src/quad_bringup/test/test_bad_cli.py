@@ -28,15 +28,19 @@ HOVER_N = 1.15
 STRING = "std_msgs/msg/String"
 
 
-def write_flight_bag(path: Path, *, samples: int = SAMPLES, foreign: tuple[str, ...] = (), also_foreign: tuple[str, ...] = (),
-                     storage: StoragePlugin = StoragePlugin.MCAP) -> Path:
+def write_flight_bag(
+    path: Path, *, samples: int = SAMPLES, foreign: tuple[str, ...] = (), also_foreign: tuple[str, ...] = (), storage: StoragePlugin = StoragePlugin.MCAP
+) -> Path:
     """A short hover flight on every contract topic, motor 3 lost half way; `foreign` topics carry
     ``std_msgs/String`` instead of their contract type, `also_foreign` ones carry both."""
     store = jazzy_typestore()
     foreign_raw = bytes(store.serialize_cdr(store.types[STRING](data="not a quadft message"), STRING))
     with Writer(path, version=9, storage_plugin=storage) as writer:
-        contract = {t.name: writer.add_connection(t.name, t.type_name, typestore=store, offered_qos_profiles=[offered_qos(t)])
-                    for t in topics.ALL_TOPICS if t.name not in foreign}
+        contract = {
+            t.name: writer.add_connection(t.name, t.type_name, typestore=store, offered_qos_profiles=[offered_qos(t)])
+            for t in topics.ALL_TOPICS
+            if t.name not in foreign
+        }
         strings = {name: writer.add_connection(name, STRING, typestore=store) for name in (*foreign, *also_foreign)}
 
         def put(topic: str, ns: int, raw: bytes) -> None:
@@ -88,6 +92,7 @@ def test_the_bags_the_cases_start_from_are_usable(quad, bags, tmp_path):
 
 # --- damaged bags -------------------------------------------------------------------------------------
 
+
 def _storage(bag: Path) -> Path:
     return next(bag.glob("*.mcap"), None) or next(bag.glob("*.db3"))
 
@@ -98,7 +103,7 @@ def _rewrite(bag: Path, change) -> None:
 
 
 def _overwrite(data: bytearray, at: int, new: bytes) -> bytearray:
-    data[at:at + len(new)] = new
+    data[at : at + len(new)] = new
     return data
 
 
@@ -132,7 +137,11 @@ DAMAGES = [
     ("metadata_empty", lambda b: _metadata(b, ""), "metadata"),
     ("metadata_a_list", lambda b: _metadata(b, "- 1\n- 2\n"), "metadata"),
     ("metadata_version_999", lambda b: _metadata(b, (b / "metadata.yaml").read_text().replace("version: 9", "version: 999")), "999"),
-    ("metadata_storage_unknown", lambda b: _metadata(b, (b / "metadata.yaml").read_text().replace("storage_identifier: mcap", "storage_identifier: floppy")), "floppy"),
+    (
+        "metadata_storage_unknown",
+        lambda b: _metadata(b, (b / "metadata.yaml").read_text().replace("storage_identifier: mcap", "storage_identifier: floppy")),
+        "floppy",
+    ),
     ("storage_file_missing", lambda b: _storage(b).unlink(), "missing"),
     ("metadata_missing", lambda b: (b / "metadata.yaml").unlink(), "metadata"),
     ("metadata_a_directory", lambda b: _swap_for_directory(b / "metadata.yaml"), "metadata.yaml"),
@@ -168,15 +177,33 @@ def test_a_damaged_bag_is_refused_in_one_line_naming_it(refused, bags, tmp_path,
 
 #: (id, which bag or path, {command: what its line says}); a command not listed accepts it (any ROS 2 bag replays).
 BAD_BAGS = [
-    ("contract_topics_of_other_types", "other_types", {
-        "plot": "not a quadft flight", "report": "not a quadft flight",
-        "replay_fdd": "holds std_msgs/msg/String, the contract says", "replay": "holds std_msgs/msg/String, the contract says"}),
-    ("no_messages", "empty", {"plot": "no messages on /quad/ground_truth/odom", "report": "no messages on", "replay_fdd": "holds no messages",
-                              "replay": "holds no messages"}),
+    (
+        "contract_topics_of_other_types",
+        "other_types",
+        {
+            "plot": "not a quadft flight",
+            "report": "not a quadft flight",
+            "replay_fdd": "holds std_msgs/msg/String, the contract says",
+            "replay": "holds std_msgs/msg/String, the contract says",
+        },
+    ),
+    (
+        "no_messages",
+        "empty",
+        {"plot": "no messages on /quad/ground_truth/odom", "report": "no messages on", "replay_fdd": "holds no messages", "replay": "holds no messages"},
+    ),
     ("another_systems_bag", "foreign_only", {"plot": "not a quadft flight", "report": "not a quadft flight", "replay_fdd": "no /quad/sensors/odom"}),
     ("missing_path", "missing", {"plot": "", "report": "", "replay_fdd": "no such bag", "replay": "no such bag"}),
-    ("a_regular_file", "file", {"plot": "cannot read as a rosbag2 bag", "report": "cannot read as a rosbag2 bag",
-                                "replay_fdd": "cannot read as a rosbag2 bag", "replay": "cannot read as a rosbag2 bag"}),
+    (
+        "a_regular_file",
+        "file",
+        {
+            "plot": "cannot read as a rosbag2 bag",
+            "report": "cannot read as a rosbag2 bag",
+            "replay_fdd": "cannot read as a rosbag2 bag",
+            "replay": "cannot read as a rosbag2 bag",
+        },
+    ),
     ("an_empty_directory", "empty_dir", {"plot": "", "report": "", "replay_fdd": "not a rosbag2 bag", "replay": "not a rosbag2 bag"}),
     ("the_metadata_file_itself", "metadata_file", {"plot": "", "report": "", "replay_fdd": "", "replay": ""}),
 ]
@@ -220,6 +247,7 @@ def test_a_bag_that_is_no_quadft_flight_is_refused_in_one_line_naming_it(refused
 
 # --- quad recover --------------------------------------------------------------------------------------
 
+
 def _garbled_qos(bag: Path) -> None:
     """A NUL inside a channel's recorded QoS profile: the MCAP still opens, the recovered metadata cannot."""
     _rewrite(bag, lambda d: _overwrite(d, d.index(b"reliability"), b"\x00"))
@@ -253,6 +281,7 @@ def test_recover_refuses_a_damaged_bag_in_one_line(refused, bags, tmp_path, case
 
 # --- bad command lines ----------------------------------------------------------------------------------
 
+
 @pytest.fixture
 def places(bags, tmp_path) -> dict[str, Path]:
     """Paths the command lines below name: a plain file, a non-empty directory, a good bag, a scenario."""
@@ -265,10 +294,18 @@ def places(bags, tmp_path) -> dict[str, Path]:
     (tmp_path / "params_unknown.yaml").write_text("quad_fdd: {ros__parameters: {detector.sensitivity: 3}}\n")
     (tmp_path / "params_type.yaml").write_text("quad_fdd: {ros__parameters: {detector.threshold_n: high}}\n")
     (tmp_path / "params_bad_yaml.yaml").write_text("quad_fdd: [\n")
-    return {"file": tmp_path / "file.txt", "full": tmp_path / "full", "bag": bags["good"], "scenario": tmp_path / "s.yaml",
-            "tmp": tmp_path, "latin1": tmp_path / "latin1.yaml", "params_list": tmp_path / "params_list.yaml",
-            "params_unknown": tmp_path / "params_unknown.yaml", "params_type": tmp_path / "params_type.yaml",
-            "params_bad_yaml": tmp_path / "params_bad_yaml.yaml"}
+    return {
+        "file": tmp_path / "file.txt",
+        "full": tmp_path / "full",
+        "bag": bags["good"],
+        "scenario": tmp_path / "s.yaml",
+        "tmp": tmp_path,
+        "latin1": tmp_path / "latin1.yaml",
+        "params_list": tmp_path / "params_list.yaml",
+        "params_unknown": tmp_path / "params_unknown.yaml",
+        "params_type": tmp_path / "params_type.yaml",
+        "params_bad_yaml": tmp_path / "params_bad_yaml.yaml",
+    }
 
 
 #: (id, argv with {place} fields, what the line names, usage block first).
@@ -278,7 +315,12 @@ COMMAND_LINES = [
     ("run_timeout_text", ["run", "--check", "{scenario}", "--timeout", "soon"], ["--timeout", "'soon'"], True),
     ("run_timeout_negative", ["run", "--check", "{scenario}", "--timeout", "-1"], ["--timeout"], True),
     ("run_timeout_nan", ["run", "--check", "{scenario}", "--timeout", "nan"], ["--timeout"], True),
-    ("run_sqlite3_compressed", ["run", "--check", "{scenario}", "--storage", "sqlite3", "--compression", "zstd"], ["--compression", "sqlite3 bags are not compressed"], True),
+    (
+        "run_sqlite3_compressed",
+        ["run", "--check", "{scenario}", "--storage", "sqlite3", "--compression", "zstd"],
+        ["--compression", "sqlite3 bags are not compressed"],
+        True,
+    ),
     ("run_unknown_option", ["run", "--fast", "{scenario}"], ["unrecognized arguments: --fast"], True),
     ("run_two_scenarios", ["run", "{scenario}", "{scenario}"], ["unrecognized arguments"], True),
     ("run_in_process_and_pin", ["run", "--in-process", "--pin", "{scenario}"], ["--pin", "--in-process"], True),
@@ -302,8 +344,12 @@ COMMAND_LINES = [
     ("replay_fdd_isolated", ["replay", "--through", "fdd", "--isolated", "{bag}"], ["--isolated and --wait-subscribers do not apply"], True),
     ("replay_remap_malformed", ["replay", "--fast", "--remap", "/a=/b", "{bag}"], ["remap '/a=/b': expected FROM:=TO"], False),
     ("replay_remap_unknown_topic", ["replay", "--fast", "--remap", "/nope:=/x", "{bag}"], ["{bag}: topic(s) ['/nope'] are not in the bag"], False),
-    ("replay_remap_to_an_invalid_name", ["replay", "--fast", "--isolated", "--remap", "/quad/sensors/odom:=bad name", "{bag}"],
-     ["{bag}: cannot publish topic /quad/sensors/odom as 'bad name'"], False),
+    (
+        "replay_remap_to_an_invalid_name",
+        ["replay", "--fast", "--isolated", "--remap", "/quad/sensors/odom:=bad name", "{bag}"],
+        ["{bag}: cannot publish topic /quad/sensors/odom as 'bad name'"],
+        False,
+    ),
     ("replay_remap_onto_another_type", ["replay", "--fast", "--remap", "/quad/sensors/odom:=/clock", "{bag}"], ["{bag}: remapping publishes"], False),
     ("replay_unknown_topic", ["replay", "{bag}", "--fast", "--topics", "/nope"], ["{bag}: topic(s) ['/nope']"], False),
     ("fdd_params_missing", ["replay", "--through", "fdd", "--params", "{tmp}/nope.yaml", "{bag}"], ["{tmp}/nope.yaml: cannot read the parameter file"], False),
@@ -316,7 +362,12 @@ COMMAND_LINES = [
     ("fdd_set_malformed", ["replay", "--through", "fdd", "--set", "threshold", "{bag}"], ["--set 'threshold': expected NAME=VALUE"], False),
     ("fdd_set_unknown", ["replay", "--through", "fdd", "--set", "detector.nope=1", "{bag}"], ["--set detector.nope=1", "'detector.nope'"], False),
     ("fdd_set_wrong_type", ["replay", "--through", "fdd", "--set", "detector.threshold_n=abc", "{bag}"], ["detector.threshold_n = 'abc'"], False),
-    ("fdd_set_refused_by_the_detector", ["replay", "--through", "fdd", "--set", "detector.decision_delay_s=-1", "{bag}"], ["'detector.decision_delay_s' = -1.0: expected a number in [0, 10]"], False),
+    (
+        "fdd_set_refused_by_the_detector",
+        ["replay", "--through", "fdd", "--set", "detector.decision_delay_s=-1", "{bag}"],
+        ["'detector.decision_delay_s' = -1.0: expected a number in [0, 10]"],
+        False,
+    ),
     ("fdd_set_not_finite", ["replay", "--through", "fdd", "--set", "detector.threshold_n=.inf", "{bag}"], ["'detector.threshold_n' = inf"], False),
     ("plot_no_bag", ["plot"], ["the following arguments are required: BAG"], True),
     ("plot_label_count", ["plot", "{bag}", "--labels", "a", "b"], ["--labels: 2 names for 1 bags"], True),
@@ -387,7 +438,11 @@ RUN_PARAMETERS = [
     ("design_missing", "quad_control: {ros__parameters: {inner_design: ch9_magic}}\n", "'inner_design' = 'ch9_magic': no gain file"),
     ("design_number", "quad_control: {ros__parameters: {inner_design: 5}}\n", "inner_design = 5"),
     ("gains_dir_number", "quad_control: {ros__parameters: {inner_design: ch6_ilom_inner, gains_dir: 5}}\n", "gains_dir = 5"),
-    ("gains_dir_elsewhere", "quad_control: {ros__parameters: {inner_design: ch6_ilom_inner, gains_dir: /nonexistent}}\n", "no gain file /nonexistent/ch6_ilom_inner.yaml"),
+    (
+        "gains_dir_elsewhere",
+        "quad_control: {ros__parameters: {inner_design: ch6_ilom_inner, gains_dir: /nonexistent}}\n",
+        "no gain file /nonexistent/ch6_ilom_inner.yaml",
+    ),
     ("not_a_parameter_file", "- 1\n", "params/quad_control.yaml: not a quad_control parameter file"),
     ("not_utf8", b"quad_control: \xff\n", "params/quad_control.yaml: not a quad_control parameter file"),
 ]

@@ -101,24 +101,48 @@ SCENARIOS = [
     ("loe_constant_above_1", "faults: [{type: loss_of_effectiveness, motor: 3, profile: {constant: 1.5}}]", "key 'faults'[0]"),
     ("loe_unknown_form", "faults: [{type: loss_of_effectiveness, motor: 3, profile: {cubic: 1}}]", "key 'faults'[0].profile: unknown form 'cubic'"),
     ("loe_points_unsorted", "faults: [{type: loss_of_effectiveness, motor: 3, profile: {points: [[5, 1], [1, 0.5]]}}]", "key 'faults'[0]"),
-    ("loe_ramp_missing_key", "faults: [{type: loss_of_effectiveness, motor: 3, profile: {ramp: {t_start: 1, t_end: 2}}}]", "key 'faults'[0].profile.ramp: missing key 'k_start'"),
+    (
+        "loe_ramp_missing_key",
+        "faults: [{type: loss_of_effectiveness, motor: 3, profile: {ramp: {t_start: 1, t_end: 2}}}]",
+        "key 'faults'[0].profile.ramp: missing key 'k_start'",
+    ),
     ("loe_steps_not_mapping", "faults: [{type: loss_of_effectiveness, motor: 3, profile: {steps: [1, 2]}}]", "key 'faults'[0].profile.steps"),
-    ("loe_two_profiles_one_motor",
-     "faults: [{type: loss_of_effectiveness, motor: 3, profile: {constant: 0.5}}, {type: loss_of_effectiveness, motor: 3, profile: {constant: 0.6}}]",
-     "key 'faults': FaultSchedule: motor(s) [3]"),
-    ("overlap_lom_loc", f"faults: [{LOM3}, {{type: loss_of_control, motor: 3, force: 1, intervals: [[2, 4]]}}]",
-     "key 'faults'[1]: loss_of_control of motor 3 overlaps entry [0] (loss_of_motor) on [2, 3) s"),
-    ("overlap_lom_lom", f"faults: [{LOM3}, {{type: loss_of_motor, motor: 3, intervals: [[0, 1.5]]}}]", "key 'faults'[1]: loss_of_motor of motor 3 overlaps entry [0]"),
-    ("overlap_loc_loc",
-     "faults: [{type: loss_of_control, motor: 2, force: 1, intervals: [[5, .inf]]}, {type: loss_of_control, motor: 2, force: 2, intervals: [[9, 10]]}]",
-     "key 'faults'[1]: loss_of_control of motor 2 overlaps entry [0]"),
-    ("overlap_random_and_intervals",
-     "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}, {type: loss_of_control, motor: 3, force: 1, intervals: [[0, 10]]}]",
-     "overlaps entry [0]"),
-    ("random_too_many_periods", "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 100000, mean_on: 0.001, mean_off: 0.001, min_dwell: 0.001}}]",
-     "key 'faults'[0].random"),
-    ("random_seed_negative", "faults: [{type: loss_of_motor, motor: 3, random: {seed: -1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}]",
-     "key 'faults'[0].random.seed = -1"),
+    (
+        "loe_two_profiles_one_motor",
+        "faults: [{type: loss_of_effectiveness, motor: 3, profile: {constant: 0.5}}, {type: loss_of_effectiveness, motor: 3, profile: {constant: 0.6}}]",
+        "key 'faults': FaultSchedule: motor(s) [3]",
+    ),
+    (
+        "overlap_lom_loc",
+        f"faults: [{LOM3}, {{type: loss_of_control, motor: 3, force: 1, intervals: [[2, 4]]}}]",
+        "key 'faults'[1]: loss_of_control of motor 3 overlaps entry [0] (loss_of_motor) on [2, 3) s",
+    ),
+    (
+        "overlap_lom_lom",
+        f"faults: [{LOM3}, {{type: loss_of_motor, motor: 3, intervals: [[0, 1.5]]}}]",
+        "key 'faults'[1]: loss_of_motor of motor 3 overlaps entry [0]",
+    ),
+    (
+        "overlap_loc_loc",
+        "faults: [{type: loss_of_control, motor: 2, force: 1, intervals: [[5, .inf]]}, {type: loss_of_control, motor: 2, force: 2, intervals: [[9, 10]]}]",
+        "key 'faults'[1]: loss_of_control of motor 2 overlaps entry [0]",
+    ),
+    (
+        "overlap_random_and_intervals",
+        "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}, "
+        "{type: loss_of_control, motor: 3, force: 1, intervals: [[0, 10]]}]",
+        "overlaps entry [0]",
+    ),
+    (
+        "random_too_many_periods",
+        "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 100000, mean_on: 0.001, mean_off: 0.001, min_dwell: 0.001}}]",
+        "key 'faults'[0].random",
+    ),
+    (
+        "random_seed_negative",
+        "faults: [{type: loss_of_motor, motor: 3, random: {seed: -1, start: 0, end: 10, mean_on: 2, mean_off: 2, min_dwell: 1}}]",
+        "key 'faults'[0].random.seed = -1",
+    ),
     ("random_missing_key", "faults: [{type: loss_of_motor, motor: 3, random: {seed: 1, start: 0, end: 10}}]", "key 'faults'[0].random: missing key(s)"),
     # controller and gain designs
     ("controller_unknown", "controller: pid", "key 'controller' = 'pid'"),
@@ -197,9 +221,16 @@ def test_the_corpus_holds_the_issues_cases():
     """The cases users reported: each is a case above (so each is refused, see the test above)."""
     bodies = {body for _, body, _ in SCENARIOS}
     reported = [
-        "noise: {roll: 5}", "sensor_delay_s: 100", "seed: 1e14", "detector: {decision_delay_s: -1}", "detector: {decision_delay_s: x}",
-        "reference: [[0, 0, 0, .nan]]", f"initial_state: [0, 1.56, {ZEROS}]", "detector: {sensitivity: 3}",
-        f"faults: [{LOM3}, {{type: loss_of_control, motor: 3, force: 1, intervals: [[2, 4]]}}]", "reference: [[1, 0, 0, 0], [0, 0, 0, 1]]",
+        "noise: {roll: 5}",
+        "sensor_delay_s: 100",
+        "seed: 1e14",
+        "detector: {decision_delay_s: -1}",
+        "detector: {decision_delay_s: x}",
+        "reference: [[0, 0, 0, .nan]]",
+        f"initial_state: [0, 1.56, {ZEROS}]",
+        "detector: {sensitivity: 3}",
+        f"faults: [{LOM3}, {{type: loss_of_control, motor: 3, force: 1, intervals: [[2, 4]]}}]",
+        "reference: [[1, 0, 0, 0], [0, 0, 0, 1]]",
         "inner_design: ../../../../../elsewhere/ch6_ilom_inner",
     ]
     assert not [r for r in reported if r not in bodies]
@@ -295,16 +326,22 @@ def test_check_prints_the_resolved_configuration_of_a_valid_scenario_and_starts_
 
 def test_check_shows_where_simulated_and_design_vehicle_differ_and_the_drawn_fault_schedule(quad, tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text(yaml.safe_dump({
-        "name": "heavier", "controller": "min_switching", "inner_design": "ch7_switched_hinf_min",
-        "vehicle": {"mass": 0.5},
-        "faults": [
-            {"type": "loss_of_effectiveness", "motor": 3, "profile": {"constant": 0.8}},
-            # An on/off fault on top of a motor's effectiveness profile is no overlap (FaultSchedule.from_config).
-            {"type": "loss_of_motor", "motor": 3, "random": {"seed": 2, "start": 0, "end": 8, "mean_on": 1, "mean_off": 2, "min_dwell": 0.5}},
-            {"type": "loss_of_control", "motor": 1, "force": 1.0, "intervals": [[2, 3], [3, 4]]},  # touching, not overlapping
-        ],
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "heavier",
+                "controller": "min_switching",
+                "inner_design": "ch7_switched_hinf_min",
+                "vehicle": {"mass": 0.5},
+                "faults": [
+                    {"type": "loss_of_effectiveness", "motor": 3, "profile": {"constant": 0.8}},
+                    # An on/off fault on top of a motor's effectiveness profile is no overlap (FaultSchedule.from_config).
+                    {"type": "loss_of_motor", "motor": 3, "random": {"seed": 2, "start": 0, "end": 8, "mean_on": 1, "mean_off": 2, "min_dwell": 0.5}},
+                    {"type": "loss_of_control", "motor": 1, "force": 1.0, "intervals": [[2, 3], [3, 4]]},  # touching, not overlapping
+                ],
+            }
+        )
+    )
     outcome = quad("run", "--check", path, "--out", tmp_path / "run")
     assert outcome.status == 0, outcome.err
     resolved = yaml.safe_load(outcome.out)
@@ -331,7 +368,7 @@ ROLES = {"inner_design": "ch6_ilom_inner", "outer_design": "ch6_outer_pi", "fall
 def _edit_number(path):
     text = path.read_text()
     at = re.compile(r"[0-9]\.[0-9]").search(text, text.index("discrete_controllers:")).start()  # a digit of the first gain
-    path.write_text(text[:at] + ("1" if text[at] != "1" else "2") + text[at + 1:])
+    path.write_text(text[:at] + ("1" if text[at] != "1" else "2") + text[at + 1 :])
 
 
 def _truncate(path):
@@ -428,6 +465,8 @@ def test_a_fault_on_a_motor_without_gains_is_refused_in_one_line(refused, gains)
     # The gains directory holds the motor-3 files only (the fixture): a fault on motor 1 has no gain set to fly.
     scenario = gains.parent / "scenario.yaml"
     scenario.write_text("name: x\ngains_dir: gains\nfaults: [{type: loss_of_motor, motor: 1, intervals: [[1, 2]]}]\n")
-    refused(["run", "--check", scenario], scenario, "key 'faults': a fault on motor(s) [1], but inner design 'ch6_ilom_inner' has gain files for motor(s) [3] only")
+    refused(
+        ["run", "--check", scenario], scenario, "key 'faults': a fault on motor(s) [1], but inner design 'ch6_ilom_inner' has gain files for motor(s) [3] only"
+    )
     scenario.write_text("name: x\ngains_dir: gains\nfaults: [{type: loss_of_motor, motor: 3, intervals: [[1, 2]]}]\n")
     assert load_scenario(scenario).gain_files["inner_design"] == (gains / "ch6_ilom_inner.yaml").resolve()

@@ -32,11 +32,14 @@ SPEC = {
     "base": "default",
     "set": {"duration_s": 1.0, "reference": [[0, 0, 0, 0]], "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.3, 0.6]]}]},
     "axes": [
-        {"name": "scheme", "points": [
-            {"label": "ch6", "set": {"controller": "switched", "inner_design": "ch6_ilom_inner"}},
-            {"label": "nogain", "set": {"inner_design": "ch6_no_such_design_inner"}},
-            {"label": "realtime", "set": {"mode": "realtime"}},
-        ]},
+        {
+            "name": "scheme",
+            "points": [
+                {"label": "ch6", "set": {"controller": "switched", "inner_design": "ch6_ilom_inner"}},
+                {"label": "nogain", "set": {"inner_design": "ch6_no_such_design_inner"}},
+                {"label": "realtime", "set": {"mode": "realtime"}},
+            ],
+        },
         {"name": "seed", "key": "seed", "values": [1, 2]},
     ],
 }
@@ -100,7 +103,9 @@ def test_resume_after_kill_9_flies_only_the_missing_flights(tmp_path):
     journal = directory / "journal.jsonl"
     process = subprocess.Popen(
         [sys.executable, "-m", "quad_bringup.campaign.cli", str(spec_path), "--out", str(directory), "--workers", "1", "--no-progress"],
-        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     try:
         deadline = time.monotonic() + WAIT_S
@@ -117,7 +122,7 @@ def test_resume_after_kill_9_flies_only_the_missing_flights(tmp_path):
     result = run_campaign(load_spec(spec_path), directory, workers=1, progress=False)
     assert result.resumed == len(done) and result.flown == 8 - len(done)
     lines = journal.read_text().splitlines()
-    assert lines[:len(first_lines)] == first_lines and len(lines) == len(first_lines) + result.flown  # nothing flown twice
+    assert lines[: len(first_lines)] == first_lines and len(lines) == len(first_lines) + result.flown  # nothing flown twice
     rows = pq.read_table(directory / "campaign.parquet").to_pylist()
     assert [r["status"] for r in rows] == ["flown"] * 8
     # The resumed table is the table of an uninterrupted campaign.
@@ -155,20 +160,28 @@ def test_the_embedded_cluster_binds_loopback_only():
 def test_a_campaign_runs_on_an_existing_cluster(one_worker, tmp_path):
     scheduler_file = tmp_path / "scheduler.json"
     dask = [sys.executable, "-m", "dask"]
-    processes = [subprocess.Popen(
-        [*dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )]
+    processes = [
+        subprocess.Popen(
+            [*dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+            start_new_session=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         deadline = time.monotonic() + WAIT_S
         while not scheduler_file.exists() and time.monotonic() < deadline:
             time.sleep(0.1)
         address = json.loads(scheduler_file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:")
-        processes.append(subprocess.Popen(
-            [*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
-            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        ))
+        processes.append(
+            subprocess.Popen(
+                [*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+                start_new_session=True,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         result = run_campaign(load_spec(write(tmp_path, SPEC, "ctest")), tmp_path / "remote", scheduler=address, progress=False)
         assert result.workers == 1 and result.flown == 6
         assert pq.read_table(tmp_path / "remote" / "campaign.parquet").equals(pq.read_table(one_worker[0] / "campaign.parquet"))

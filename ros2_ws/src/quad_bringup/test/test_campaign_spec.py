@@ -19,16 +19,28 @@ from quad_bringup.campaign.table import build_table, describe_scenario
 SPEC = {
     "name": "expand",
     "base": "default",
-    "set": {"duration_s": 2.0, "faults": [{"type": "loss_of_motor", "motor": 3, "random": {"seed": 1, "start": 0.5, "end": 1.8, "mean_on": 0.4, "mean_off": 0.4, "min_dwell": 0.2}}]},
+    "set": {
+        "duration_s": 2.0,
+        "faults": [{"type": "loss_of_motor", "motor": 3, "random": {"seed": 1, "start": 0.5, "end": 1.8, "mean_on": 0.4, "mean_off": 0.4, "min_dwell": 0.2}}],
+    },
     "axes": [
-        {"name": "motor", "points": [
-            {"label": 1, "set": {"faults.0.motor": 1}, "vars": {"suffix": "_m1"}},
-            {"label": 3, "set": {"faults.0.motor": 3}, "vars": {"suffix": ""}},
-        ]},
-        {"name": "scheme", "points": [
-            {"label": "ch6", "set": {"controller": "switched", "inner_design": {"template": "ch6_ilom_inner{motor[suffix]}"}}},
-            {"label": "ch7", "set": {"controller": "min_switching", "inner_design": {"template": "ch7_switched_hinf_min{motor[suffix]}"}, "detector": None}},
-        ]},
+        {
+            "name": "motor",
+            "points": [
+                {"label": 1, "set": {"faults.0.motor": 1}, "vars": {"suffix": "_m1"}},
+                {"label": 3, "set": {"faults.0.motor": 3}, "vars": {"suffix": ""}},
+            ],
+        },
+        {
+            "name": "scheme",
+            "points": [
+                {"label": "ch6", "set": {"controller": "switched", "inner_design": {"template": "ch6_ilom_inner{motor[suffix]}"}}},
+                {
+                    "label": "ch7",
+                    "set": {"controller": "min_switching", "inner_design": {"template": "ch7_switched_hinf_min{motor[suffix]}"}, "detector": None},
+                },
+            ],
+        },
         {"name": "dwell", "keys": ["faults[0].random.min_dwell", "faults[0].random.mean_on"], "range": {"start": 0.1, "stop": 0.4, "step": 0.1}},
         {"name": "mass", "key": "vehicle.mass", "random": {"distribution": "uniform", "low": 0.45, "high": 0.49, "seed": 7, "count": 2}},
         {"name": "seeds", "zip": {"seed": [1, 2], "faults[0].random.seed": [11, 12]}},
@@ -141,7 +153,12 @@ def test_the_descriptors_come_from_the_scenario_whatever_the_axes(tmp_path):
     assert described["motor"] == 1 and described["family"] == "loss_of_motor" and described["scheme"] == "switched"
     assert described["dwell_s"] == 0.2 and described["inner_design"] == "ch6_ilom_inner_m1"
     assert described["shortest_period_s"] is not None and described["shortest_period_s"] <= 2.0
-    assert describe_scenario({"controller": "switched", "faults": [{"type": "loss_of_motor", "motor": 2, "intervals": [[1, 3], [4, 9]]}], "duration_s": 6})["dwell_s"] == 1.0
+    assert (
+        describe_scenario({"controller": "switched", "faults": [{"type": "loss_of_motor", "motor": 2, "intervals": [[1, 3], [4, 9]]}], "duration_s": 6})[
+            "dwell_s"
+        ]
+        == 1.0
+    )
 
 
 def test_a_table_of_unflown_flights_has_every_row_pending(tmp_path):
@@ -208,8 +225,12 @@ def test_a_check_sorts_flights_into_ok_refused_and_invalid():
     }
     got = {name: check_flight({**base, **change}, "c: flight 0", digest) for name, (change, digest) in cases.items()}
     assert {name: c.status for name, c in got.items()} == {
-        "ok": "ok", "no gains": "refused", "another vehicle's gains": "refused", "a replaced node": "refused",
-        "a bad value": "invalid", "other code": "invalid",
+        "ok": "ok",
+        "no gains": "refused",
+        "another vehicle's gains": "refused",
+        "a replaced node": "refused",
+        "a bad value": "invalid",
+        "other code": "invalid",
     }
     assert got["ok"].scenario is not None and got["no gains"].scenario is None
     assert all(c.message.startswith("c: flight 0") for name, c in got.items() if name != "ok")

@@ -49,10 +49,17 @@ def examples_importable(monkeypatch):
 
 
 def test_the_example_tracks_a_heave_step_in_process(examples_importable):
-    scenario = scenario_from_mapping({
-        "name": "byo", "duration_s": 4.0, "seed": 1, "controller": "external", "command_source": SPEC,
-        "reference": [[0, 0, 0, 0], [0.5, 0, 0, 0.5]],
-    }, "byo")
+    scenario = scenario_from_mapping(
+        {
+            "name": "byo",
+            "duration_s": 4.0,
+            "seed": 1,
+            "controller": "external",
+            "command_source": SPEC,
+            "reference": [[0, 0, 0, 0], [0.5, 0, 0, 0.5]],
+        },
+        "byo",
+    )
     assert not scenario.reads_detector and scenario.node_modules["quad_control"] == "quad_bringup.command_source_node"
     log = fly(scenario).log
     assert len(log.t) == 1001  # 4 s at 250 Hz, t = 0 included: every sample answered
@@ -93,7 +100,8 @@ def test_the_example_reading_the_detector_flies_multiprocess_recorded_and_report
     (mcap,) = (tmp_path / "run" / "bag").glob("*.mcap")
     with mcap.open("rb") as f:
         for _, channel, message, ros in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-                topics=[topics.TF.name, topics.CONTROLLER_INDEX.name, topics.TRUE_VELOCITY.name]):
+            topics=[topics.TF.name, topics.CONTROLLER_INDEX.name, topics.TRUE_VELOCITY.name]
+        ):
             decoded.setdefault(channel.topic, []).append((message.log_time, ros))
     tf = decoded[topics.TF.name]
     assert len(tf) == len(bag.t) == 501
@@ -107,15 +115,18 @@ def test_the_example_reading_the_detector_flies_multiprocess_recorded_and_report
     assert [ros.data for _, ros in decoded[topics.CONTROLLER_INDEX.name]] == index.astype(int).tolist()
 
 
-@pytest.mark.parametrize("spec, options, message", [
-    ("cascade_pd", {}, "expected 'package.module:callable'"),
-    ("no_such_module_here:make", {}, "cannot import no_such_module_here"),
-    ("cascade_pd:nope", {}, "has no attribute 'nope'"),
-    ("cascade_pd:Gains.velocity", {}, "is not callable"),
-    (SPEC, {"bogus_gain": 1.0}, "the factory raised TypeError"),
-    (SPEC, {"reads_decisions": "yes"}, "the factory raised ValueError"),
-    ("cascade_pd:Gains", {}, "which lacks ['add_sensor', 'add_decision', 'detector_gone', 'reads_decisions (bool)']"),
-])
+@pytest.mark.parametrize(
+    "spec, options, message",
+    [
+        ("cascade_pd", {}, "expected 'package.module:callable'"),
+        ("no_such_module_here:make", {}, "cannot import no_such_module_here"),
+        ("cascade_pd:nope", {}, "has no attribute 'nope'"),
+        ("cascade_pd:Gains.velocity", {}, "is not callable"),
+        (SPEC, {"bogus_gain": 1.0}, "the factory raised TypeError"),
+        (SPEC, {"reads_decisions": "yes"}, "the factory raised ValueError"),
+        ("cascade_pd:Gains", {}, "which lacks ['add_sensor', 'add_decision', 'detector_gone', 'reads_decisions (bool)']"),
+    ],
+)
 def test_a_bad_command_source_is_refused_at_load_naming_the_file_and_the_key(examples_importable, tmp_path, spec, options, message):
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump({"name": "bad", "controller": "external", "command_source": spec, "command_source_options": options}))
@@ -147,8 +158,14 @@ def test_the_example_launcher_script_flies_and_scores_the_example(tmp_path):
 
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (str(EXAMPLES), os.environ.get("PYTHONPATH", "")) if p)}
     # Bound for a loaded machine (~20 s idle); nothing in the flight depends on it.
-    result = subprocess.run([sys.executable, str(EXAMPLES / "launch_cascade_pd.py"), str(tmp_path / "run")], env=env,
-                            capture_output=True, text=True, timeout=600, preexec_fn=die_with_parent)
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / "launch_cascade_pd.py"), str(tmp_path / "run")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        preexec_fn=die_with_parent,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "quad_control (quad_bringup.command_source_node)" in result.stdout
     assert "outcome: completed after 6 s simulated" in result.stdout
@@ -168,11 +185,25 @@ def test_a_command_source_is_a_campaign_axis_beside_the_thesis_scheme(examples_i
         "name": "byo_axis",
         "base": "default",
         "set": {"duration_s": 1.0, "reference": [[0, 0, 0, 0], [0.2, 0, 0, 0.3]], "faults": []},
-        "axes": [{"name": "scheme", "points": [
-            {"label": "ch6", "set": {"controller": "switched"}},
-            {"label": "cascade_pd", "set": {"controller": "external", "command_source": SPEC, "inner_design": None,
-                                            "reinitialise": None, "detector": None, "controller_options": None}},
-        ]}],
+        "axes": [
+            {
+                "name": "scheme",
+                "points": [
+                    {"label": "ch6", "set": {"controller": "switched"}},
+                    {
+                        "label": "cascade_pd",
+                        "set": {
+                            "controller": "external",
+                            "command_source": SPEC,
+                            "inner_design": None,
+                            "reinitialise": None,
+                            "detector": None,
+                            "controller_options": None,
+                        },
+                    },
+                ],
+            }
+        ],
     }
     path = tmp_path / "byo_axis.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))

@@ -46,8 +46,18 @@ def readable(monkeypatch):
 
 
 def assert_same_flight(a: harness.HarnessFlight, b: harness.HarnessFlight) -> None:
-    for name in ("stamps_ns", "measured", "truth", "rotor_forces", "command_stamps_ns", "commands", "control",
-                 "decision_stamps_ns", "decision_residuals", "estimated_forces"):
+    for name in (
+        "stamps_ns",
+        "measured",
+        "truth",
+        "rotor_forces",
+        "command_stamps_ns",
+        "commands",
+        "control",
+        "decision_stamps_ns",
+        "decision_residuals",
+        "estimated_forces",
+    ):
         x, y = getattr(a.streams, name), getattr(b.streams, name)
         assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
     assert a.streams.faulty == b.streams.faulty

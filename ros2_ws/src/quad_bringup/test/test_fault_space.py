@@ -25,8 +25,15 @@ ILOC_DETECTOR = {"decision_delay_s": 0.5}
 
 def flight(design, faults, detector, duration_s=14.0, **extra):
     scenario = {
-        "name": "fault_space", "duration_s": duration_s, "seed": 1, "controller": "switched", "inner_design": design,
-        "reference": [[0, 0, 0, 0], [2, 0, 0, 0.3], [8, 0, 0, 0]], "detector": detector, "faults": faults, **extra,
+        "name": "fault_space",
+        "duration_s": duration_s,
+        "seed": 1,
+        "controller": "switched",
+        "inner_design": design,
+        "reference": [[0, 0, 0, 0], [2, 0, 0, 0.3], [8, 0, 0, 0]],
+        "detector": detector,
+        "faults": faults,
+        **extra,
     }
     return fly(scenario_from_mapping(scenario, "inline")).log
 
@@ -54,9 +61,10 @@ def test_without_a_motors_gains_the_flight_is_refused_before_it_starts_not_lost_
     # without gains (a wrong isolation) is the controller's unrecoverable verdict (test_fault_handling.py).
     for name in ("ch6_ilom_inner", "ch6_outer_pi"):  # motor 3's gains only
         shutil.copy(GAINS_DIR / f"{name}.yaml", tmp_path)
-    with pytest.raises(ScenarioError, match=r"key 'faults': a fault on motor\(s\) \[1\], but inner design 'ch6_ilom_inner' has gain files for motor\(s\) \[3\] only"):
-        flight("ch6_ilom_inner", [{"type": "loss_of_motor", "motor": 1, "intervals": [[4, 10]]}], ILOM_DETECTOR,
-               gains_dir=str(tmp_path), fallback_design="")
+    with pytest.raises(
+        ScenarioError, match=r"key 'faults': a fault on motor\(s\) \[1\], but inner design 'ch6_ilom_inner' has gain files for motor\(s\) \[3\] only"
+    ):
+        flight("ch6_ilom_inner", [{"type": "loss_of_motor", "motor": 1, "intervals": [[4, 10]]}], ILOM_DETECTOR, gains_dir=str(tmp_path), fallback_design="")
 
 
 @pytest.mark.parametrize("fraction", [0.5, 1.5])
@@ -64,8 +72,7 @@ def test_a_motor_stuck_away_from_hover_is_trimmed_at_its_estimated_force(fractio
     # Before the trim came from the estimated stuck force (u_f / 4 assumed), 0.5 m g / 4 lost the vehicle at
     # 9.3 s and 1.5 m g / 4 climbed away at 15 m/s. The peak attitude is reached before the switch, in the
     # thesis's T_D = 0.5 s of the healthy controller alone (measured 40.7 and 35.6 deg).
-    log = flight("ch6_iloc_inner", [{"type": "loss_of_control", "motor": 3, "force": fraction * H, "intervals": [[4, 1e9]]}],
-                 ILOC_DETECTOR, duration_s=20.0)
+    log = flight("ch6_iloc_inner", [{"type": "loss_of_control", "motor": 3, "force": fraction * H, "intervals": [[4, 1e9]]}], ILOC_DETECTOR, duration_s=20.0)
     assert log.sim_status["outcome"] == "completed" and log.node_status["quad_control"]["unrecoverable"] == ""
     assert late_heave_error(log, 17.0) < 0.15  # measured 0.108, 0.033 m/s
     assert np.abs(log.truth[:, 9:12]).max() < 4.0  # measured 3.0, 2.7 m/s
@@ -117,16 +124,21 @@ def decision_runs(log, motor=3):
     return other, int((inside & ~decided[:, motor - 1]).sum())
 
 
-@pytest.mark.parametrize("sim", [
-    pytest.param({"sensor_delay_s": 0.02}, id="20ms_measurement_delay"),
-    pytest.param({"noise": {k: 9.0 * v for k, v in vars(NoiseSpec()).items()}}, id="3x_noise_std"),
-])
+@pytest.mark.parametrize(
+    "sim",
+    [
+        pytest.param({"sensor_delay_s": 0.02}, id="20ms_measurement_delay"),
+        pytest.param({"noise": {k: 9.0 * v for k, v in vars(NoiseSpec()).items()}}, id="3x_noise_std"),
+    ],
+)
 def test_no_false_alarm_nor_spurious_recovery_with_a_delayed_or_noisier_sensor(sim):
     # The observer keeps the seed's noise model and no delay. With a 20 ms delay the de-spin after a recovery
     # gave residuals past twice the threshold on every motor: a false alarm flew another motor's faulty
     # controller, whose transient gave the next one (35 switches from 39 s, vehicle lost at 45.6 s, with
     # guard_factor = 2). Thresholds 4x for guard_s after a recovery: none.
-    log = flight("ch6_ilom_inner", THESIS_ILOM, ILOM_DETECTOR, duration_s=62.0, reference=[[0, 0, 0, 0], [10, 0, 0, 0.5], [30, 0, 0, 0], [50, 0, 0, -0.5]], **sim)
+    log = flight(
+        "ch6_ilom_inner", THESIS_ILOM, ILOM_DETECTOR, duration_s=62.0, reference=[[0, 0, 0, 0], [10, 0, 0, 0.5], [30, 0, 0, 0], [50, 0, 0, -0.5]], **sim
+    )
     assert decision_runs(log) == (0, 0)
     assert log.sim_status["outcome"] == "completed" and log.node_status["quad_control"]["switches"] == "4"
 

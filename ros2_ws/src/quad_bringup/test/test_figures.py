@@ -149,7 +149,11 @@ def test_fault_mode_decision_and_controller_index(runs):
     assert_line(found["switched: mode"], [0.0, 0.08, 0.16, log.t[-1]], [1, 2, 1, 1])
     assert_line(found["switched: decision"], log.decision_t, 1.0 + log.decisions[:, 2])
     assert_line(found["switched: controller"], log.control_t, log.control[:, 7])
-    assert {found["switched: mode"].get_linestyle(), found["switched: decision"].get_linestyle(), found["switched: controller"].get_linestyle()} == {"-", "-.", ":"}
+    assert {found["switched: mode"].get_linestyle(), found["switched: decision"].get_linestyle(), found["switched: controller"].get_linestyle()} == {
+        "-",
+        "-.",
+        ":",
+    }
     assert all(line.get_drawstyle() == "steps-post" for line in found.values())
     motor1 = lines(figures.fault_and_controller(runs, motor=1))
     assert_line(motor1["switched: mode"], [0.0, 0.08, 0.16, log.t[-1]], [1, 1, 1, 1])
@@ -185,9 +189,11 @@ def test_replica_panels_draw_the_recorded_series_in_a_grid(runs):
     f3 = figures.series(a, "f3", "A")
     np.testing.assert_array_equal(f3[0].y, a.rotor_forces[:, 2])
     np.testing.assert_array_equal(f3[1].y, a.commands[:, 2])
-    fig = figures.replica([("vz", figures.series(a, "vz", "A")), ("vz", figures.series(b, "vz", "B")), ("f3", f3), ("theta", theta)],
-                          "Fig. 6.19: a caption long enough to be wrapped over two lines of the figure's title, as the thesis's are",
-                          columns=["(a) without (6.61)", "(b) with (6.61)"])
+    fig = figures.replica(
+        [("vz", figures.series(a, "vz", "A")), ("vz", figures.series(b, "vz", "B")), ("f3", f3), ("theta", theta)],
+        "Fig. 6.19: a caption long enough to be wrapped over two lines of the figure's title, as the thesis's are",
+        columns=["(a) without (6.61)", "(b) with (6.61)"],
+    )
     assert len(fig.axes) == 4 and [ax.get_title() for ax in fig.axes[:2]] == ["(a) without (6.61)", "(b) with (6.61)"]
     assert [ax.get_ylabel() for ax in fig.axes] == ["z' [m/s]", "z' [m/s]", "f3 [N]", "theta [deg]"]
     found = {line.get_label(): line for line in fig.axes[1].get_lines()}
@@ -249,7 +255,10 @@ def test_quad_plot_on_a_recorded_switched_flight(tmp_path, capsys):
     from quad_bringup.run import main as run
 
     scenario = {
-        "name": "plot_smoke", "controller": "switched", "duration_s": 3.0, "seed": 2,
+        "name": "plot_smoke",
+        "controller": "switched",
+        "duration_s": 3.0,
+        "seed": 2,
         "reference": [[0, 0, 0, 0], [0.5, 0, 0, 0.3]],
         "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[1.0, 2.0]]}],
     }

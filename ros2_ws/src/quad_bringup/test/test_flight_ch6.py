@@ -202,8 +202,13 @@ def test_reinitialisation_makes_recovery_tilt_transients_clearly_smaller(ilom):
 
 @pytest.fixture(scope="module")
 def ilom_variants():
-    short = {**ILOM, "duration_s": 20.0, "reference": [[0, 0, 0, 0]], "ideal_detector_delay_s": ILOM_DELAY_S,
-             "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[2.0, 1.0e9]]}]}
+    short = {
+        **ILOM,
+        "duration_s": 20.0,
+        "reference": [[0, 0, 0, 0]],
+        "ideal_detector_delay_s": ILOM_DELAY_S,
+        "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[2.0, 1.0e9]]}],
+    }
     variants = {  # 0 turns either compensation off (quad_control.configuration.CONTROLLER_PARAMETERS)
         "seed": {"rotor_lag_compensation_s": 0.0, "yaw_rate_reference_time_constant_s": 0.0},
         "filter_only": {"rotor_lag_compensation_s": 0.0},

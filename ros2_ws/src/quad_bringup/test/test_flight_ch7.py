@@ -44,12 +44,19 @@ NOISELESS = {k: 0.0 for k in vars(NoiseSpec())}
 
 
 def scenario(name, design, **keys):
-    return scenario_from_mapping({
-        "name": name, "seed": 0, "duration_s": CH7_DURATION_S, "controller": "min_switching", "inner_design": design,
-        "reference": FIG_7_11_HEAVE,
-        "faults": [{"type": "loss_of_effectiveness", "motor": 3, "profile": {"points": [list(p) for p in FIG_7_10_EFFECTIVENESS]}}],
-        **keys,
-    }, "inline")
+    return scenario_from_mapping(
+        {
+            "name": name,
+            "seed": 0,
+            "duration_s": CH7_DURATION_S,
+            "controller": "min_switching",
+            "inner_design": design,
+            "reference": FIG_7_11_HEAVE,
+            "faults": [{"type": "loss_of_effectiveness", "motor": 3, "profile": {"points": [list(p) for p in FIG_7_10_EFFECTIVENESS]}}],
+            **keys,
+        },
+        "inline",
+    )
 
 
 def flight(name, design, **keys):
@@ -101,7 +108,10 @@ FLIGHTS = {
     "h2_relaxed": ("ch7_switched_h2_relaxed", {}),
     "constant": (CONSTANT, {}),
     "constant_noise_free": (CONSTANT, {"noise": NOISELESS}),
-    "constant_noise_free_tau_c_0.02": (CONSTANT, {"noise": NOISELESS, "controller_options": {"ch7_rotor_lag_compensation": "fixed", "rotor_lag_compensation_s": 0.02}}),
+    "constant_noise_free_tau_c_0.02": (
+        CONSTANT,
+        {"noise": NOISELESS, "controller_options": {"ch7_rotor_lag_compensation": "fixed", "rotor_lag_compensation_s": 0.02}},
+    ),
 }
 
 
@@ -174,7 +184,10 @@ def test_uncompensated_hinf_loses_lift_to_the_rotor_speed_lag(flights):
     assert not bare.lost
     deficit = {k: np.mean(r.thrust - r.forces.sum(axis=1)) for k, r in (("bare", bare), ("compensated", compensated))}
     assert deficit["bare"] > deficit["compensated"] + 0.04  # lift demanded but not delivered: 0.133 vs 0.077 N
-    ends = {k: max(abs(heave_error(r)[window(r, t - 1.0, t)].mean()) for t in (15.0, 20.0, 28.0, 36.0, 44.0, 50.0)) for k, r in (("bare", bare), ("compensated", compensated))}
+    ends = {
+        k: max(abs(heave_error(r)[window(r, t - 1.0, t)].mean()) for t in (15.0, 20.0, 28.0, 36.0, 44.0, 50.0))
+        for k, r in (("bare", bare), ("compensated", compensated))
+    }
     assert ends["bare"] > 0.3 and ends["compensated"] < 0.2  # 0.47 vs 0.16 m/s
     assert rms(heave_error(bare)) > 1.3 * rms(heave_error(compensated))  # 0.240 vs 0.152 m/s
     assert tilt_deg(bare).max() > 2.0 * tilt_deg(compensated).max()  # 3.0 vs 0.9 deg

@@ -57,10 +57,12 @@ class Client:
     def __init__(self, port: int) -> None:
         self.sock = socket.create_connection(("127.0.0.1", port), timeout=30.0)
         key = base64.b64encode(os.urandom(16)).decode()
-        self.sock.sendall((
-            f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-            f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n"
-        ).encode())
+        self.sock.sendall(
+            (
+                f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n"
+            ).encode()
+        )
         head = b""
         while b"\r\n\r\n" not in head:
             chunk = self.sock.recv(1)
@@ -109,9 +111,22 @@ def test_a_foxglove_client_receives_the_live_flight_as_the_bag_records_it(tmp_pa
     (tmp_path / "live.yaml").write_text(SCENARIO)
     port = free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "quad_bringup.cli", "run", str(tmp_path / "live.yaml"), "--out", str(tmp_path / "run"),
-         "--foxglove", str(port), "--foxglove-wait"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=die_with_parent,
+        [
+            sys.executable,
+            "-m",
+            "quad_bringup.cli",
+            "run",
+            str(tmp_path / "live.yaml"),
+            "--out",
+            str(tmp_path / "run"),
+            "--foxglove",
+            str(port),
+            "--foxglove-wait",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=die_with_parent,
     )
     received = defaultdict(list)
     try:

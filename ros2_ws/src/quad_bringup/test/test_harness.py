@@ -83,7 +83,7 @@ def harness_streams(scenario) -> dict[str, list[tuple[int, bytes]]]:
 
 def same_message(recorded: bytes, expected: bytes) -> bool:
     """Equal bytes, allowing the 0-3 zero bytes Fast DDS pads a payload with between processes."""
-    extra = recorded[len(expected):]
+    extra = recorded[len(expected) :]
     return recorded.startswith(expected) and len(extra) < 4 and not any(extra)
 
 
@@ -159,8 +159,12 @@ def test_three_concurrent_flights_beside_cpu_hogs_with_a_slow_detector_record_th
     hogs = [subprocess.Popen([sys.executable, "-c", hog], preexec_fn=die_with_parent) for _ in range(2)]
     try:
         runs = [
-            subprocess.Popen([sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / f"run{i}")], env=env,
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            subprocess.Popen(
+                [sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / f"run{i}")],
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+            )
             for i in range(3)
         ]
         # Generous: three graphs of four processes and two hogs share two CPUs; a healthy run takes ~20 s here.

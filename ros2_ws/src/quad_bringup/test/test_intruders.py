@@ -65,8 +65,15 @@ def intrude(tmp_path, topic: str, name: str):
     procs: list[subprocess.Popen] = []
 
     def start(domain_id: int) -> None:
-        procs.append(subprocess.Popen([sys.executable, str(script), topic, name], env=isolated_environment(domain_id), preexec_fn=die_with_parent,
-                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, str(script), topic, name],
+                env=isolated_environment(domain_id),
+                preexec_fn=die_with_parent,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+            )
+        )
         procs[-1].stdout.readline()  # "intruding": its publisher exists
 
     return start, procs
@@ -97,7 +104,8 @@ def assert_aborted_by(tmp_path, rc: int, topic: str, node: str, reason: str, cap
 
 
 @pytest.mark.parametrize(
-    "topic", [topics.ROTOR_COMMANDS.name, topics.FDD_DECISION.name, topics.CLOCK.name, topics.RECORDER_PROGRESS.name],
+    "topic",
+    [topics.ROTOR_COMMANDS.name, topics.FDD_DECISION.name, topics.CLOCK.name, topics.RECORDER_PROGRESS.name],
 )
 def test_a_foreign_publisher_on_a_vehicle_topic_stops_an_in_process_flight(tmp_path, monkeypatch, capfd, topic):
     start, procs = intrude(tmp_path, topic, "intruder")

@@ -37,11 +37,21 @@ def make_log(duration_s=10.0, changes=(), control=True, detector=True, outcome="
     controller = np.zeros((k, len(CONTROL_STATE_FIELDS)))
     controller[:, COL["controller"]] = 1.0
     return FlightLog(
-        t=t, truth=np.zeros((n, 12)), measured=np.full((n, 12), 9.0), rotor_forces=np.ones((n, 4)),
-        command_t=t, commands=np.ones((n, 4)), fault_events=fault_events(changes),
-        sim_status={"outcome": outcome, "sim_time_s": f"{t[-1] + dt:.6f}"}, counts={},
-        control_t=t[:k].copy(), control=controller, decision_t=t[:j].copy(), decisions=np.zeros((j, 4), bool),
-        residual_t=np.zeros(0), residuals=np.zeros((0, 4)),
+        t=t,
+        truth=np.zeros((n, 12)),
+        measured=np.full((n, 12), 9.0),
+        rotor_forces=np.ones((n, 4)),
+        command_t=t,
+        commands=np.ones((n, 4)),
+        fault_events=fault_events(changes),
+        sim_status={"outcome": outcome, "sim_time_s": f"{t[-1] + dt:.6f}"},
+        counts={},
+        control_t=t[:k].copy(),
+        control=controller,
+        decision_t=t[:j].copy(),
+        decisions=np.zeros((j, 4), bool),
+        residual_t=np.zeros(0),
+        residuals=np.zeros((0, 4)),
         node_status={"quad_control": {"yaw_reference": yaw_reference}} if yaw_reference else {},
         source="synthetic.bag",
     )
@@ -342,7 +352,11 @@ def test_quad_run_reports_kpis_of_a_switched_flight_through_a_lost_motor(tmp_pat
     from quad_bringup.run import main as run_main
 
     scenario = {
-        "name": "kpi_smoke", "controller": "switched", "inner_design": "ch6_ilom_inner", "duration_s": 3.0, "seed": 3,
+        "name": "kpi_smoke",
+        "controller": "switched",
+        "inner_design": "ch6_ilom_inner",
+        "duration_s": 3.0,
+        "seed": 3,
         "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[1.0, 2.0]]}],
     }
     path = tmp_path / "scenario.yaml"

@@ -81,7 +81,10 @@ def test_pinned_puts_the_lockstep_pair_on_one_cpu_and_the_detector_on_another(mo
 def test_a_node_process_starts_on_its_cpus_under_its_scheduling_policy():
     cpu = max(os.sched_getaffinity(0))
     probe = "import os; print(sorted(os.sched_getaffinity(0)), os.sched_getscheduler(0) == os.SCHED_BATCH)"
-    for spec, expected in ((NodeSpec("n", "m", cpus=(cpu,), batch_scheduling=True), f"[{cpu}] True"), (NodeSpec("n", "m"), f"{sorted(os.sched_getaffinity(0))} False")):
+    for spec, expected in (
+        (NodeSpec("n", "m", cpus=(cpu,), batch_scheduling=True), f"[{cpu}] True"),
+        (NodeSpec("n", "m"), f"{sorted(os.sched_getaffinity(0))} False"),
+    ):
         out = subprocess.run([sys.executable, "-c", probe], preexec_fn=_start_node(spec), capture_output=True, text=True, timeout=30)
         assert out.stdout.strip() == expected
 
@@ -117,7 +120,10 @@ def test_sigint_to_quad_run_stops_every_node(tmp_path):
     env = dict(os.environ)
     proc = subprocess.Popen(
         [sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
     )
     deadline = time.monotonic() + 60
     children = []
@@ -177,7 +183,9 @@ def test_switched_recovery_through_the_launcher(tmp_path):
 
 def test_nodes_die_with_a_launcher_killed_hard(tmp_path):
     path = write(tmp_path, {**SHORT, "duration_s": 500.0})
-    proc = subprocess.Popen([sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "quad_bringup.run", str(path), "--out", str(tmp_path / "run")], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT
+    )
     deadline = time.monotonic() + 60
     children = []
     while len(children) < 3 and time.monotonic() < deadline:

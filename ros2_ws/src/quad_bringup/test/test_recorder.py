@@ -98,7 +98,17 @@ def test_metadata_is_what_ros2_bag_info_reads(tmp_path, storage):
         (qos,) = meta["offered_qos_profiles"]
         assert qos["history"] == "keep_last" and qos["depth"] == topic.qos.depth
         assert qos["reliability"] == topic.qos.reliability.value and qos["durability"] == topic.qos.durability.value
-        assert set(qos) == {"history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness", "liveliness_lease_duration", "avoid_ros_namespace_conventions"}
+        assert set(qos) == {
+            "history",
+            "depth",
+            "reliability",
+            "durability",
+            "deadline",
+            "lifespan",
+            "liveliness",
+            "liveliness_lease_duration",
+            "avoid_ros_namespace_conventions",
+        }
     # The storage file alone, as Foxglove / PlotJuggler open it (MCAP: ros2 profile, ros2msg
     # schemas, cdr channels with their QoS; sqlite3: rosbag2 schema 4 with message definitions).
     with Reader(tmp_path / "bag" / data_file) as reader:
@@ -164,7 +174,7 @@ def test_mcap_bags_decode_with_the_mcap_packages_and_every_crc_holds(tmp_path, c
         (qos,) = yaml.safe_load(c.metadata["offered_qos_profiles"])
         assert qos["depth"] == by_name[c.topic].qos.depth and qos["reliability"] == by_name[c.topic].qos.reliability.value
     assert [m[:3] for m in decoded] == sent
-    for (topic, _, raw, msg) in decoded:
+    for topic, _, raw, msg in decoded:
         assert _same(msg, STORE.deserialize_cdr(raw, by_name[topic].type_name)), topic
     assert read_back(tmp_path / "bag") == sent  # and rosbags reads it too
 
@@ -365,8 +375,10 @@ def test_node_records_every_topic_it_receives_and_finishes_after_the_simulators_
         chatter = probe.create_publisher(String, "/test/chatter", 10)
         progress: list[int] = []  # the recorder's flow-control topic: where the bag is
         probe.create_subscription(
-            _message_class(topics.RECORDER_PROGRESS.type_name), topics.RECORDER_PROGRESS.name,
-            lambda m: progress.append(m.clock.sec * NS + m.clock.nanosec), topics.rclpy_qos(topics.RECORDER_PROGRESS),
+            _message_class(topics.RECORDER_PROGRESS.type_name),
+            topics.RECORDER_PROGRESS.name,
+            lambda m: progress.append(m.clock.sec * NS + m.clock.nanosec),
+            topics.rclpy_qos(topics.RECORDER_PROGRESS),
         )
         graph.spin_until(lambda: all(p.get_subscription_count() for p in [*pubs.values(), chatter]), timeout_s=20)
         for topic, _, raw in sent:

@@ -29,13 +29,26 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(900)]
 #: quad_bringup/test/test_flight_ch6.py, and `quad run default` flies all 125 s); the healthy
 #: flight stops after its x and y levels.
 SCENARIOS = {
-    "default": 62.0, "ilom_no_reinit": 62.0, "iloc_switched": None, "iloc_healthy_only": None, "ilom_healthy_only": None,
-    "loe_min_switching": None, "loe_relaxed": None, "loe_constant_h2": None, "healthy_tracking": 26.0,
-    "default:small_probe": 62.0, "ilom_no_reinit:small_probe": 62.0,
+    "default": 62.0,
+    "ilom_no_reinit": 62.0,
+    "iloc_switched": None,
+    "iloc_healthy_only": None,
+    "ilom_healthy_only": None,
+    "loe_min_switching": None,
+    "loe_relaxed": None,
+    "loe_constant_h2": None,
+    "healthy_tracking": 26.0,
+    "default:small_probe": 62.0,
+    "ilom_no_reinit:small_probe": 62.0,
 }
 #: Variants of a shipped scenario (``name:variant``): the ILOM pair with a 0.3 N probe on the lost motor and the
 #: detector's 40 ms decision delay (the default until the hover-force probe), whose returns are abrupt.
-VARIANTS = {"small_probe": {"controller_options": {"lost_motor_probe_n": 0.3}, "detector": {"decision_delay_s": 0.04, "recovery_delay_s": 0.0, "clear_persistence_s": 0.004}}}
+VARIANTS = {
+    "small_probe": {
+        "controller_options": {"lost_motor_probe_n": 0.3},
+        "detector": {"decision_delay_s": 0.04, "recovery_delay_s": 0.0, "clear_persistence_s": 0.004},
+    }
+}
 
 
 def fly(name: str, out: str, duration_s: float | None) -> str:

@@ -74,7 +74,9 @@ class RawCollector(Node):
         self.count = 0
         self._recorder = recorder
         for t in bag.topics:
-            self.create_subscription(message_class(t.row.type_name, bag), t.row.name, lambda raw, n=t.row.name: self._take(n, raw), topics.rclpy_qos(t.row), raw=True)
+            self.create_subscription(
+                message_class(t.row.type_name, bag), t.row.name, lambda raw, n=t.row.name: self._take(n, raw), topics.rclpy_qos(t.row), raw=True
+            )
 
     def _take(self, topic, raw):
         self.received[topic].append(bytes(raw))
@@ -110,8 +112,9 @@ def test_the_bag_holds_every_view_of_its_sources_and_a_replay_none(bag):
     everything = bag_messages(bag)
     assert VIEWS <= set(everything)
     for view in topics.VIEW_TOPICS:
-        expected = [(stamp, data) for source_stamp, raw in everything[view.derived_from]
-                    for name, stamp, data in views_of(view.derived_from, raw) if name == view.name]
+        expected = [
+            (stamp, data) for source_stamp, raw in everything[view.derived_from] for name, stamp, data in views_of(view.derived_from, raw) if name == view.name
+        ]
         assert everything[view.name] == expected and len(expected) == len(everything[view.derived_from]), view.name
     assert not VIEWS & {t.source for t in ReplayBag(bag).topics}
     with pytest.raises(BagReplayError, match=r"\['/tf'\] are views, not replayed: replay \['/quad/ground_truth/odom'\]"):
@@ -197,7 +200,6 @@ def test_quad_replay_command_publishes_and_reports(bag, capfd):
     assert "FAILED: fewer than 1 subscriber(s) on ['/clock', " in capfd.readouterr().err
 
 
-
 def test_quad_replay_shows_a_bag_time_bar_on_request_only(bag, capfd):
     args = [str(bag), "--isolated", "--fast", "--topics", topics.SENSORS.name]
     assert replay.main([*args, "--progress"]) == 0
@@ -218,8 +220,12 @@ def test_sigterm_stops_a_replay_cleanly(bag):
     import subprocess
     import sys
 
-    proc = subprocess.Popen([sys.executable, "-m", "quad_bringup.cli", "replay", str(bag), "--rate", "0.05", "--isolated"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "quad_bringup.cli", "replay", str(bag), "--rate", "0.05", "--isolated"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert "messages on" in proc.stdout.readline() + proc.stdout.readline()  # started publishing
         proc.send_signal(signal.SIGTERM)
@@ -237,7 +243,7 @@ def test_detector_rerun_reproduces_the_recorded_decisions(bag, run_dir, tmp_path
     comparison = rerun_fdd(bag, parameters)
     assert comparison.same and comparison.identical == comparison.compared == comparison.recorded == SAMPLES
     assert comparison.max_residual_difference_n == 0.0 and comparison.rejected == 0
-    (onset, clear), = comparison.recorded_episodes[2]
+    ((onset, clear),) = comparison.recorded_episodes[2]
     assert 1.0 < onset < 1.1 and 2.0 < clear < 2.5
     assert comparison.rerun_episodes == comparison.recorded_episodes
     assert comparison.recorded_episodes[0] == comparison.recorded_episodes[1] == comparison.recorded_episodes[3] == ()
@@ -250,7 +256,7 @@ def test_detector_rerun_reproduces_the_recorded_decisions(bag, run_dir, tmp_path
 
 def test_a_parameter_change_shows_the_difference(bag, capfd):
     comparison = rerun_fdd(bag, resolve_parameters(bag, overrides=["detector.threshold_n=5"]))
-    (onset, _), = comparison.recorded_episodes[2]
+    ((onset, _),) = comparison.recorded_episodes[2]
     assert not comparison.same and comparison.rerun_episodes[2] == ()
     assert comparison.first_difference_ns == round(onset * 1e9)
     assert comparison.identical < comparison.compared == SAMPLES
@@ -309,7 +315,10 @@ def test_a_foreign_bag_replays_with_a_synthesised_clock_but_has_no_detector_run(
     clock = next(t for t in replayed.topics if t.source == topics.CLOCK.name)
     assert clock.synthesised and replayed.message_count == 2
     assert [(m.topic, m.stamp_ns) for m in replayed.messages()] == [
-        (topics.CLOCK.name, 1_000_000_000), ("/chatter", 1_000_000_000), (topics.CLOCK.name, 2_000_000_000), ("/chatter", 2_000_000_000),
+        (topics.CLOCK.name, 1_000_000_000),
+        ("/chatter", 1_000_000_000),
+        (topics.CLOCK.name, 2_000_000_000),
+        ("/chatter", 2_000_000_000),
     ]
     assert next(replayed.messages()).raw == encode_clock(1_000_000_000)
     assert replay.main([str(foreign), "--through", "fdd"]) == 2
@@ -344,8 +353,14 @@ def test_an_unusable_bag_gives_one_clear_line_and_status_2(bag, tmp_path, capfd,
         mcap.write_bytes(bytes(data))
     elif damage == "metadata_file":
         target = target / "metadata.yaml"
-    expected = {"missing": "no such bag", "empty_dir": "not a rosbag2 bag", "bad_yaml": "cannot read as a rosbag2 bag",
-                "half_written": "cannot read as a rosbag2 bag", "garbled_chunk": "damaged bag data", "metadata_file": "cannot read as a rosbag2 bag"}[damage]
+    expected = {
+        "missing": "no such bag",
+        "empty_dir": "not a rosbag2 bag",
+        "bad_yaml": "cannot read as a rosbag2 bag",
+        "half_written": "cannot read as a rosbag2 bag",
+        "garbled_chunk": "damaged bag data",
+        "metadata_file": "cannot read as a rosbag2 bag",
+    }[damage]
     for args in ([str(target), "--through", "fdd"], [str(target), "--fast", "--isolated"]):
         assert replay.main(args) == 2
         err = capfd.readouterr().err.strip()

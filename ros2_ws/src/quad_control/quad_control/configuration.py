@@ -65,27 +65,59 @@ class ModeSource(Enum):
     HEALTHY_ONLY = "healthy_only"  # never switch (the seed's comparison controller)
 
 
-CONTROLLER_PARAMETERS = parameter_table([
-    ParameterSpec("inner_design", "ch6_ilom_inner", "inner-loop gain file (name in gains_dir): ch6_* (detector-driven) or ch7_* (min-switching)"),
-    ParameterSpec("outer_design", "ch6_outer_pi", "outer-loop gain file (name in gains_dir)"),
-    ParameterSpec("gains_dir", "", "directory of the gain files ('' = the gain files installed with quad_control)"),
-    ParameterSpec("mode_source", ModeSource.FDD.value, "chapter 6: fdd | healthy_only"),
-    ParameterSpec("switching_rule", "", "chapter 7 (and the fallback): '' = the design's own, min, relaxed or constant"),
-    ParameterSpec("fallback_design", DEFAULT_FALLBACK, "chapter-7 gain file flown once the detector is gone; '' = none (the flight then depends on the detector)"),
-    ParameterSpec("reinitialise", True, "bumpless re-initialisation (6.61) at each switch"),
-    ParameterSpec("rotor_lag_compensation_s", 0.05, "target rotor time constant [s] of chapter 6 (0 = off), and of chapter 7 with ch7_rotor_lag_compensation = fixed (then > 0)", 0.0, 1.0),
-    ParameterSpec("ch7_rotor_lag_compensation", Ch7RotorLag.AUTO.value, "chapter 7 (and the fallback): auto = compensate to 0.05 s if that lowers the design's worst frozen-loop radius, off = none, fixed = to rotor_lag_compensation_s"),
-    ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
-    ParameterSpec("lost_motor_probe_n", 0.3, "chapter-6 faulty mode: margin [N] by which a faulty motor is commanded above what it delivers, so the detector sees it return; 0 = off", 0.0, 2.0),
-    ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
-    ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]; must be the rate the gain files were discretised for", 1, 10000),
-    ParameterSpec("timing", PipelineTiming.LOCKSTEP.value, "lockstep: each sample waits for the decision on the previous one; realtime: never waits"),
-    ParameterSpec("detector_timeout_samples", 25, "realtime timing: samples without a fresh decision before the fallback flies", 1, 100000),
-    ParameterSpec("wait_for_command_subscribers", 1, "hold the first command until this many subscriptions match the command topic (simulator, detector, recorder)", 0, 100),
-    ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
-    ParameterSpec("trusted_publishers", ("",), "'TOPIC=/node,/node' per input topic: with more publishers matched than listed, its messages are refused (the simulator then ends a lockstep flight)"),
-    *vehicle_parameters("design model of the gain files (they must be designed for it)"),
-])
+CONTROLLER_PARAMETERS = parameter_table(
+    [
+        ParameterSpec("inner_design", "ch6_ilom_inner", "inner-loop gain file (name in gains_dir): ch6_* (detector-driven) or ch7_* (min-switching)"),
+        ParameterSpec("outer_design", "ch6_outer_pi", "outer-loop gain file (name in gains_dir)"),
+        ParameterSpec("gains_dir", "", "directory of the gain files ('' = the gain files installed with quad_control)"),
+        ParameterSpec("mode_source", ModeSource.FDD.value, "chapter 6: fdd | healthy_only"),
+        ParameterSpec("switching_rule", "", "chapter 7 (and the fallback): '' = the design's own, min, relaxed or constant"),
+        ParameterSpec(
+            "fallback_design", DEFAULT_FALLBACK, "chapter-7 gain file flown once the detector is gone; '' = none (the flight then depends on the detector)"
+        ),
+        ParameterSpec("reinitialise", True, "bumpless re-initialisation (6.61) at each switch"),
+        ParameterSpec(
+            "rotor_lag_compensation_s",
+            0.05,
+            "target rotor time constant [s] of chapter 6 (0 = off), and of chapter 7 with ch7_rotor_lag_compensation = fixed (then > 0)",
+            0.0,
+            1.0,
+        ),
+        ParameterSpec(
+            "ch7_rotor_lag_compensation",
+            Ch7RotorLag.AUTO.value,
+            "chapter 7 (and the fallback): auto = compensate to 0.05 s if that lowers the design's worst frozen-loop radius, off = none, "
+            "fixed = to rotor_lag_compensation_s",
+        ),
+        ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
+        ParameterSpec(
+            "lost_motor_probe_n",
+            0.3,
+            "chapter-6 faulty mode: margin [N] by which a faulty motor is commanded above what it delivers, so the detector sees it return; 0 = off",
+            0.0,
+            2.0,
+        ),
+        ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
+        ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]; must be the rate the gain files were discretised for", 1, 10000),
+        ParameterSpec("timing", PipelineTiming.LOCKSTEP.value, "lockstep: each sample waits for the decision on the previous one; realtime: never waits"),
+        ParameterSpec("detector_timeout_samples", 25, "realtime timing: samples without a fresh decision before the fallback flies", 1, 100000),
+        ParameterSpec(
+            "wait_for_command_subscribers",
+            1,
+            "hold the first command until this many subscriptions match the command topic (simulator, detector, recorder)",
+            0,
+            100,
+        ),
+        ParameterSpec("always_publish_evaluation", False, "publish the evaluation-only stream every sample even with no subscriber yet (set when recording)"),
+        ParameterSpec(
+            "trusted_publishers",
+            ("",),
+            "'TOPIC=/node,/node' per input topic: with more publishers matched than listed, its messages are refused (the simulator then "
+            "ends a lockstep flight)",
+        ),
+        *vehicle_parameters("design model of the gain files (they must be designed for it)"),
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -245,7 +277,11 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
         if inner_design.model == AUGMENTED_MODEL:
             inner = MinSwitchingInnerLoop(inner_design, config.vehicle, ch7)
         else:
-            designs = _load_by_motor(config, "inner_design", where, noun) if config.mode_source is ModeSource.FDD else {int(inner_design.model_args.get("faulty_motor", 3)): inner_design}
+            designs = (
+                _load_by_motor(config, "inner_design", where, noun)
+                if config.mode_source is ModeSource.FDD
+                else {int(inner_design.model_args.get("faulty_motor", 3)): inner_design}
+            )
             inner = InnerLoop(designs, config.vehicle, config.inner_options, motor=int(inner_design.model_args.get("faulty_motor", 3)))
             certificate = {m: FlightController.certificate_of(d) for m, d in designs.items()}
         fallback = None
@@ -253,16 +289,24 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
             fallback = _load_by_motor(config, "fallback_design", where, noun)
             for design in fallback.values():
                 if design.model != AUGMENTED_MODEL:
-                    raise ParameterError(f"{where}: {noun} 'fallback_design' = {config.fallback_design!r}: the fallback must be a chapter-7 design ({design.name}: model {design.model!r})")
+                    raise ParameterError(
+                        f"{where}: {noun} 'fallback_design' = {config.fallback_design!r}: the fallback must be a chapter-7 design "
+                        f"({design.name}: model {design.model!r})"
+                    )
         period = 1.0 / config.control_rate_hz
         if abs(inner.dt - period) > 1e-12:
             raise ParameterError(
-                f"{where}: {noun} 'control_rate_hz' = {config.control_rate_hz}: the inner design {inner_design.name} "
-                f"is discretised for {1.0 / inner.dt:g} Hz"
+                f"{where}: {noun} 'control_rate_hz' = {config.control_rate_hz}: the inner design {inner_design.name} is discretised for {1.0 / inner.dt:g} Hz"
             )
         return FlightController(
-            VelocityLoop(outer.discrete_controllers["healthy"], config.vehicle), inner, config.reference, config.vehicle,
-            certificate, fallback, ch7, config.lost_motor_probe_n,
+            VelocityLoop(outer.discrete_controllers["healthy"], config.vehicle),
+            inner,
+            config.reference,
+            config.vehicle,
+            certificate,
+            fallback,
+            ch7,
+            config.lost_motor_probe_n,
         )
     except ParameterError:
         raise

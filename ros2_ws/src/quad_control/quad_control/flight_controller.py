@@ -253,8 +253,12 @@ class FlightController:
     def status(self) -> dict[str, str]:
         """The controller's status values (``/diagnostics`` and the harness's flight log alike)."""
         return {
-            "mode": self.inner.mode or "", "inner_design": self.design_name, "yaw_reference": self.yaw_reference,
-            "switches": str(self.switches), "violations": str(len(self.supervisor.violations)), "samples": str(self.steps),
+            "mode": self.inner.mode or "",
+            "inner_design": self.design_name,
+            "yaw_reference": self.yaw_reference,
+            "switches": str(self.switches),
+            "violations": str(len(self.supervisor.violations)),
+            "samples": str(self.steps),
             "fallback": "" if self.fallback_at is None else f"t = {self.fallback_at:.3f} s: {self.fallback_reason}",
             "unrecoverable": "; ".join(v.describe() for v in self.verdicts),
         }
@@ -271,7 +275,9 @@ class FlightController:
         self.fallback_at, self.fallback_reason = float(t_s), reason
         return True
 
-    def step(self, t_s: float, measured: Sequence[float], faulty_motors: Sequence[int] | None = None, residuals: Sequence[float] | None = None) -> ControlOutput:
+    def step(
+        self, t_s: float, measured: Sequence[float], faulty_motors: Sequence[int] | None = None, residuals: Sequence[float] | None = None
+    ) -> ControlOutput:
         """Answer the sensor sample of time `t_s` [s].
 
         Parameters
@@ -315,8 +321,12 @@ class FlightController:
                 violations = self.supervisor.switch(t_s)
         self._sent = [self._sent[1], command.forces]
         state = (
-            *map(float, v_ref), *command.reference, self._setpoint.thrust,  # CONTROL_STATE_FIELDS order
-            float(index), float(self.fallback_at is not None), float(command.saturated),
+            *map(float, v_ref),
+            *command.reference,
+            self._setpoint.thrust,  # CONTROL_STATE_FIELDS order
+            float(index),
+            float(self.fallback_at is not None),
+            float(command.saturated),
         )
         return ControlOutput(command.forces, state, command.mode, switched, violations, tuple(self._declared), motor)
 
@@ -346,10 +356,16 @@ class FlightController:
             motor = current if current in faulty else faulty[0]
             if not (len(faulty) == 2 and faulty[1] == opposite(faulty[0])):
                 adjacent = len(faulty) == 2
-                self._declare(t_s, faulty, (
-                    "two adjacent motors faulty: no remaining pair of opposite rotors can hold roll and pitch (the chapter-6 schemes fly one motor, or two opposite ones)"
-                    if adjacent else f"{len(faulty)} motors faulty: fewer than two opposite rotors remain"
-                ))
+                self._declare(
+                    t_s,
+                    faulty,
+                    (
+                        "two adjacent motors faulty: no remaining pair of opposite rotors can hold roll and pitch (the chapter-6 schemes fly "
+                        "one motor, or two opposite ones)"
+                        if adjacent
+                        else f"{len(faulty)} motors faulty: fewer than two opposite rotors remain"
+                    ),
+                )
         if motor not in inner.motors:
             self._declare(t_s, (motor,), f"no gains for a fault of motor {motor} (gain sets for motors {', '.join(map(str, inner.motors))})")
             return _Plan(HEALTHY, None, None, None)
@@ -411,7 +427,11 @@ class FlightController:
             self._infeasible_since = t_s
         if t_s - self._infeasible_since >= INFEASIBLE_FOR_S:
             forces = ", ".join(f"M{m} {f:.2f} N" for m, f in sorted(delivered.items()))
-            self._declare(t_s, pair, (
-                f"stuck at {forces}: with its opposite matching it to balance the torque, the pair lifts "
-                f"{balanced:.2f} N, more than the weight m g = {self.params.weight:.2f} N; no trim holds the vehicle"
-            ))
+            self._declare(
+                t_s,
+                pair,
+                (
+                    f"stuck at {forces}: with its opposite matching it to balance the torque, the pair lifts "
+                    f"{balanced:.2f} N, more than the weight m g = {self.params.weight:.2f} N; no trim holds the vehicle"
+                ),
+            )

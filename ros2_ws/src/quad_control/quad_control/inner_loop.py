@@ -236,7 +236,9 @@ class RotorLagCompensator:
         return out, clipped
 
 
-def rotor_demands(compensator: RotorLagCompensator | None, wanted: Sequence[float], params: VehicleParams, fixed: Mapping[int, float] | None = None) -> tuple[list[float], int]:
+def rotor_demands(
+    compensator: RotorLagCompensator | None, wanted: Sequence[float], params: VehicleParams, fixed: Mapping[int, float] | None = None
+) -> tuple[list[float], int]:
     """Rotor demands [N] for wanted delivered forces, through `compensator` if any, and how many were clipped.
 
     `fixed` (rotor index 0..3 -> demand [N]) overrides the demands of those rotors (see :meth:`RotorLagCompensator.command`).
@@ -339,7 +341,10 @@ class InnerLoop:
         for m, d in designs.items():
             other = d.discrete_controllers[HEALTHY]
             if not all(np.array_equal(getattr(other, x), getattr(healthy, x)) for x in ("a", "b", "c", "d")) or other.dt != healthy.dt:
-                raise ValueError(f"design {d.name}: its healthy controller differs from {designs[self.faulty_motor].name}'s; the per-motor designs must share one healthy controller")
+                raise ValueError(
+                    f"design {d.name}: its healthy controller differs from {designs[self.faulty_motor].name}'s; the per-motor designs must "
+                    "share one healthy controller"
+                )
             controllers[_faulty_key(m)] = d.discrete_controllers[FAULTY]
         self.params = params
         self.options = options

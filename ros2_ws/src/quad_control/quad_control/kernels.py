@@ -43,11 +43,29 @@ _MATRIX = types.Array(_F8, 2, "C", readonly=True)
 _CALLS = types.Array(types.int64, 2, "C")
 _STATE_SPACE = _VECTOR(_MATRIX, _MATRIX, _MATRIX, _MATRIX, _CALLS, _VECTOR, _INPUT, _VECTOR)
 _VELOCITY = types.Tuple((types.UniTuple(_F8, 6), types.boolean, _VECTOR))(
-    _MATRIX, _MATRIX, _MATRIX, _MATRIX, _CALLS, _VECTOR, _INPUT, _INPUT, _F8, types.UniTuple(_F8, 4),
+    _MATRIX,
+    _MATRIX,
+    _MATRIX,
+    _MATRIX,
+    _CALLS,
+    _VECTOR,
+    _INPUT,
+    _INPUT,
+    _F8,
+    types.UniTuple(_F8, 4),
 )
 _MIN_SWITCHING = types.Tuple((_VECTOR, types.int64, _VECTOR, _VECTOR))(
-    types.Array(_F8, 3, "C"), _CALLS, types.Array(_F8, 3, "C"), _CALLS, _VECTOR, _VECTOR, types.UniTuple(_F8, 3),
-    _F8, types.int64, types.boolean, _F8,
+    types.Array(_F8, 3, "C"),
+    _CALLS,
+    types.Array(_F8, 3, "C"),
+    _CALLS,
+    _VECTOR,
+    _VECTOR,
+    types.UniTuple(_F8, 3),
+    _F8,
+    types.int64,
+    types.boolean,
+    _F8,
 )
 
 
@@ -76,13 +94,13 @@ def _affine(calls, i, a, x, j, b, e):  # pragma: no cover - compiled; a @ x + b 
 
 def _state_space_step(a, b, c, d, calls, x, e, scratch):  # pragma: no cover - compiled
     n, p = a.shape[0], c.shape[0]
-    u, du, dx = np.empty(p), scratch[:p], scratch[p:p + n]
+    u, du, dx = np.empty(p), scratch[:p], scratch[p : p + n]
     _gemv(calls[2], c, x, u)
     _gemv(calls[3], d, e, du)
     for i in range(p):
         u[i] = u[i] + du[i]
     _gemv(calls[1], b, e, dx)
-    _gemv(calls[0], a, x, scratch[p + n:p + 2 * n])
+    _gemv(calls[0], a, x, scratch[p + n : p + 2 * n])
     for i in range(n):
         x[i] = scratch[p + n + i] + dx[i]
     return u

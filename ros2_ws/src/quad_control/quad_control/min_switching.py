@@ -250,7 +250,9 @@ def design_rule(design: Design) -> SwitchingRule:
         return SwitchingRule.CONSTANT
     if design.kind is DesignKind.SWITCHED_STATE_FEEDBACK:
         return SwitchingRule.RELAXED if float(design.achieved.get("mu", 1.0)) > 1.0 else SwitchingRule.MIN
-    raise ValueError(f"design {design.name}: kind {design.kind.value!r} is not a chapter-7 state feedback (expected 'switched_state_feedback' or 'state_feedback')")
+    raise ValueError(
+        f"design {design.name}: kind {design.kind.value!r} is not a chapter-7 state feedback (expected 'switched_state_feedback' or 'state_feedback')"
+    )
 
 
 class MinSwitchingInnerLoop:
@@ -418,8 +420,14 @@ class MinSwitchingInnerLoop:
             self.integrals = self.integrals + self.dt * np.array(error)  # forward Euler = ZOH of z' = e
         else:
             lyapunov, index, deviation, self.integrals = kernels.min_switching_step(
-                *self._compiled, self.integrals, x, error, self.dt,
-                -1 if self.active is None else self.active, self.rule is SwitchingRule.RELAXED, self.mu,
+                *self._compiled,
+                self.integrals,
+                x,
+                error,
+                self.dt,
+                -1 if self.active is None else self.active,
+                self.rule is SwitchingRule.RELAXED,
+                self.mu,
             )
             values, deviation = tuple(lyapunov.tolist()), deviation.tolist()
         if self.active is not None and index != self.active:

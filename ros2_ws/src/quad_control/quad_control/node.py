@@ -73,7 +73,9 @@ class ControllerNode(Node):
         self._detector_seen = False
         if self.pipeline.reads_decisions:
             self._sub_decisions = intra_process.create_subscription(self, DiagnosticArray, topics.FDD_DECISION, self._on_decision, raw=True)
-        self._allowed = [(sub.topic_name, allowed[sub.topic_name]) for sub in (self._sub_sensors, self._sub_decisions) if sub is not None and sub.topic_name in allowed]
+        self._allowed = [
+            (sub.topic_name, allowed[sub.topic_name]) for sub in (self._sub_sensors, self._sub_decisions) if sub is not None and sub.topic_name in allowed
+        ]
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # in lockstep, simulated time stands still while we wait
         self.create_timer(_WATCH_PERIOD_S, self._watch, clock=steady)
         source = config.mode_source.value if self.core.reads_fault_mode else "state-dependent rule (no detector)"

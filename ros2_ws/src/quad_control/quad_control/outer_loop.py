@@ -95,8 +95,12 @@ class VelocityLoop:
         """One sample: world velocity reference and measurement [m/s], current yaw [rad]."""
         if self._compiled is not None:
             values, saturated, state = kernels.velocity_step(
-                *self._compiled, self.state, np.ascontiguousarray(v_ref, dtype=float), np.ascontiguousarray(v_measured, dtype=float),
-                float(psi), self._limits,
+                *self._compiled,
+                self.state,
+                np.ascontiguousarray(v_ref, dtype=float),
+                np.ascontiguousarray(v_measured, dtype=float),
+                float(psi),
+                self._limits,
             )
             if state.size == self.state.size:  # else u_z + m g <= 0: the numpy form raises
                 self.state = state

@@ -166,7 +166,8 @@ class ControllerPipeline:
         return answers
 
     def _decision_for(self, stamp: int) -> tuple[tuple[int, ...], tuple[float, ...] | None] | None:
-        """The decision (faulty motors, residuals) on the sample before `stamp` (popped, older ones dropped); healthy before the first answer; None while missing."""
+        """The decision (faulty motors, residuals) on the sample before `stamp` (popped, older ones dropped); healthy before the first "
+        "answer; None while missing."""
         if self.controller.steps == 0:
             return ((), None)
         previous = stamp - self.period_ns

@@ -45,7 +45,9 @@ class VelocityReference:
         out = []
         for i, row in enumerate(rows):
             if (
-                not isinstance(row, Sequence) or isinstance(row, str) or len(row) != 4
+                not isinstance(row, Sequence)
+                or isinstance(row, str)
+                or len(row) != 4
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)
             ):
                 raise ParameterError(f"{source}: row {i} = {row!r}: expected [t, vx, vy, vz], finite numbers [s, m/s]")

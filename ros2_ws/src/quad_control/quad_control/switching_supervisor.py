@@ -177,7 +177,15 @@ class SwitchingSupervisor:
         gap = t_s - self.switch_times[-2]
         if gap >= required:
             return ()
-        return (SwitchingViolation(ViolationKind.DWELL_TIME, t_s, gap, required, f"t = {t_s:.3f} s: switched {gap:.4g} s after the previous switch; certified dwell time T_d = {required:.4g} s"),)
+        return (
+            SwitchingViolation(
+                ViolationKind.DWELL_TIME,
+                t_s,
+                gap,
+                required,
+                f"t = {t_s:.3f} s: switched {gap:.4g} s after the previous switch; certified dwell time T_d = {required:.4g} s",
+            ),
+        )
 
     def _average_dwell(self, t_s: float) -> tuple[SwitchingViolation, ...]:
         t_a = self.certificate.average_dwell_time_s
@@ -191,7 +199,15 @@ class SwitchingSupervisor:
             return ()
         count, span = k - start + 1, t_s - times[start]
         allowed = n0 + span / t_a
-        return (SwitchingViolation(ViolationKind.AVERAGE_DWELL_TIME, t_s, float(count), allowed, f"t = {t_s:.3f} s: {count} switches in [{times[start]:.3f}, {t_s:.3f}] s; (6.64) allows N_0 + span / T_a* = {allowed:.3g} (T_a* = {t_a:.4g} s)"),)
+        return (
+            SwitchingViolation(
+                ViolationKind.AVERAGE_DWELL_TIME,
+                t_s,
+                float(count),
+                allowed,
+                f"t = {t_s:.3f} s: {count} switches in [{times[start]:.3f}, {t_s:.3f}] s; (6.64) allows N_0 + span / T_a* = {allowed:.3g} (T_a* = {t_a:.4g} s)",
+            ),
+        )
 
 
 class MotorPairSupervisor:
@@ -238,10 +254,15 @@ class MotorPairSupervisor:
         """A switch at `t_s` [s] into or out of `motor`'s faulty mode; `from_motor`: it left that motor's faulty mode straight for `motor`'s."""
         found: tuple[SwitchingViolation, ...] = ()
         if from_motor is not None and from_motor != motor:
-            found = (SwitchingViolation(
-                ViolationKind.UNCERTIFIED_TRANSITION, t_s, float(from_motor), float(motor),
-                f"t = {t_s:.3f} s: switched from the faulty controller of motor {from_motor} straight to motor {motor}'s; no certificate covers it",
-            ),)
+            found = (
+                SwitchingViolation(
+                    ViolationKind.UNCERTIFIED_TRANSITION,
+                    t_s,
+                    float(from_motor),
+                    float(motor),
+                    f"t = {t_s:.3f} s: switched from the faulty controller of motor {from_motor} straight to motor {motor}'s; no certificate covers it",
+                ),
+            )
         self.motor = motor
         found += self.pairs[motor].switch(t_s)
         self.violations.extend(found)
@@ -307,5 +328,14 @@ def audit_switching(
         slack = float(t[1] - t[0]) if len(t) > 1 else 0.0
         for start, end in mode_mismatches(t, plant_mode, controller_mode):
             if end - start > limit + slack + 1e-9:
-                found.append(SwitchingViolation(ViolationKind.DETECTION_DELAY, end, end - start, limit, f"t = {start:.3f}-{end:.3f} s: controller mode differed from the plant's for {end - start:.3f} s; the ADT certificate assumes at most T_D = {limit:.4g} s"))
+                found.append(
+                    SwitchingViolation(
+                        ViolationKind.DETECTION_DELAY,
+                        end,
+                        end - start,
+                        limit,
+                        f"t = {start:.3f}-{end:.3f} s: controller mode differed from the plant's for {end - start:.3f} s; the ADT certificate "
+                        f"assumes at most T_D = {limit:.4g} s",
+                    )
+                )
     return tuple(sorted(found, key=lambda v: v.t_s))

@@ -10,16 +10,32 @@ from quad_sim.params import VehicleParams
 
 P = VehicleParams()
 PER_MOTOR = [
-    "ch6_iloc_inner", "ch6_ilom_inner", "ch7_switched_hinf_min", "ch7_switched_hinf_relaxed",
-    "ch7_switched_h2_min", "ch7_switched_h2_relaxed", "ch7_robust_h2_constant", "ch7_switched_hinf_output_feedback",
+    "ch6_iloc_inner",
+    "ch6_ilom_inner",
+    "ch7_switched_hinf_min",
+    "ch7_switched_hinf_relaxed",
+    "ch7_switched_h2_min",
+    "ch7_switched_h2_relaxed",
+    "ch7_robust_h2_constant",
+    "ch7_switched_hinf_output_feedback",
 ]
 
 
 @pytest.mark.parametrize(
     "name",
     [
-        "../../../../../elsewhere/ch6_ilom_inner", "/etc/passwd", "ch6_ilom_inner.yaml", "gains/ch6_ilom_inner", "..",
-        "Ch6_ilom_inner", "", "ch6 ilom", "ch6_ilom_inner\n", "x" * 65, 3, None,
+        "../../../../../elsewhere/ch6_ilom_inner",
+        "/etc/passwd",
+        "ch6_ilom_inner.yaml",
+        "gains/ch6_ilom_inner",
+        "..",
+        "Ch6_ilom_inner",
+        "",
+        "ch6 ilom",
+        "ch6_ilom_inner\n",
+        "x" * 65,
+        3,
+        None,
     ],
 )
 def test_anything_but_a_plain_name_is_refused_in_one_line_naming_key_and_value(name):
@@ -72,7 +88,9 @@ def test_a_missing_motor_or_a_design_without_motors_is_refused(tmp_path):
         (tmp_path / source.name).write_bytes(source.read_bytes())
     assert len(designs_by_motor("ch7_robust_h2_constant", P, gains_dir=tmp_path)) == 4
     (tmp_path / "ch7_robust_h2_constant_m2.yaml").unlink()
-    with pytest.raises(GainFileError, match=r"no design for motor 2 .*no ch7_robust_h2_constant_m2.yaml, and ch7_robust_h2_constant.yaml is for faulty_motor = 3"):
+    with pytest.raises(
+        GainFileError, match=r"no design for motor 2 .*no ch7_robust_h2_constant_m2.yaml, and ch7_robust_h2_constant.yaml is for faulty_motor = 3"
+    ):
         designs_by_motor("ch7_robust_h2_constant", P, gains_dir=tmp_path)
     with pytest.raises(GainFileError, match="no design for motor 1"):
         load_design("ch6_outer_pi", P, motor=1)

@@ -91,7 +91,9 @@ def test_glover_doyle_gamma_matches_python_control_hinfsyn_on_a_small_problem():
     from quad_sim.linearisation import rotational_model
 
     roll = rotational_model(PARAMS)
-    siso = type(roll)(roll.a[np.ix_([0, 3], [0, 3])], roll.b[[0, 3]][:, [3]], roll.c[[0]][:, [0, 3]], np.zeros((1, 1)), ("phi", "p"), ("f4",), ("phi",), roll.trim)
+    siso = type(roll)(
+        roll.a[np.ix_([0, 3], [0, 3])], roll.b[[0, 3]][:, [3]], roll.c[[0]][:, [0, 3]], np.zeros((1, 1)), ("phi", "p"), ("f4",), ("phi",), roll.trim
+    )
     weights = weights_from_spec([TABLE_5_2["phi"]], 1.0, 1)
     plant = shifted_plant(siso, weights, 0.01)
     _, _, gamma, _ = control.hinfsyn(control.ss(*plant.matrices()), 1, 1)

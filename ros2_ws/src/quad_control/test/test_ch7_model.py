@@ -117,7 +117,9 @@ def test_solver_scaling_is_a_change_of_coordinates(augmented):
     rng = np.random.default_rng(0)
     k = rng.normal(size=(4, 9))
     np.testing.assert_allclose(pre.gain_to_physical(pre.gain_to_solver(k)), k)
-    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(ps.a + ps.b[1] @ pre.gain_to_solver(k))), np.sort_complex(np.linalg.eigvals(poly.a + poly.b[1] @ k)))
+    np.testing.assert_allclose(
+        np.sort_complex(np.linalg.eigvals(ps.a + ps.b[1] @ pre.gain_to_solver(k))), np.sort_complex(np.linalg.eigvals(poly.a + poly.b[1] @ k))
+    )
     p = np.eye(9) + 0.1 * np.ones((9, 9))
     x = rng.normal(size=9)
     x_s = x / np.array(pre.state_scale)

@@ -65,9 +65,7 @@ def test_seed_problems_reproduce_the_seed(seed_min, seed_relaxed):
 
 def test_seed_solution_needs_unimplementable_gains(seed_min, modeset):
     # why the defaults add a pole radius: the seed's optimum sits at poles ~1e4 rad/s
-    fastest = max(
-        np.abs(np.linalg.eigvals(plant.a + plant.b @ seed_min.controllers[m].d)).max() for m in seed_min.modes for plant in modeset.models
-    )
+    fastest = max(np.abs(np.linalg.eigvals(plant.a + plant.b @ seed_min.controllers[m].d)).max() for m in seed_min.modes for plant in modeset.models)
     assert fastest > 2000.0
 
 
@@ -119,7 +117,11 @@ def test_certificate_tampering_is_caught(default_min, modeset):
     gains = {m: dataclasses.replace(c, d=1.3 * c.d) for m, c in default_min.controllers.items()}
     with pytest.raises(CertificateError, match="largest eigenvalue|outside the disk"):
         verify_switched_hinf(dataclasses.replace(default_min, controllers=gains), modeset)
-    swapped = {**default_min.certificates, "lyapunov/healthy": default_min.certificates["lyapunov/degraded"], "lyapunov/degraded": default_min.certificates["lyapunov/healthy"]}
+    swapped = {
+        **default_min.certificates,
+        "lyapunov/healthy": default_min.certificates["lyapunov/degraded"],
+        "lyapunov/degraded": default_min.certificates["lyapunov/healthy"],
+    }
     with pytest.raises(CertificateError):
         verify_switched_hinf(dataclasses.replace(default_min, certificates=swapped), modeset)
     with pytest.raises(CertificateError, match="designed for model"):

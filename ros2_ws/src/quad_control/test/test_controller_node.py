@@ -1,6 +1,5 @@
 """The closed loop as a ROS graph in one process: simulator + detector + controller recover from an ILOM fault."""
 
-
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -29,13 +28,27 @@ class Truth(Node):
 def fly(mode_source, duration=9.0):
     faults = "[{type: loss_of_motor, motor: 3, intervals: [[2.0, 6.0]]}]"
     with isolated_graph() as graph:
-        sim = SimNode(context=graph.context, parameter_overrides=[
-            Parameter("duration_s", value=duration), Parameter("faults", value=faults), Parameter("seed", value=4),
-            Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2 if mode_source == "fdd" else 1),
-        ])
-        nodes = [sim, ControllerNode(context=graph.context, parameter_overrides=[
-            Parameter("mode_source", value=mode_source), Parameter("reference", value="[[0, 0, 0, 0], [1, 0, 0, 0.3], [4, 0, 0, 0]]"),
-        ]), Truth(graph.context)]
+        sim = SimNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("duration_s", value=duration),
+                Parameter("faults", value=faults),
+                Parameter("seed", value=4),
+                Parameter("linger_s", value=0.0),
+                Parameter("wait_for_sensor_subscribers", value=2 if mode_source == "fdd" else 1),
+            ],
+        )
+        nodes = [
+            sim,
+            ControllerNode(
+                context=graph.context,
+                parameter_overrides=[
+                    Parameter("mode_source", value=mode_source),
+                    Parameter("reference", value="[[0, 0, 0, 0], [1, 0, 0, 0.3], [4, 0, 0, 0]]"),
+                ],
+            ),
+            Truth(graph.context),
+        ]
         if mode_source == "fdd":
             nodes.append(FddNode(context=graph.context))
         graph.add(*nodes)
@@ -71,7 +84,12 @@ class Recorder(Node):
     def __init__(self, context):
         super().__init__("state_probe", context=context)
         self.states, self.warnings = [], []
-        self.create_subscription(JointState, topics.CONTROL_STATE.name, lambda m: self.states.append((ns_from_stamp(m.header.stamp), tuple(m.position))), topics.rclpy_qos(topics.CONTROL_STATE))
+        self.create_subscription(
+            JointState,
+            topics.CONTROL_STATE.name,
+            lambda m: self.states.append((ns_from_stamp(m.header.stamp), tuple(m.position))),
+            topics.rclpy_qos(topics.CONTROL_STATE),
+        )
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, self._on_diag, topics.rclpy_qos(topics.DIAGNOSTICS))
 
     def _on_diag(self, msg):
@@ -82,16 +100,25 @@ def test_a_silent_detector_hands_the_vehicle_to_the_chapter_7_fallback():
     # Motor 3 loses half its effectiveness at 1.5 s; the detector leaves the graph at 1.0 s.
     faults = "[{type: loss_of_effectiveness, motor: 3, profile: {steps: {initial: 1.0, steps: [[1.5, 0.5]]}}}]"
     with isolated_graph() as graph:
-        controller = ControllerNode(context=graph.context, parameter_overrides=[
-            Parameter("inner_design", value="ch6_iloc_inner"),
-        ])
+        controller = ControllerNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("inner_design", value="ch6_iloc_inner"),
+            ],
+        )
         fdd, probe = FddNode(context=graph.context), Recorder(graph.context)
         graph.add(controller, fdd, probe)
         graph.spin_until(lambda: controller._pub_state.get_subscription_count() >= 1, timeout_s=30)  # the probe hears every sample
-        sim = SimNode(context=graph.context, parameter_overrides=[
-            Parameter("duration_s", value=6.0), Parameter("faults", value=faults), Parameter("seed", value=2),
-            Parameter("linger_s", value=0.0), Parameter("wait_for_sensor_subscribers", value=2),
-        ])
+        sim = SimNode(
+            context=graph.context,
+            parameter_overrides=[
+                Parameter("duration_s", value=6.0),
+                Parameter("faults", value=faults),
+                Parameter("seed", value=2),
+                Parameter("linger_s", value=0.0),
+                Parameter("wait_for_sensor_subscribers", value=2),
+            ],
+        )
         graph.add(sim)
         graph.spin_until(lambda: sim.sim.stamp_ns >= 1_000_000_000, timeout_s=60)
         # The detector stops and its decision publisher leaves the graph, as when its process dies.

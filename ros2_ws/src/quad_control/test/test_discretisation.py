@@ -119,8 +119,13 @@ def test_discretise_design_records_the_method_and_checks_every_mode():
 def test_discretise_design_refuses_a_loop_the_sample_rate_destabilises():
     # u = 100 v_err on dv/dt = -a v + b u: continuous pole -214 1/s, but b k dt = 4.3 > 2 at 50 Hz.
     fast = Design(
-        name="test_fast_gain", kind=DesignKind.OUTPUT_FEEDBACK, description="too fast for 50 Hz", model="translational",
-        model_args={}, modes=("healthy",), controllers={"healthy": StateSpace.gain(100.0 * np.eye(3))},
+        name="test_fast_gain",
+        kind=DesignKind.OUTPUT_FEEDBACK,
+        description="too fast for 50 Hz",
+        model="translational",
+        model_args={},
+        modes=("healthy",),
+        controllers={"healthy": StateSpace.gain(100.0 * np.eye(3))},
     )
     with pytest.raises(disc.DiscretisationError, match=r"mode 'healthy' is unstable after tustin discretisation at dt = 0.02 s"):
         disc.discretise_design(fast, PARAMS, disc.DEFAULT_SPECS["outer"])

@@ -98,8 +98,13 @@ def stand_in_design(model: str) -> Design:
     mode_set = models.build_model(model, PARAMS, faulty_motor=3)
     controllers = {mode: lq_integral(mode_set[mode], *STAND_INS[model][mode]) for mode in mode_set.modes}
     return Design(
-        name=f"test_{model}", kind=DesignKind.SWITCHED_OUTPUT_FEEDBACK, description="LQ-integral stand-in", model=model,
-        model_args={"faulty_motor": 3}, modes=mode_set.modes, controllers=controllers,
+        name=f"test_{model}",
+        kind=DesignKind.SWITCHED_OUTPUT_FEEDBACK,
+        description="LQ-integral stand-in",
+        model=model,
+        model_args={"faulty_motor": 3},
+        modes=mode_set.modes,
+        controllers=controllers,
     )
 
 
@@ -275,8 +280,9 @@ def test_switching_that_respects_the_average_dwell_time_stays_under_the_lemma_bo
     matched, mismatched, cert = analytic_adt
     period = 1.01 * cert.average_dwell_time_s
     schedule = sim.periodic_schedule(2, period, 40.0)
-    traj = sim.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=40.0, lyapunov=cert.lyapunov,
-                                mismatched=mismatched, detection_delay_s=cert.detection_delay_s)
+    traj = sim.simulate_switched(
+        matched, schedule, np.array([1.0, 0.3]), t_end_s=40.0, lyapunov=cert.lyapunov, mismatched=mismatched, detection_delay_s=cert.detection_delay_s
+    )
     delayed = traj.plant_mode != traj.controller_mode  # the mismatched controller runs T_D after each switch
     assert np.mean(delayed) == pytest.approx(cert.detection_delay_s / period, abs=0.01)
     bound = cert.envelope(traj.t, traj.switch_count(), traj.lyapunov[0])
@@ -287,8 +293,9 @@ def test_switching_that_respects_the_average_dwell_time_stays_under_the_lemma_bo
 def test_fast_switching_with_detection_delay_diverges(analytic_adt):
     matched, mismatched, cert = analytic_adt
     schedule = sim.periodic_schedule(2, 0.25, 10.0)
-    traj = sim.simulate_switched(matched, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov,
-                                mismatched=mismatched, detection_delay_s=cert.detection_delay_s)
+    traj = sim.simulate_switched(
+        matched, schedule, np.array([1.0, 0.3]), t_end_s=10.0, lyapunov=cert.lyapunov, mismatched=mismatched, detection_delay_s=cert.detection_delay_s
+    )
     assert np.linalg.norm(traj.x[-1]) > 1e3 * np.linalg.norm(traj.x[0])
 
 
@@ -345,8 +352,9 @@ def test_iloc_switching_at_the_average_dwell_time_with_delay_stays_under_the_bou
     adt = sc.AverageDwellTimeCertificate.from_entries(design.certificates, design.modes)
     x0 = np.random.default_rng(2).normal(size=loops.matched[0].shape[0])
     schedule = sim.periodic_schedule(2, 1.01 * adt.average_dwell_time_s, 60.0)
-    traj = sim.simulate_switched(loops.matched, schedule, x0, t_end_s=60.0, lyapunov=adt.lyapunov, dt_s=0.02,
-                                mismatched=loops.mismatched, detection_delay_s=adt.detection_delay_s)
+    traj = sim.simulate_switched(
+        loops.matched, schedule, x0, t_end_s=60.0, lyapunov=adt.lyapunov, dt_s=0.02, mismatched=loops.mismatched, detection_delay_s=adt.detection_delay_s
+    )
     assert np.all(traj.lyapunov <= adt.envelope(traj.t, traj.switch_count(), traj.lyapunov[0]) * (1 + 1e-9))
 
 

@@ -60,7 +60,9 @@ def test_swapped_discrete_controllers_are_refused(tmp_path, name):
     assert re.search(r"key 'digest' = .* does not match the content .* edited or truncated", refusal(path))
     path = copy_of(tmp_path, name)
     rewrite(path, swap_discrete, reseal=True)
-    assert re.search(r"discrete_controllers.healthy.a is not the tustin discretisation of controllers.healthy at dt = 0.004 s .*not the certified one", refusal(path))
+    assert re.search(
+        r"discrete_controllers.healthy.a is not the tustin discretisation of controllers.healthy at dt = 0.004 s .*not the certified one", refusal(path)
+    )
 
 
 @pytest.mark.parametrize("fraction", [0.9, 0.5, 0.999])
@@ -75,7 +77,7 @@ def test_an_edited_number_is_refused(tmp_path):
     path = copy_of(tmp_path, "ch6_ilom_inner")
     text = path.read_text()
     gain = re.search(r"controllers:\n  healthy:\n    a:\n    - \[(-?\d+\.\d+)", text)
-    edited = text[: gain.start(1)] + str(2 * float(gain.group(1))) + text[gain.end(1):]
+    edited = text[: gain.start(1)] + str(2 * float(gain.group(1))) + text[gain.end(1) :]
     assert edited != text
     path.write_text(edited)
     assert "does not match the content" in refusal(path)

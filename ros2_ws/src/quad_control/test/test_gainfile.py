@@ -69,11 +69,20 @@ CORRUPTIONS = [
     (lambda d: d.update(format="quadft-gains/0"), r"key 'format' = 'quadft-gains/0': expected 'quadft-gains/2'"),
     (lambda d: d.pop("controllers"), r"missing key 'controllers'"),
     (lambda d: d.update(kind="fuzzy"), r"key 'kind' = 'fuzzy'"),
-    (lambda d: d["controllers"]["healthy"].update(d=[[1.0, 0.0], [0.0, 1.0]]), r"certificate check failed: controllers.healthy: controller maps 2 inputs to 2 outputs"),
+    (
+        lambda d: d["controllers"]["healthy"].update(d=[[1.0, 0.0], [0.0, 1.0]]),
+        r"certificate check failed: controllers.healthy: controller maps 2 inputs to 2 outputs",
+    ),
     (lambda d: d["controllers"]["healthy"].update(d=[[float("nan")] * 3] * 3), r"controllers.healthy.d: non-finite entries"),
     (lambda d: d["controllers"]["healthy"].update(d=(-np.eye(3)).tolist()), r"controllers.healthy: closed loop not stable"),
-    (lambda d: d["certificates"].update({"lyapunov/healthy": [[1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]]}), r"certificates.lyapunov/healthy: expected a symmetric positive definite matrix"),
-    (lambda d: d["model"]["matrices"]["healthy"]["b"][0].__setitem__(0, 3.0), r"model.matrices.healthy.b: does not match the plant code's model 'translational'"),
+    (
+        lambda d: d["certificates"].update({"lyapunov/healthy": [[1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]]}),
+        r"certificates.lyapunov/healthy: expected a symmetric positive definite matrix",
+    ),
+    (
+        lambda d: d["model"]["matrices"]["healthy"]["b"][0].__setitem__(0, 3.0),
+        r"model.matrices.healthy.b: does not match the plant code's model 'translational'",
+    ),
     (lambda d: d["model"].update(name="warp_drive"), r"model.name = 'warp_drive'"),
     (lambda d: d["model"]["vehicle"].update(mass=-2.0), r"model.vehicle: VehicleParams.mass = -2.0"),
     (lambda d: d.update(name="other"), r"name = 'other' differs from the file name 'toy_velocity_p'"),
@@ -162,7 +171,9 @@ def test_discrete_controllers_must_be_the_recorded_discretisation_of_the_continu
     write_gain_file(discretised(velocity_p()), P, path)
     assert load_gain_file(path, P).discrete_controllers["healthy"].dt == 0.02
     edit(path, lambda d: d["discrete_controllers"]["healthy"]["d"][1].__setitem__(1, 0.4))
-    with pytest.raises(GainFileError, match=r"discrete_controllers.healthy.d is not the tustin discretisation of controllers.healthy at dt = 0.02 s \(max difference"):
+    with pytest.raises(
+        GainFileError, match=r"discrete_controllers.healthy.d is not the tustin discretisation of controllers.healthy at dt = 0.02 s \(max difference"
+    ):
         load_gain_file(path, P)
     write_gain_file(discretised(velocity_p()), P, path)
     edit(path, lambda d: d["settings"]["discretisation"].update(dt_s=0.01))

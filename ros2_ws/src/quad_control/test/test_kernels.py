@@ -105,10 +105,16 @@ def test_velocity_loop_refuses_a_non_finite_error_as_the_numpy_form_does():
         assert loop.state.tolist() == [0.0, 0.0, 0.0]
 
 
-@pytest.mark.parametrize("name, rule", [
-    ("ch7_switched_hinf_min", None), ("ch7_switched_hinf_relaxed", None), ("ch7_switched_hinf_relaxed", "min"),
-    ("ch7_switched_h2_relaxed_m1", None), ("ch7_robust_h2_constant", None),
-])
+@pytest.mark.parametrize(
+    "name, rule",
+    [
+        ("ch7_switched_hinf_min", None),
+        ("ch7_switched_hinf_relaxed", None),
+        ("ch7_switched_hinf_relaxed", "min"),
+        ("ch7_switched_h2_relaxed_m1", None),
+        ("ch7_robust_h2_constant", None),
+    ],
+)
 def test_min_switching(name, rule):
     design = load_design(name, P)
     options = MinSwitchingOptions(rule=rule)

@@ -31,9 +31,7 @@ K_START = StateSpace.gain(np.linalg.pinv(PLANTS["healthy"].b[3:6]) @ (20.0 * np.
 
 def scalar_tradeoff_plant() -> GeneralisedPlant:
     """x' = -x + w + u, z = [x; u], v = -x: with u = k v the norm is sqrt(1 + k^2) / (1 + k), least (1/sqrt 2) at k = 1."""
-    return GeneralisedPlant(
-        a=[[-1.0]], b1=[[1.0]], b2=[[1.0]], c1=[[1.0], [0.0]], c2=[[-1.0]], d11=[[0.0], [0.0]], d12=[[0.0], [1.0]], d21=[[0.0]], n_loop=1
-    )
+    return GeneralisedPlant(a=[[-1.0]], b1=[[1.0]], b2=[[1.0]], c1=[[1.0], [0.0]], c2=[[-1.0]], d11=[[0.0], [0.0]], d12=[[0.0], [1.0]], d21=[[0.0]], n_loop=1)
 
 
 def test_parametrisation_masks():
@@ -60,7 +58,9 @@ def test_parameters_round_trip_and_modal_form_keeps_the_transfer_function():
     tri = Parametrisation(4, n_in=3, n_out=2, structure="tridiag")
     k_tri = tri.controller(tri.parameters(k))
     for omega in (0.0, 0.7, 30.0):
-        np.testing.assert_allclose(frequency_response(k_tri.a, k_tri.b, k_tri.c, k_tri.d, [omega]), frequency_response(k.a, k.b, k.c, k.d, [omega]), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            frequency_response(k_tri.a, k_tri.b, k_tri.c, k_tri.d, [omega]), frequency_response(k.a, k.b, k.c, k.d, [omega]), rtol=1e-9, atol=1e-9
+        )
     lost = Parametrisation(4, n_in=3, n_out=2, zero_outputs=(0,))
     with pytest.raises(ValueError, match="outside"):
         lost.parameters(k)
@@ -78,7 +78,9 @@ def test_gradients_match_finite_differences(order):
     rng = np.random.default_rng(11)
     param = Parametrisation(order, n_in=3, n_out=4)
     objective = Objective([HEALTHY], param, StructuredOptions(min_decay=1e-3, norm_rtol=1e-12))
-    x = param.parameters(StateSpace(-np.eye(order) * 2.0, 0.1 * rng.standard_normal((order, 3)), 0.1 * rng.standard_normal((4, order)), K_START.d), project=True)
+    x = param.parameters(
+        StateSpace(-np.eye(order) * 2.0, 0.1 * rng.standard_normal((order, 3)), 0.1 * rng.standard_normal((4, order)), K_START.d), project=True
+    )
     x = x + 0.01 * rng.standard_normal(x.size)
     for fun in (objective.hinf, objective.abscissa):
         value, grad = fun(x)

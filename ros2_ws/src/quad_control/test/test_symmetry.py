@@ -54,12 +54,19 @@ MODELS = {
     "ch7_augmented_rotational": {"degraded_effectiveness": 0.5},
 }
 PER_MOTOR = [
-    "ch6_iloc_inner", "ch6_ilom_inner", "ch7_switched_hinf_min", "ch7_switched_hinf_relaxed",
-    "ch7_switched_h2_min", "ch7_switched_h2_relaxed", "ch7_robust_h2_constant", "ch7_switched_hinf_output_feedback",
+    "ch6_iloc_inner",
+    "ch6_ilom_inner",
+    "ch7_switched_hinf_min",
+    "ch7_switched_hinf_relaxed",
+    "ch7_switched_h2_min",
+    "ch7_switched_h2_relaxed",
+    "ch7_robust_h2_constant",
+    "ch7_switched_hinf_output_feedback",
 ]
 # A quarter turn: the image motor at +x is the one that was at -y (M2), and so on.
 ROTATION_Z_90 = VehicleSymmetry(
-    "rotation_z_90", (2, 3, 4, 1),
+    "rotation_z_90",
+    (2, 3, 4, 1),
     {"phi": ("theta", -1), "theta": ("phi", 1), "psi": ("psi", 1), "p": ("q", -1), "q": ("p", 1), "r": ("r", 1)},
 )
 
@@ -97,7 +104,9 @@ def test_a_quarter_turn_is_not_a_symmetry_and_the_mirrors_need_equal_roll_and_pi
 
 def _rotation(phi, theta, psi):
     cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
-    return np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]]) @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]]) @ np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]])
+    return (
+        np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]]) @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]]) @ np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]])
+    )
 
 
 def _zyx(r):
@@ -164,7 +173,18 @@ def _spectra(design):
     elif design.kind.value == "state_feedback":
         (s,), (y,) = solver_matrices(pre, [design.controllers["healthy"].d], [design.certificates["lyapunov/common"]])
         for j in range(len(design.modes)):
-            for k, m in enumerate(h2._robust_lmis(ps, j, h2.WEIGHT_MODES.index(design.settings["weights_mode"]), s, y, float(design.settings["decay_rate"]), design.settings["pole_radius"], np.block)):
+            for k, m in enumerate(
+                h2._robust_lmis(
+                    ps,
+                    j,
+                    h2.WEIGHT_MODES.index(design.settings["weights_mode"]),
+                    s,
+                    y,
+                    float(design.settings["decay_rate"]),
+                    design.settings["pole_radius"],
+                    np.block,
+                )
+            ):
                 out[f"robust {k} on {j}"] = m
     else:
         gains, lyapunov = stored_matrices(design, poly.n, poly.m)
@@ -224,8 +244,11 @@ def test_every_motor_s_chapter6_design_shares_the_healthy_controller_and_mirrors
         assert not np.allclose(design.controllers["faulty"].d, base.controllers["faulty"].d)
         own, source = build_model(design.model, P, **design.model_args), build_model(base.model, P, **base.model_args)
         for mode in design.modes:  # each matched loop: same spectrum (the healthy one trivially, the faulty one by the symmetry)
-            _same(np.sort_complex(np.linalg.eigvals(closed_loop_matrix(source[mode], base.controllers[mode]))),
-                  np.sort_complex(np.linalg.eigvals(closed_loop_matrix(own[mode], design.controllers[mode]))), f"{design.name} {mode} loop")
+            _same(
+                np.sort_complex(np.linalg.eigvals(closed_loop_matrix(source[mode], base.controllers[mode]))),
+                np.sort_complex(np.linalg.eigvals(closed_loop_matrix(own[mode], design.controllers[mode]))),
+                f"{design.name} {mode} loop",
+            )
         # The mirrored faulty loop's H-inf figures, recomputed on motor k's model (the file copies the source's).
         figures = {}
         for d, plants in ((base, source), (design, own)):

@@ -49,7 +49,8 @@ def _shipped() -> str:
 
 def _run(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
-        prog="quad campaign", description="Fly every flight of a campaign spec on a Dask cluster and write its Parquet table.",
+        prog="quad campaign",
+        description="Fly every flight of a campaign spec on a Dask cluster and write its Parquet table.",
         epilog=f"{_shipped()}. Also: quad campaign report DIR, quad campaign reflight DIR ROW. Exit status: 0 every flight has its row, "
         "1 flights lost to dead workers (rerun), 2 a bad spec, flight or argument (nothing flew), 130 interrupted.",
     )
@@ -58,7 +59,9 @@ def _run(argv: list[str]) -> int:
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on an existing Dask cluster (tcp://HOST:PORT) instead")
     parser.add_argument("--out", type=Path, default=None, help="campaign directory (default runs/campaigns/<name>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    parser.add_argument("--retable", action="store_true", help="only rewrite DIR's table from its journal, with the keys it has (after a table layout change; flies nothing)")
+    parser.add_argument(
+        "--retable", action="store_true", help="only rewrite DIR's table from its journal, with the keys it has (after a table layout change; flies nothing)"
+    )
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers {args.workers}: expected >= 1")

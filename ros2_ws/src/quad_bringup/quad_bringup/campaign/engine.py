@@ -108,8 +108,14 @@ def dask_client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
             return
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", scheduler_port=0,
-            dashboard_address=None, worker_dashboard_address=None, silence_logs=logging.CRITICAL,
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            scheduler_port=0,
+            dashboard_address=None,
+            worker_dashboard_address=None,
+            silence_logs=logging.CRITICAL,
             # No dashboard; the scheduler's remaining HTTP routes (health, metrics) on loopback too, on any free port.
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         )
@@ -160,8 +166,13 @@ def _check(client, spec: CampaignSpec, todo: Sequence[tuple[str, PlannedFlight]]
 
 
 def run_campaign(
-    spec: CampaignSpec, directory: Path, *, workers: int | None = None, scheduler: str | None = None,
-    progress: bool = True, stream: TextIO = sys.stderr,
+    spec: CampaignSpec,
+    directory: Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    stream: TextIO = sys.stderr,
 ) -> CampaignResult:
     """Fly every flight of `spec` that `directory`'s journal lacks, then write its table (see the module docstring).
 
@@ -203,8 +214,14 @@ def run_campaign(
         write_table(build_table(flights, results, keys), directory / "campaign.parquet")
         by_status = Counter((results.get(k) or {"status": "pending"})["status"] for k in keys)
         result = CampaignResult(
-            directory=directory, flights=len(flights), resumed=resumed, flown=sum(k in records or k in lost for k in todo),
-            by_status=dict(sorted(by_status.items())), workers=n_workers, wall_s=time.perf_counter() - started, fly_wall_s=fly_wall,
+            directory=directory,
+            flights=len(flights),
+            resumed=resumed,
+            flown=sum(k in records or k in lost for k in todo),
+            by_status=dict(sorted(by_status.items())),
+            workers=n_workers,
+            wall_s=time.perf_counter() - started,
+            fly_wall_s=fly_wall,
             interrupted=interrupted,
         )
         _write_summary(directory, spec, result, records, todo, scheduler, code)
@@ -257,10 +274,7 @@ def _fly(client, spec, todo, code, records, lost, journal, resumed, distinct, pr
             journal.append(key, records[key])
     ready = [key for key in todo if outcome[key][0] == "ok"]
     started = time.perf_counter()
-    futures = {
-        client.submit(fly_checked, checks[key], spec.kpi.band_m_s, spec.kpi.hold_s, key=f"fly-{key}", pure=False): key
-        for key in ready
-    }
+    futures = {client.submit(fly_checked, checks[key], spec.kpi.band_m_s, spec.kpi.hold_s, key=f"fly-{key}", pure=False): key for key in ready}
     del checks  # the fly tasks hold the checked scenarios from here on
     failed = sum(r["status"] != "flown" for k, r in records.items() if k in todo)
     with _progress(distinct, resumed + len(todo) - len(ready), spec.name, progress, stream) as bar:

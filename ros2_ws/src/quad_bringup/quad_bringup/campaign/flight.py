@@ -81,7 +81,10 @@ def check_flight(scenario: Mapping[str, Any], source: str, code: str) -> Checked
     try:
         mine = code_digest()
         if mine != code:
-            return Checked("invalid", f"{source}: this worker's code differs from the client's (digest {mine[:12]} != {code[:12]}); start the workers from the same checkout")
+            return Checked(
+                "invalid",
+                f"{source}: this worker's code differs from the client's (digest {mine[:12]} != {code[:12]}); start the workers from the same checkout",
+            )
         checked = scenario_from_mapping(dict(scenario), source)
         replaced = list(checked.replaced_nodes)
         if replaced:  # the harness would fly the default cores in their place
@@ -110,7 +113,9 @@ def kpi_record(kpis: FlightKpis) -> dict[str, Any]:
     vel, att, sw = kpis.velocity_error or {}, kpis.attitude_error or {}, kpis.switching
     yaw = att.get("yaw") or att.get("yaw_rate")
     violations = sw.violations if sw is not None and sw.violations is not None else None
-    by_kind = {k: sum(v.kind.value == k for v in violations) if violations is not None else None for k in ("dwell_time", "average_dwell_time", "detection_delay")}
+    by_kind = {
+        k: sum(v.kind.value == k for v in violations) if violations is not None else None for k in ("dwell_time", "average_dwell_time", "detection_delay")
+    }
     recoveries = [e.recovery_s for e in kpis.events if e.recovery_s is not None]
     alarms = []
     if kpis.detector is not None:
@@ -121,23 +126,43 @@ def kpi_record(kpis: FlightKpis) -> dict[str, Any]:
         )
     recovered, tracked = _verdicts(kpis, head["violations"])
     record = {
-        "recovered": recovered, "tracked": tracked,
-        "outcome": kpis.outcome, "duration_s": kpis.duration_s, "lost_at_s": kpis.lost_at_s,
-        "max_abs_roll_rad": kpis.max_abs_roll_rad, "max_abs_pitch_rad": kpis.max_abs_pitch_rad, "yaw_reference": kpis.yaw_reference,
+        "recovered": recovered,
+        "tracked": tracked,
+        "outcome": kpis.outcome,
+        "duration_s": kpis.duration_s,
+        "lost_at_s": kpis.lost_at_s,
+        "max_abs_roll_rad": kpis.max_abs_roll_rad,
+        "max_abs_pitch_rad": kpis.max_abs_pitch_rad,
+        "yaw_reference": kpis.yaw_reference,
         **{f"{a}_{s}_m_s": getattr(vel[a], s) if a in vel else None for a in ("vx", "vy", "vz") for s in ("rms", "peak")},
         **{f"{a}_{s}_rad": getattr(att[a], s) if att.get(a) else None for a in ("roll", "pitch") for s in ("rms", "peak")},
-        "yaw_rms": yaw.rms if yaw else None, "yaw_peak": yaw.peak if yaw else None,
-        "detection_latency_mean_s": head["detection_latency_mean_s"], "detection_latency_max_s": head["detection_latency_max_s"],
-        "missed_detections": head["missed_detections"], "false_alarms": head["false_alarms"], "wrong_isolations": head["wrong_isolations"],
-        "spurious_recoveries": head["spurious_recoveries"], "lost_reason": kpis.lost_reason, "unrecoverable": kpis.unrecoverable,
-        "switches": head["switches"], "switches_per_s": sw.per_s if sw else None, "min_switch_interval_s": sw.min_interval_s if sw else None,
-        "certificate": sw.certificate if sw else None, "violations": head["violations"],
+        "yaw_rms": yaw.rms if yaw else None,
+        "yaw_peak": yaw.peak if yaw else None,
+        "detection_latency_mean_s": head["detection_latency_mean_s"],
+        "detection_latency_max_s": head["detection_latency_max_s"],
+        "missed_detections": head["missed_detections"],
+        "false_alarms": head["false_alarms"],
+        "wrong_isolations": head["wrong_isolations"],
+        "spurious_recoveries": head["spurious_recoveries"],
+        "lost_reason": kpis.lost_reason,
+        "unrecoverable": kpis.unrecoverable,
+        "switches": head["switches"],
+        "switches_per_s": sw.per_s if sw else None,
+        "min_switch_interval_s": sw.min_interval_s if sw else None,
+        "certificate": sw.certificate if sw else None,
+        "violations": head["violations"],
         **{f"violations_{k}": n for k, n in by_kind.items()},
-        "saturated_s": kpis.saturated_s, "saturated_fraction": kpis.saturated_fraction, "fallback_s": kpis.fallback_s,
-        "events_total": len(kpis.events), "onsets": sum(e.event == "onset" for e in kpis.events),
-        "events_recovered": sum(e.recovery == "recovered" for e in kpis.events), "not_recovered": head["not_recovered"],
-        "recovery_mean_s": sum(recoveries) / len(recoveries) if recoveries else None, "recovery_max_s": head["recovery_max_s"],
-        "band_m_s": kpis.band_m_s, "hold_s": kpis.hold_s,
+        "saturated_s": kpis.saturated_s,
+        "saturated_fraction": kpis.saturated_fraction,
+        "fallback_s": kpis.fallback_s,
+        "events_total": len(kpis.events),
+        "onsets": sum(e.event == "onset" for e in kpis.events),
+        "events_recovered": sum(e.recovery == "recovered" for e in kpis.events),
+        "not_recovered": head["not_recovered"],
+        "recovery_mean_s": sum(recoveries) / len(recoveries) if recoveries else None,
+        "recovery_max_s": head["recovery_max_s"],
+        "band_m_s": kpis.band_m_s,
+        "hold_s": kpis.hold_s,
         "events": [jsonable(e) for e in kpis.events],
         "violation_list": [{"kind": v.kind.value, "t_s": v.t_s, "observed": v.observed, "required": v.required} for v in violations or ()],
         "alarms": alarms,

@@ -39,8 +39,13 @@ ROW_FORMAT = 1
 FLIGHT_PACKAGES = ("quad_sim", "quad_fdd", "quad_control", "quad_msgs_py")
 #: ``quad_bringup`` modules a flight and its KPIs go through.
 FLIGHT_MODULES = (
-    "quad_bringup.harness", "quad_bringup.scenario", "quad_bringup.flight_log", "quad_bringup.kpi",
-    "quad_bringup.report", "quad_bringup.campaign.flight", "quad_bringup.command_source",
+    "quad_bringup.harness",
+    "quad_bringup.scenario",
+    "quad_bringup.flight_log",
+    "quad_bringup.kpi",
+    "quad_bringup.report",
+    "quad_bringup.campaign.flight",
+    "quad_bringup.command_source",
 )
 _VERSIONED = ("numpy", "scipy", "numba")
 _EXCLUDED_KEYS = ("name", "description")
@@ -126,7 +131,10 @@ def git_commit(start: Path) -> str | None:
     try:
         out = subprocess.run(
             ["git", "-C", str(start), "describe", "--always", "--dirty", "--abbrev=12"],
-            capture_output=True, text=True, timeout=10, check=True,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
         )
     except (OSError, subprocess.SubprocessError):
         return None

@@ -92,7 +92,7 @@ class Journal:
             self._terminate_torn_line()
         line = memoryview((canonical_json({"key": key, **record}) + "\n").encode())
         while line:  # os.write may write less than asked (it does not on a local file, but finish the line if so)
-            line = line[os.write(self._fd, line):]
+            line = line[os.write(self._fd, line) :]
         os.fsync(self._fd)
 
     def _terminate_torn_line(self) -> None:

@@ -24,9 +24,13 @@ import yaml
 
 #: KPIs compared between the row and the reflight (none depends on the recovery band, which a spec may change).
 COMPARED = (
-    ("outcome", ("outcome",)), ("duration_s", ("duration_s",)), ("vz_rms_m_s", ("velocity_error", "vz", "rms")),
-    ("vx_rms_m_s", ("velocity_error", "vx", "rms")), ("vy_rms_m_s", ("velocity_error", "vy", "rms")),
-    ("max_abs_roll_rad", ("max_abs_roll_rad",)), ("switches", ("switching", "count")),
+    ("outcome", ("outcome",)),
+    ("duration_s", ("duration_s",)),
+    ("vz_rms_m_s", ("velocity_error", "vz", "rms")),
+    ("vx_rms_m_s", ("velocity_error", "vx", "rms")),
+    ("vy_rms_m_s", ("velocity_error", "vy", "rms")),
+    ("max_abs_roll_rad", ("max_abs_roll_rad",)),
+    ("switches", ("switching", "count")),
     ("saturated_fraction", ("saturated_fraction",)),
 )
 
@@ -78,7 +82,9 @@ def differences(row: Mapping[str, Any], kpis: Mapping[str, Any]) -> list[str]:
 
 def main(argv: list[str]) -> int:
     """Entry point of ``quad campaign reflight``."""
-    parser = argparse.ArgumentParser(prog="quad campaign reflight", description="Fly one campaign row through the ROS graph (quad run); other options go to quad run.")
+    parser = argparse.ArgumentParser(
+        prog="quad campaign reflight", description="Fly one campaign row through the ROS graph (quad run); other options go to quad run."
+    )
     parser.add_argument("directory", type=Path, metavar="DIR", help="campaign directory")
     parser.add_argument("row", metavar="ROW", help="row index, flight name or key prefix")
     parser.add_argument("--out", type=Path, default=None, help="run directory (default DIR/reflights/<name>-<time>)")

@@ -36,10 +36,16 @@ from quad_bringup.report import cell
 
 #: KPIs whose distribution the report shows: (column, label).
 DISTRIBUTED_KPIS = (
-    ("vz_rms_m_s", "vz RMS [m/s]"), ("vx_rms_m_s", "vx RMS [m/s]"), ("vy_rms_m_s", "vy RMS [m/s]"),
-    ("events_total", "fault events"), ("events_recovered", "events recovered"),
-    ("recovery_max_s", "recovery max [s]"), ("detection_latency_mean_s", "detection mean [s]"),
-    ("switches", "switches"), ("violations", "violations"), ("max_abs_roll_rad", "max abs roll [rad]"),
+    ("vz_rms_m_s", "vz RMS [m/s]"),
+    ("vx_rms_m_s", "vx RMS [m/s]"),
+    ("vy_rms_m_s", "vy RMS [m/s]"),
+    ("events_total", "fault events"),
+    ("events_recovered", "events recovered"),
+    ("recovery_max_s", "recovery max [s]"),
+    ("detection_latency_mean_s", "detection mean [s]"),
+    ("switches", "switches"),
+    ("violations", "violations"),
+    ("max_abs_roll_rad", "max abs roll [rad]"),
     ("saturated_fraction", "saturated fraction"),
 )
 _FAILED = ("refused", "error", "lost", "pending")
@@ -88,7 +94,9 @@ def _recovery_section(rows, schemes, families, motors) -> list[str]:
     cells = recovery_cells(rows)
     lines = []
     for verdict, title in (
-        ("recovered", "Recovered"), ("tracked", "Tracked (recovered, the certificate aside)"), ("survived", "Survived (completed, vehicle not lost)"),
+        ("recovered", "Recovered"),
+        ("tracked", "Tracked (recovered, the certificate aside)"),
+        ("survived", "Survived (completed, vehicle not lost)"),
     ):
         lines += [f"### {title}", ""]
         body = []
@@ -155,29 +163,42 @@ def boundaries(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         per_dwell = []
         for dwell in dwells:
             at = [r for r in group if r["dwell_s"] == dwell]
-            per_dwell.append({
-                "dwell_s": dwell, "flights": len(at),
-                "survived": _rate([r for r in at if r["status"] == "flown"], "survived")[0],
-                "tracked": _rate([r for r in at if r["status"] == "flown"], "tracked")[0],
-                "recovered": _rate([r for r in at if r["status"] == "flown"], "recovered")[0],
-                "violations_mean": _mean([r["violations"] for r in at if r["violations"] is not None]),
-                "vz_rms_median": _median([r["vz_rms_m_s"] for r in at if r["vz_rms_m_s"] is not None]),
-            })
+            per_dwell.append(
+                {
+                    "dwell_s": dwell,
+                    "flights": len(at),
+                    "survived": _rate([r for r in at if r["status"] == "flown"], "survived")[0],
+                    "tracked": _rate([r for r in at if r["status"] == "flown"], "tracked")[0],
+                    "recovered": _rate([r for r in at if r["status"] == "flown"], "recovered")[0],
+                    "violations_mean": _mean([r["violations"] for r in at if r["violations"] is not None]),
+                    "vz_rms_median": _median([r["vz_rms_m_s"] for r in at if r["vz_rms_m_s"] is not None]),
+                }
+            )
         first = group[0]
-        passed = lambda verdict, group=group: [(r["dwell_s"], r["status"] == "flown" and (r["outcome"] == "completed" if verdict == "survived" else bool(r[verdict]))) for r in group]  # noqa: E731
-        out.append({
-            "design": design,
-            "schemes": sorted({r["scheme"] for r in group}),
-            "families": sorted({r["family"] for r in group}),
-            "cert_dwell_time_s": first["cert_dwell_time_s"],
-            "cert_average_dwell_time_s": first["cert_average_dwell_time_s"],
-            "cert_detection_delay_s": first["cert_detection_delay_s"],
-            "cert_state_dependent": first["cert_state_dependent"],
-            "survival_boundary_s": _boundary(passed("survived")),
-            "tracking_boundary_s": _boundary(passed("tracked")),
-            "per_dwell": per_dwell,
-        })
+        out.append(
+            {
+                "design": design,
+                "schemes": sorted({r["scheme"] for r in group}),
+                "families": sorted({r["family"] for r in group}),
+                "cert_dwell_time_s": first["cert_dwell_time_s"],
+                "cert_average_dwell_time_s": first["cert_average_dwell_time_s"],
+                "cert_detection_delay_s": first["cert_detection_delay_s"],
+                "cert_state_dependent": first["cert_state_dependent"],
+                "survival_boundary_s": _boundary(_passed(group, "survived")),
+                "tracking_boundary_s": _boundary(_passed(group, "tracked")),
+                "per_dwell": per_dwell,
+            }
+        )
     return out
+
+
+def _passed(group: Sequence[Mapping[str, Any]], verdict: str) -> list[tuple[float, bool]]:
+    """(dwell, passed) per flight of a design's dwell sweep: `survived` = completed, else the row's `verdict` flag."""
+
+    def ok(r: Mapping[str, Any]) -> bool:
+        return r["status"] == "flown" and (r["outcome"] == "completed" if verdict == "survived" else bool(r[verdict]))
+
+    return [(r["dwell_s"], ok(r)) for r in group]
 
 
 def _mean(values: Sequence[float]) -> float | None:
@@ -193,14 +214,19 @@ def _boundary_section(found: Sequence[Mapping[str, Any]]) -> list[str]:
         return ["No design was flown at two or more dwells of an on/off fault: no boundary to find.", ""]
     lines = _table(
         ["design", "fault", "certified T_d [s]", "certified T_a* [s]", "T_D [s]", "survives from [s]", "recovers from [s]", "recovers from / T_a*"],
-        [[
-            b["design"], ", ".join(b["families"]), b["cert_dwell_time_s"],
-            "state-dependent (any switching)" if b["cert_state_dependent"] else b["cert_average_dwell_time_s"],
-            b["cert_detection_delay_s"],
-            b["survival_boundary_s"] if b["survival_boundary_s"] is not None else "not within the sweep",
-            b["tracking_boundary_s"] if b["tracking_boundary_s"] is not None else "not within the sweep",
-            (b["tracking_boundary_s"] / b["cert_average_dwell_time_s"]) if b["tracking_boundary_s"] and b["cert_average_dwell_time_s"] else None,
-        ] for b in found],
+        [
+            [
+                b["design"],
+                ", ".join(b["families"]),
+                b["cert_dwell_time_s"],
+                "state-dependent (any switching)" if b["cert_state_dependent"] else b["cert_average_dwell_time_s"],
+                b["cert_detection_delay_s"],
+                b["survival_boundary_s"] if b["survival_boundary_s"] is not None else "not within the sweep",
+                b["tracking_boundary_s"] if b["tracking_boundary_s"] is not None else "not within the sweep",
+                (b["tracking_boundary_s"] / b["cert_average_dwell_time_s"]) if b["tracking_boundary_s"] and b["cert_average_dwell_time_s"] else None,
+            ]
+            for b in found
+        ],
     )
     lines += ["", "Per dwell (flights surviving / tracking / recovered out of flown):", ""]
     for b in found:
@@ -252,7 +278,7 @@ def _figures(rows, schemes, families, motors, found, out: Path) -> list[str]:
             ax.boxplot([d if d else [np.nan] for d in data], tick_labels=schemes)
             ax.set_title(label, fontsize=10)
             ax.tick_params(axis="x", labelsize=8)
-        for ax in axes[len(shown):]:
+        for ax in axes[len(shown) :]:
             ax.set_visible(False)
         fig.savefig(out / "kpis.png", dpi=100)
         written.append("kpis.png")
@@ -303,27 +329,57 @@ def write_report(directory: Path, out: Path, command: str) -> Path:
     flown = [r for r in rows if r["status"] == "flown"]
     outcomes = Counter(r["outcome"] for r in flown)
     lines = [
-        f"# Campaign `{summary.get('campaign', directory.name)}`", "",
+        f"# Campaign `{summary.get('campaign', directory.name)}`",
+        "",
         f"Generated by `{command}` from `{Path(summary.get('spec', '?')).name}` "
         f"(base scenario `{Path(summary.get('base', '?')).name}`; code digest `{str(summary.get('code_digest', '?'))[:12]}`, "
-        f"git `{summary.get('git')}`).", "",
-        "## Flights", "",
-        *_table(["rows", "flown", "completed", "vehicle lost", "recovered", "tracked", "refused", "error", "lost", "pending"], [[
-            len(rows), statuses["flown"], outcomes["completed"], outcomes["vehicle_lost"],
-            sum(bool(r["recovered"]) for r in flown), sum(bool(r["tracked"]) for r in flown),
-            statuses["refused"], statuses["error"], statuses["lost"], statuses["pending"],
-        ]]), "",
+        f"git `{summary.get('git')}`).",
+        "",
+        "## Flights",
+        "",
+        *_table(
+            ["rows", "flown", "completed", "vehicle lost", "recovered", "tracked", "refused", "error", "lost", "pending"],
+            [
+                [
+                    len(rows),
+                    statuses["flown"],
+                    outcomes["completed"],
+                    outcomes["vehicle_lost"],
+                    sum(bool(r["recovered"]) for r in flown),
+                    sum(bool(r["tracked"]) for r in flown),
+                    statuses["refused"],
+                    statuses["error"],
+                    statuses["lost"],
+                    statuses["pending"],
+                ]
+            ],
+        ),
+        "",
         f"Recovery band {cell(flown[0]['band_m_s']) if flown else '?'} m/s held {cell(flown[0]['hold_s']) if flown else '?'} s. "
         "*Recovered*: completed (inside the flight envelope, not diverged), no unrecoverable verdict, every fault event "
-        "recovered (velocity error inf-norm back within the band for the hold, before the next fault change), no certificate violation. *Tracked*: the same without the certificate condition. "
-        "*Survived*: completed. Refused (no gains for the case), error and lost flights count as not recovered.", "",
+        "recovered (velocity error inf-norm back within the band for the hold, before the next fault change), no certificate violation. "
+        "*Tracked*: the same without the certificate condition. "
+        "*Survived*: completed. Refused (no gains for the case), error and lost flights count as not recovered.",
+        "",
     ]
     flying = [h for h in summary.get("history", []) if h.get("flights_per_s")]
     if flying:
         lines += ["Invocations that flew flights (throughput of the flight phase; the machine's load at the time included):", ""]
         lines += _table(
             ["flown", "workers", "fly phase [s]", "flights/s", "per worker", "task s per flight", "simulated s per task s", "interrupted"],
-            [[h["flown_now"], h["workers"], h["fly_wall_s"], h["flights_per_s"], h["flights_per_s_per_worker"], h["task_s_mean"], h["simulated_s_per_task_s"], str(h["interrupted"])] for h in flying],
+            [
+                [
+                    h["flown_now"],
+                    h["workers"],
+                    h["fly_wall_s"],
+                    h["flights_per_s"],
+                    h["flights_per_s_per_worker"],
+                    h["task_s_mean"],
+                    h["simulated_s_per_task_s"],
+                    str(h["interrupted"]),
+                ]
+                for h in flying
+            ],
         ) + [""]
     lines += ["## Recovery rate per motor x fault family x scheme", "", "![recovery](recovery.png)", ""]
     lines += _recovery_section(rows, schemes, families, motors)
@@ -344,20 +400,33 @@ def write_report(directory: Path, out: Path, command: str) -> Path:
     lines += ["## Worst flights (vz RMS)", "", f"Fly one again through the ROS graph: `quad campaign reflight {directory} ROW`.", ""]
     lines += _table(
         ["row", "axes", "outcome", "vz RMS [m/s]", "not recovered", "violations"],
-        [[r["index"], ", ".join(f"{k[5:]}={r[k]}" for k in r if k.startswith("axis.")), r["outcome"], r["vz_rms_m_s"], r["not_recovered"], r["violations"]] for r in worst],
+        [
+            [r["index"], ", ".join(f"{k[5:]}={r[k]}" for k in r if k.startswith("axis.")), r["outcome"], r["vz_rms_m_s"], r["not_recovered"], r["violations"]]
+            for r in worst
+        ],
     )
     figures = _figures(rows, schemes, families, motors, found, out)
     md = out / "report.md"
     md.write_text("\n".join(lines) + "\n")
     cells = recovery_cells(rows)
     document = {
-        "campaign": summary.get("campaign"), "rows": len(rows), "statuses": dict(statuses),
+        "campaign": summary.get("campaign"),
+        "rows": len(rows),
+        "statuses": dict(statuses),
         "recovery": [
-            {"fault": f, "motor": m, "scheme": s, "flights": len(g), "recovered": _rate([r for r in g if r["status"] == "flown"], "recovered")[0],
-             "survived": _rate([r for r in g if r["status"] == "flown"], "survived")[0], "failed": dict(Counter(r["status"] for r in g if r["status"] in _FAILED))}
+            {
+                "fault": f,
+                "motor": m,
+                "scheme": s,
+                "flights": len(g),
+                "recovered": _rate([r for r in g if r["status"] == "flown"], "recovered")[0],
+                "survived": _rate([r for r in g if r["status"] == "flown"], "survived")[0],
+                "failed": dict(Counter(r["status"] for r in g if r["status"] in _FAILED)),
+            }
             for (f, m, s), g in sorted(cells.items(), key=lambda kv: tuple(_sort_key(x) for x in kv[0]))
         ],
-        "boundaries": found, "figures": figures,
+        "boundaries": found,
+        "figures": figures,
     }
     (out / "report.json").write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
     return md

@@ -64,8 +64,11 @@ _PATH_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]|\.(\d+)")
 _KEYS = {"name", "description", "base", "set", "kpi", "axes"}
 _FORMS = ("values", "range", "linspace", "random", "points", "zip")
 _DISTRIBUTIONS = {
-    "uniform": ("low", "high"), "loguniform": ("low", "high"), "normal": ("mean", "std"),
-    "integers": ("low", "high"), "choice": ("values",),
+    "uniform": ("low", "high"),
+    "loguniform": ("low", "high"),
+    "normal": ("mean", "std"),
+    "integers": ("low", "high"),
+    "choice": ("values",),
 }
 #: Largest expansion accepted (a typo in a grid should fail, not fill the disk).
 MAX_FLIGHTS = 1_000_000
@@ -177,6 +180,7 @@ class PlannedFlight:
 
 # -- dotted paths -------------------------------------------------------------------------
 
+
 def parse_path(path: Any) -> tuple[str | int, ...]:
     """``"faults[0].random.seed"`` (or ``"faults.0.random.seed"``) -> ``("faults", 0, "random", "seed")``.
 
@@ -234,6 +238,7 @@ def set_path(data: dict, path: str, value: Any) -> None:
 
 # -- templates --------------------------------------------------------------------------
 
+
 class _Label:
     """What ``{axis}`` and ``{axis[var]}`` see in a template."""
 
@@ -280,6 +285,7 @@ def _evaluate(value: Any, namespace: Mapping[str, _Label], where: str) -> Any:
 
 
 # -- loading ------------------------------------------------------------------------------
+
 
 def _plain(value: Any, where: str) -> Any:
     """`value` if it is plain YAML data with finite numbers (what a scenario file can hold)."""

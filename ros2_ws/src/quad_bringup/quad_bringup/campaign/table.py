@@ -56,44 +56,88 @@ import pyarrow.parquet as pq
 
 from quad_bringup.campaign.identity import canonical_json
 
-_EVENT = pa.struct([
-    ("motor", pa.int64()), ("t_s", pa.float64()), ("event", pa.string()), ("previous", pa.string()), ("kind", pa.string()),
-    ("next_change_s", pa.float64()), ("detection", pa.string()), ("detected_t_s", pa.float64()), ("latency_s", pa.float64()),
-    ("switch_latency_s", pa.float64()), ("recovery", pa.string()), ("recovery_s", pa.float64()),
-])
+_EVENT = pa.struct(
+    [
+        ("motor", pa.int64()),
+        ("t_s", pa.float64()),
+        ("event", pa.string()),
+        ("previous", pa.string()),
+        ("kind", pa.string()),
+        ("next_change_s", pa.float64()),
+        ("detection", pa.string()),
+        ("detected_t_s", pa.float64()),
+        ("latency_s", pa.float64()),
+        ("switch_latency_s", pa.float64()),
+        ("recovery", pa.string()),
+        ("recovery_s", pa.float64()),
+    ]
+)
 _VIOLATION = pa.struct([("kind", pa.string()), ("t_s", pa.float64()), ("observed", pa.float64()), ("required", pa.float64())])
 _ALARM = pa.struct([("t_s", pa.float64()), ("motor", pa.int64()), ("wrong_isolation", pa.bool_())])
 
 #: KPI columns of a flown row and their types (the record of :func:`quad_bringup.campaign.flight.kpi_record`,
 #: less ``recovered`` and ``tracked``).
 KPI_FIELDS: tuple[tuple[str, pa.DataType], ...] = (
-    ("outcome", pa.string()), ("duration_s", pa.float64()), ("lost_at_s", pa.float64()),
-    ("max_abs_roll_rad", pa.float64()), ("max_abs_pitch_rad", pa.float64()), ("yaw_reference", pa.string()),
+    ("outcome", pa.string()),
+    ("duration_s", pa.float64()),
+    ("lost_at_s", pa.float64()),
+    ("max_abs_roll_rad", pa.float64()),
+    ("max_abs_pitch_rad", pa.float64()),
+    ("yaw_reference", pa.string()),
     *((f"{a}_{s}_m_s", pa.float64()) for a in ("vx", "vy", "vz") for s in ("rms", "peak")),
     *((f"{a}_{s}_rad", pa.float64()) for a in ("roll", "pitch") for s in ("rms", "peak")),
-    ("yaw_rms", pa.float64()), ("yaw_peak", pa.float64()),
-    ("detection_latency_mean_s", pa.float64()), ("detection_latency_max_s", pa.float64()),
-    ("missed_detections", pa.int64()), ("false_alarms", pa.int64()), ("wrong_isolations", pa.int64()),
-    ("spurious_recoveries", pa.int64()), ("lost_reason", pa.string()), ("unrecoverable", pa.string()),
-    ("switches", pa.int64()), ("switches_per_s", pa.float64()), ("min_switch_interval_s", pa.float64()),
-    ("certificate", pa.string()), ("violations", pa.int64()),
-    ("violations_dwell_time", pa.int64()), ("violations_average_dwell_time", pa.int64()), ("violations_detection_delay", pa.int64()),
-    ("saturated_s", pa.float64()), ("saturated_fraction", pa.float64()), ("fallback_s", pa.float64()),
-    ("events_total", pa.int64()), ("onsets", pa.int64()), ("events_recovered", pa.int64()), ("not_recovered", pa.int64()),
-    ("recovery_mean_s", pa.float64()), ("recovery_max_s", pa.float64()),
-    ("band_m_s", pa.float64()), ("hold_s", pa.float64()),
-    ("events", pa.list_(_EVENT)), ("violation_list", pa.list_(_VIOLATION)), ("alarms", pa.list_(_ALARM)),
+    ("yaw_rms", pa.float64()),
+    ("yaw_peak", pa.float64()),
+    ("detection_latency_mean_s", pa.float64()),
+    ("detection_latency_max_s", pa.float64()),
+    ("missed_detections", pa.int64()),
+    ("false_alarms", pa.int64()),
+    ("wrong_isolations", pa.int64()),
+    ("spurious_recoveries", pa.int64()),
+    ("lost_reason", pa.string()),
+    ("unrecoverable", pa.string()),
+    ("switches", pa.int64()),
+    ("switches_per_s", pa.float64()),
+    ("min_switch_interval_s", pa.float64()),
+    ("certificate", pa.string()),
+    ("violations", pa.int64()),
+    ("violations_dwell_time", pa.int64()),
+    ("violations_average_dwell_time", pa.int64()),
+    ("violations_detection_delay", pa.int64()),
+    ("saturated_s", pa.float64()),
+    ("saturated_fraction", pa.float64()),
+    ("fallback_s", pa.float64()),
+    ("events_total", pa.int64()),
+    ("onsets", pa.int64()),
+    ("events_recovered", pa.int64()),
+    ("not_recovered", pa.int64()),
+    ("recovery_mean_s", pa.float64()),
+    ("recovery_max_s", pa.float64()),
+    ("band_m_s", pa.float64()),
+    ("hold_s", pa.float64()),
+    ("events", pa.list_(_EVENT)),
+    ("violation_list", pa.list_(_VIOLATION)),
+    ("alarms", pa.list_(_ALARM)),
 )
 _DESCRIPTORS: tuple[tuple[str, pa.DataType], ...] = (
-    ("motor", pa.int64()), ("family", pa.string()), ("severity", pa.string()), ("scheme", pa.string()), ("inner_design", pa.string()),
-    ("seed", pa.int64()), ("dwell_s", pa.float64()), ("shortest_period_s", pa.float64()),
-    ("cert_dwell_time_s", pa.float64()), ("cert_average_dwell_time_s", pa.float64()),
-    ("cert_detection_delay_s", pa.float64()), ("cert_state_dependent", pa.bool_()),
+    ("motor", pa.int64()),
+    ("family", pa.string()),
+    ("severity", pa.string()),
+    ("scheme", pa.string()),
+    ("inner_design", pa.string()),
+    ("seed", pa.int64()),
+    ("dwell_s", pa.float64()),
+    ("shortest_period_s", pa.float64()),
+    ("cert_dwell_time_s", pa.float64()),
+    ("cert_average_dwell_time_s", pa.float64()),
+    ("cert_detection_delay_s", pa.float64()),
+    ("cert_state_dependent", pa.bool_()),
 )
 _ON_OFF = ("loss_of_motor", "loss_of_control")
 
 
 # -- descriptors read from the scenario ----------------------------------------------------
+
 
 def _periods(schedule, duration_s: float) -> list[float]:
     """Lengths [s] of the faulty periods and of the healthy gaps between them, inside the flight."""
@@ -153,7 +197,7 @@ def _severity(entry: Mapping[str, Any]) -> str | None:
     profile = entry.get("profile")
     if kind != "loss_of_effectiveness" or not isinstance(profile, Mapping) or len(profile) != 1:
         return None
-    (form, spec), = profile.items()
+    ((form, spec),) = profile.items()
     if form == "constant":
         values = [spec]
     elif form == "steps" and isinstance(spec, Mapping):
@@ -184,12 +228,15 @@ def certificate_columns(inner_design: str) -> dict[str, Any]:
     if cert is None:
         return {"cert_dwell_time_s": None, "cert_average_dwell_time_s": None, "cert_detection_delay_s": None, "cert_state_dependent": None}
     return {
-        "cert_dwell_time_s": cert.dwell_time_s, "cert_average_dwell_time_s": cert.average_dwell_time_s,
-        "cert_detection_delay_s": cert.detection_delay_s, "cert_state_dependent": cert.state_dependent,
+        "cert_dwell_time_s": cert.dwell_time_s,
+        "cert_average_dwell_time_s": cert.average_dwell_time_s,
+        "cert_detection_delay_s": cert.detection_delay_s,
+        "cert_state_dependent": cert.state_dependent,
     }
 
 
 # -- the table ----------------------------------------------------------------------------
+
 
 def _column_type(values: Sequence[Any]) -> pa.DataType:
     """bool, int64, float64 or string: the narrowest that holds every non-null value (JSON text otherwise)."""

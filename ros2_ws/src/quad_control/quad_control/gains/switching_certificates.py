@@ -272,6 +272,7 @@ def average_dwell_time_bound(alpha: float, beta: float, mu: float, detection_del
 
 # --- Theorem 6.4.1 ---------------------------------------------------------------------
 
+
 def verify_dwell_time(cert: DwellTimeCertificate, closed_loops: Sequence[np.ndarray]) -> dict[str, float]:
     """Re-check a Theorem 6.4.1 certificate with numpy from its stored S_i and T_d only.
 

@@ -124,9 +124,20 @@ def design_ch5_structured(params: VehicleParams, spec: Mapping = DEFAULT_SPECS["
     model, weights = _plant_and_weights(params, spec)
     param = Parametrisation(int(spec["order"]), n_in=len(model.outputs), n_out=len(model.inputs), structure=spec["structure"])
     result = synthesise([mixed_sensitivity_plant(model, weights)], param, StructuredOptions.from_spec(spec))
-    seed = dict(TABLE_5_3["hinfstruct"]) | {"hifoo_hinf_norm": TABLE_5_3["hifoo"]["hinf_norm"], "hifoo_computing_time_s": TABLE_5_3["hifoo"]["computing_time_s"]}
+    seed = dict(TABLE_5_3["hinfstruct"]) | {
+        "hifoo_hinf_norm": TABLE_5_3["hifoo"]["hinf_norm"],
+        "hifoo_computing_time_s": TABLE_5_3["hifoo"]["computing_time_s"],
+    }
     description = "seed 5.3.1-5.3.2: fixed-order H-infinity controller by nonsmooth optimisation (role of hinfstruct / HIFOO)"
-    return _design("ch5_structured", description, result.controller, loop_report(model, weights, result.controller), seed, spec | {"parametrisation": param.as_dict()}, result.record())
+    return _design(
+        "ch5_structured",
+        description,
+        result.controller,
+        loop_report(model, weights, result.controller),
+        seed,
+        spec | {"parametrisation": param.as_dict()},
+        result.record(),
+    )
 
 
 DESIGNS: dict[str, Callable[[VehicleParams, Mapping], Design]] = {
@@ -134,5 +145,3 @@ DESIGNS: dict[str, Callable[[VehicleParams, Mapping], Design]] = {
     "ch5_lmi_full_order": design_ch5_lmi_full_order,
     "ch5_structured": design_ch5_structured,
 }
-
-

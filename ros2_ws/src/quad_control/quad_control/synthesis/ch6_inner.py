@@ -149,7 +149,11 @@ def _design_pair(name: str, description: str, model_name: str, plants: ModeSet, 
             raise ValueError(f"{name} spec: mode {mode} weights must cover the outputs {list(model.outputs)}, got {list(weights_spec['weights'])}")
         weights = weights_from_spec([weights_spec["weights"][o] for o in model.outputs], weights_spec["w2"], len(model.inputs))
         param = Parametrisation(
-            int(spec["order"]), n_in=len(model.outputs), n_out=len(model.inputs), structure=spec["structure"], zero_outputs=(faulty,) if mode == "faulty" else ()
+            int(spec["order"]),
+            n_in=len(model.outputs),
+            n_out=len(model.inputs),
+            structure=spec["structure"],
+            zero_outputs=(faulty,) if mode == "faulty" else (),
         )
         initial = [reduced_glover_doyle(model, weights, float(spec["min_decay"]), param.order)] if spec["initial"] == "reduced_glover_doyle" else []
         design_plants = [mixed_sensitivity_plant(plants[m], weights) for m in (mode, *weights_spec["robust_to"])]
@@ -178,19 +182,21 @@ def design_ch6_iloc_inner(params: VehicleParams, spec: Mapping = DEFAULT_SPECS["
     """ILOC inner-loop pair (seed 6.3.1 case A): attitude [phi, theta, psi] from the rotor forces."""
     spec = _spec("ch6_iloc_inner", spec)
     plants = iloc_rotational(params, int(spec["faulty_motor"]))
-    return _design_pair("ch6_iloc_inner", "seed 6.3.1 case A: ILOC healthy/faulty inner-loop structured H-infinity controllers", "iloc_rotational", plants, spec)
+    return _design_pair(
+        "ch6_iloc_inner", "seed 6.3.1 case A: ILOC healthy/faulty inner-loop structured H-infinity controllers", "iloc_rotational", plants, spec
+    )
 
 
 def design_ch6_ilom_inner(params: VehicleParams, spec: Mapping = DEFAULT_SPECS["ch6_ilom_inner"]) -> Design:
     """ILOM inner-loop pair (seed 6.3.1 case B): [phi, theta, r] from the rotor forces."""
     spec = _spec("ch6_ilom_inner", spec)
     plants = ilom_rotational(params, int(spec["faulty_motor"]))
-    return _design_pair("ch6_ilom_inner", "seed 6.3.1 case B: ILOM healthy/faulty inner-loop structured H-infinity controllers", "ilom_rotational", plants, spec)
+    return _design_pair(
+        "ch6_ilom_inner", "seed 6.3.1 case B: ILOM healthy/faulty inner-loop structured H-infinity controllers", "ilom_rotational", plants, spec
+    )
 
 
 DESIGNS: dict[str, Callable[[VehicleParams, Mapping], Design]] = {
     "ch6_iloc_inner": design_ch6_iloc_inner,
     "ch6_ilom_inner": design_ch6_ilom_inner,
 }
-
-

@@ -294,7 +294,9 @@ def synthesise(
         done = f"[{len(results)}/{len(names)}] {name}"
         for f in files:
             what = done if f.name == name else f"      {f.name} ({f.derivation})"
-            progress(f"{what} FAILED after {f.seconds:.1f} s: {f.error}" if f.error else f"{what} done in {f.seconds:.1f} s{' (file changed)' if f.changed else ''}")
+            progress(
+                f"{what} FAILED after {f.seconds:.1f} s: {f.error}" if f.error else f"{what} done in {f.seconds:.1f} s{' (file changed)' if f.changed else ''}"
+            )
         if advance is not None:
             advance(len(files))
 
@@ -343,9 +345,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if a gain file would change")
     parser.add_argument("--specs", type=Path, default=SPECS_FILE, help=f"design settings (default {SPECS_FILE})")
     parser.add_argument("--out", type=Path, default=None, help=f"gain file directory (default {GAINS_DIR}; required with --vehicle)")
-    parser.add_argument("--vehicle", type=Path, default=None, metavar="FILE", help="design for this vehicle (YAML of VehicleParams fields) instead of the default (seed Table 4.1)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="a progress bar over the gain files (done/total, elapsed, ETA); default: on when stderr is a terminal")
+    parser.add_argument(
+        "--vehicle",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="design for this vehicle (YAML of VehicleParams fields) instead of the default (seed Table 4.1)",
+    )
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar over the gain files (done/total, elapsed, ETA); default: on when stderr is a terminal",
+    )
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="designs built in parallel (default: 2 or the CPU count)")
     args = parser.parse_args(argv)
     try:

@@ -198,7 +198,9 @@ def discretise_design(design: Design, params: VehicleParams, spec: Mapping[str, 
                 f"at dt = {result.dt_s} s (spectral radius {radius:.6f} >= 1)"
             )
         controllers[mode], radii[f"discrete_spectral_radius/{mode}"], record = result.controller, radius, result.record()
-    return dataclasses.replace(design, discrete_controllers=controllers, achieved={**design.achieved, **radii}, settings={**design.settings, "discretisation": record})
+    return dataclasses.replace(
+        design, discrete_controllers=controllers, achieved={**design.achieved, **radii}, settings={**design.settings, "discretisation": record}
+    )
 
 
 # Stored vs re-derived discrete controllers. The same code on the same inputs gives the same

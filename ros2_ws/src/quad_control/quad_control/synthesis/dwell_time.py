@@ -189,8 +189,13 @@ def minimum_dwell_time(
         dwell_time_s=hi,
         lyapunov=s,
         bisection={
-            "infeasible_below_s": lo, "tolerance_s": float(tolerance_s), "steps": steps,
-            "initial_s": float(initial_s), "max_s": float(max_s), "kappa": float(kappa), "margin": lmi.MARGIN,
+            "infeasible_below_s": lo,
+            "tolerance_s": float(tolerance_s),
+            "steps": steps,
+            "initial_s": float(initial_s),
+            "max_s": float(max_s),
+            "kappa": float(kappa),
+            "margin": lmi.MARGIN,
         },
         solver=lmi.solver_record(stats),
     )
@@ -313,8 +318,12 @@ def average_dwell_time(
                 lo, found = mid, result
         best = lo
         search = {
-            "alpha": "bisected", "alpha_min": float(alpha_min), "alpha_max": float(alpha_max),
-            "alpha_upper": hi, "alpha_rtol": float(alpha_rtol), "bisection_steps": steps,
+            "alpha": "bisected",
+            "alpha_min": float(alpha_min),
+            "alpha_max": float(alpha_max),
+            "alpha_upper": hi,
+            "alpha_rtol": float(alpha_rtol),
+            "bisection_steps": steps,
         }
     p, stats = found
     return AverageDwellTimeCertificate(
@@ -371,8 +380,16 @@ def search_average_dwell_time(
         if floor < upper:
             try:
                 cert = average_dwell_time(
-                    matched, mismatched, detection_delay_s, mu=mu, beta=beta, modes=modes,
-                    alpha_min=floor, alpha_max=upper, alpha_rtol=alpha_rtol, kappa=kappa,
+                    matched,
+                    mismatched,
+                    detection_delay_s,
+                    mu=mu,
+                    beta=beta,
+                    modes=modes,
+                    alpha_min=floor,
+                    alpha_max=upper,
+                    alpha_rtol=alpha_rtol,
+                    kappa=kappa,
                 )
             except lmi.LmiInfeasible:
                 upper, why = floor, "infeasible" if floor == alpha_min else "not better"
@@ -383,7 +400,9 @@ def search_average_dwell_time(
             grid.append({"mu": mu, "beta": beta, "alpha": cert.alpha, "average_dwell_time_s": cert.average_dwell_time_s})
             best = cert
     if best is None:
-        raise lmi.LmiInfeasible(f"search_average_dwell_time: LMIs (6.45)-(6.47) infeasible for every (mu, beta) in {list(mus)} x {list(betas)} at alpha >= {alpha_min}")
+        raise lmi.LmiInfeasible(
+            f"search_average_dwell_time: LMIs (6.45)-(6.47) infeasible for every (mu, beta) in {list(mus)} x {list(betas)} at alpha >= {alpha_min}"
+        )
     return dataclasses.replace(best, settings={**best.settings, "grid": grid})
 
 
@@ -403,7 +422,9 @@ def _adt_lmi(loops: SwitchedLoops, alpha, beta, mu, t_d, w, w_inv, kappa):
         cons.append(lmi.sym(ah.T @ p[i] + p[i] @ ah - beta * p[i]) / np.linalg.norm(ah, 2) << -lmi.MARGIN * eye)  # (6.46)
         cons.append(lmi.sym(p[i] - mu * p[j]) << -lmi.MARGIN * eye)  # (6.47)
     try:
-        stats = _quiet_solve(cp.Problem(cp.Minimize(0), cons), f"average dwell time LMIs (6.45)-(6.47) at alpha = {alpha:.6g}, beta = {beta}, mu = {mu}, T_D = {t_d} s")
+        stats = _quiet_solve(
+            cp.Problem(cp.Minimize(0), cons), f"average dwell time LMIs (6.45)-(6.47) at alpha = {alpha:.6g}, beta = {beta}, mu = {mu}, T_D = {t_d} s"
+        )
     except lmi.LmiInfeasible:
         return None
     mats = _normalised([w_inv.T @ v.value @ w_inv for v in p])
@@ -449,19 +470,36 @@ def certify_switched_design(design: Design, params: VehicleParams, spec: Mapping
         raise ValueError(f"certify_switched_design: design modes {design.modes} differ from model {design.model} modes {mode_set.modes}")
     loops = switched_loops(mode_set, design.controllers)
     dwell = minimum_dwell_time(
-        loops.matched, modes=loops.modes, tolerance_s=spec["dwell_tolerance_s"], initial_s=spec["dwell_initial_s"], max_s=spec["dwell_max_s"], kappa=spec["kappa"]
+        loops.matched,
+        modes=loops.modes,
+        tolerance_s=spec["dwell_tolerance_s"],
+        initial_s=spec["dwell_initial_s"],
+        max_s=spec["dwell_max_s"],
+        kappa=spec["kappa"],
     )
     adt = search_average_dwell_time(
-        loops.matched, loops.mismatched, spec["detection_delay_s"], mus=spec["mu"], betas=spec["beta"], modes=loops.modes,
-        alpha_min=spec["alpha_min"], alpha_max=spec["alpha_max"], alpha_rtol=spec["alpha_rtol"], kappa=spec["kappa"],
+        loops.matched,
+        loops.mismatched,
+        spec["detection_delay_s"],
+        mus=spec["mu"],
+        betas=spec["beta"],
+        modes=loops.modes,
+        alpha_min=spec["alpha_min"],
+        alpha_max=spec["alpha_max"],
+        alpha_rtol=spec["alpha_rtol"],
+        kappa=spec["kappa"],
     )
     seed = dict(spec.get("seed_reference", {}))
     return dataclasses.replace(
         design,
         certificates={**design.certificates, **dwell.entries(), **adt.entries()},
         achieved={
-            **design.achieved, "dwell_time_s": dwell.dwell_time_s, "average_dwell_time_s": adt.average_dwell_time_s,
-            "adt_alpha": adt.alpha, "adt_beta": adt.beta, "adt_mu": adt.mu,
+            **design.achieved,
+            "dwell_time_s": dwell.dwell_time_s,
+            "average_dwell_time_s": adt.average_dwell_time_s,
+            "adt_alpha": adt.alpha,
+            "adt_beta": adt.beta,
+            "adt_mu": adt.mu,
         },
         seed_reference={**design.seed_reference, **{k if k.endswith("_s") else f"adt_{k}": v for k, v in seed.items()}},
         settings={

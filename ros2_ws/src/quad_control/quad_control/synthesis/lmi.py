@@ -63,7 +63,13 @@ def solver_record(stats: SolveStats | None = None) -> dict:
     import clarabel
     import cvxpy
 
-    record = {"solver": SOLVER.lower(), "clarabel_version": clarabel.__version__, "cvxpy_version": cvxpy.__version__, "tolerances": dict(TOLERANCES), "strictness_margin": MARGIN}
+    record = {
+        "solver": SOLVER.lower(),
+        "clarabel_version": clarabel.__version__,
+        "cvxpy_version": cvxpy.__version__,
+        "tolerances": dict(TOLERANCES),
+        "strictness_margin": MARGIN,
+    }
     if stats is not None:
         record.update({"status": stats.status, "iterations": stats.iterations})
     return record

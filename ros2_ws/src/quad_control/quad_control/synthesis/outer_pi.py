@@ -260,7 +260,10 @@ def verify_outer_pi(design: Design, modeset: ModeSet) -> None:
         inner, ratio, damping = (float(design.settings[k]) for k in ("inner_bandwidth_rad_s", "separation_ratio", "damping"))
         stored_bandwidth, stored_ratio = float(design.achieved["bandwidth_rad_s"]), float(design.achieved["separation_ratio"])
     except KeyError as exc:
-        raise ValueError(f"design {design.name}: missing {exc.args[0]!r} (achieved kp, ki, bandwidth_rad_s, separation_ratio; settings inner_bandwidth_rad_s, separation_ratio, damping)") from None
+        raise ValueError(
+            f"design {design.name}: missing {exc.args[0]!r} (achieved kp, ki, bandwidth_rad_s, separation_ratio; settings "
+            "inner_bandwidth_rad_s, separation_ratio, damping)"
+        ) from None
     if not (kp > 0 and ki > 0):
         raise ValueError(f"design {design.name}: achieved kp = {kp!r}, ki = {ki!r}: expected positive PI gains")
     expected = pi_controller(kp, ki)

@@ -236,7 +236,9 @@ def design_ch7_switched_hinf_output_feedback(params: VehicleParams, spec: Mappin
         def evaluate(eps: float):
             solution = solve_preconditioned(lambda pre: solve_output_feedback(poly, pre, gamma, eps, young), scalings)
             pre = solution.preconditioner
-            certified(lambda: check_output_feedback(NAME, modeset.modes, modeset.models, pre, pre.polytope(poly), solution.variables, solution.rho, gamma, eps, young))
+            certified(
+                lambda: check_output_feedback(NAME, modeset.modes, modeset.models, pre, pre.polytope(poly), solution.variables, solution.rho, gamma, eps, young)
+            )
             return solution.rho, solution
 
         inner = line_search(evaluate, settings["epsilon_grid"], int(settings["refine_steps"]), f"{NAME}: epsilon at gamma = {gamma:g}")
@@ -256,7 +258,10 @@ def design_ch7_switched_hinf_output_feedback(params: VehicleParams, spec: Mappin
     design = Design(
         name=NAME,
         kind=DesignKind.SWITCHED_OUTPUT_FEEDBACK,
-        description=f"Seed 7.5.4 / Theorem 7.3.4: switched H-inf dynamic output feedback, min-switching on the controller state, LOE of motor {settings['faulty_motor']}",
+        description=(
+            "Seed 7.5.4 / Theorem 7.3.4: switched H-inf dynamic output feedback, "
+            f"min-switching on the controller state, LOE of motor {settings['faulty_motor']}"
+        ),
         model=modeset.name,
         model_args={"faulty_motor": settings["faulty_motor"], "degraded_effectiveness": settings["degraded_effectiveness"]},
         modes=modeset.modes,
@@ -313,10 +318,16 @@ def verify_switched_hinf_output_feedback(design: Design, modeset: ModeSet) -> No
         p_stored = certificate_matrix(design.certificates, f"lyapunov/{mode}", (2 * ps.n, 2 * ps.n), design.name)
         require_positive_definite(p_stored, f"{design.name}: certificates.lyapunov/{mode}")
         _require_close(p_stored, p_tilde, f"{design.name}: certificates.lyapunov/{mode} vs (7.41)")
-        _require_close(certificate_matrix(design.certificates, f"switching/{mode}", (ps.n, ps.n), design.name), y_hat, f"{design.name}: certificates.switching/{mode} vs (7.42)")
+        _require_close(
+            certificate_matrix(design.certificates, f"switching/{mode}", (ps.n, ps.n), design.name),
+            y_hat,
+            f"{design.name}: certificates.switching/{mode} vs (7.42)",
+        )
 
 
-def check_output_feedback(what: str, modes, plants, pre: Preconditioner, ps: WeightedPolytope, v: Mapping, rho: float, gamma: float, eps: float, young_bound: str) -> None:
+def check_output_feedback(
+    what: str, modes, plants, pre: Preconditioner, ps: WeightedPolytope, v: Mapping, rho: float, gamma: float, eps: float, young_bound: str
+) -> None:
     """The numpy core of :func:`verify_switched_hinf_output_feedback`, on LMI variables in solver coordinates.
 
     (7.47) (stored form) and (7.48) with the strictness margin, (7.18) via

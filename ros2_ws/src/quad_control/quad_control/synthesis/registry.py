@@ -87,7 +87,10 @@ def verify_modes_stable(design: Design, modeset: ModeSet) -> None:
             closed = plant.a + plant.b @ controller.d
         else:
             if controller.d.shape != (plant.b.shape[1], plant.c.shape[0]):
-                raise ValueError(f"controllers.{mode}: controller maps {controller.d.shape[1]} inputs to {controller.d.shape[0]} outputs; the plant needs {plant.c.shape[0]} -> {plant.b.shape[1]}")
+                raise ValueError(
+                    f"controllers.{mode}: controller maps {controller.d.shape[1]} inputs to {controller.d.shape[0]} outputs; the plant needs "
+                    f"{plant.c.shape[0]} -> {plant.b.shape[1]}"
+                )
             closed = closed_loop_matrix(plant, controller)
         worst = float(np.linalg.eigvals(closed).real.max())
         if not worst < -STABILITY_MARGIN:

@@ -121,7 +121,10 @@ class Parametrisation:
         ValueError, or are dropped if `project`.
         """
         if controller.order != self.order or controller.shape != (self.n_out, self.n_in):
-            raise ValueError(f"Parametrisation.parameters: controller of order {controller.order} and shape {controller.shape}, expected {self.order} and {(self.n_out, self.n_in)}")
+            raise ValueError(
+                f"Parametrisation.parameters: controller of order {controller.order} and shape {controller.shape}, expected {self.order} and "
+                f"{(self.n_out, self.n_in)}"
+            )
         a, b, c = controller.a, controller.b, controller.c
         if self.structure == "tridiag" and self.order:
             w, v = np.linalg.eig(a)
@@ -138,7 +141,13 @@ class Parametrisation:
 
     def as_dict(self) -> dict:
         """Settings record."""
-        return {"order": self.order, "structure": self.structure, "zero_outputs": list(self.zero_outputs), "strictly_proper": self.strictly_proper, "n_params": self.n_params}
+        return {
+            "order": self.order,
+            "structure": self.structure,
+            "zero_outputs": list(self.zero_outputs),
+            "strictly_proper": self.strictly_proper,
+            "n_params": self.n_params,
+        }
 
 
 @dataclass(frozen=True)
@@ -620,7 +629,9 @@ def synthesise(
     sampled = _Run(x, np.nan, np.zeros(0), 0, "skipped")
     if options.sampling_iterations:
         points = options.sampling_points or param.n_params + 1
-        sampled = _gradient_sampling(objective.hinf, x, np.random.default_rng(sampling_seq), options.sampling_iterations, points, options.sampling_radius, options.tol)
+        sampled = _gradient_sampling(
+            objective.hinf, x, np.random.default_rng(sampling_seq), options.sampling_iterations, points, options.sampling_radius, options.tol
+        )
         x = sampled.x
     k = param.khat(x)
     norms = tuple(hinf_norm(aug.closed_loop(k)) for aug in objective.augmented)

@@ -200,7 +200,9 @@ def design_ch7_robust_h2_constant(params: VehicleParams, spec: Mapping | None = 
     design = Design(
         name=name,
         kind=DesignKind.STATE_FEEDBACK,
-        description=f"Seed 7.5.3: constant robust H2 state feedback, poles Re < -{settings['decay_rate']:g} 1/s, LOE polytope of motor {settings['faulty_motor']}",
+        description=(
+            f"Seed 7.5.3: constant robust H2 state feedback, poles Re < -{settings['decay_rate']:g} 1/s, LOE polytope of motor {settings['faulty_motor']}"
+        ),
         model=modeset.name,
         model_args={"faulty_motor": settings["faulty_motor"], "degraded_effectiveness": settings["degraded_effectiveness"]},
         modes=modeset.modes,
@@ -255,7 +257,18 @@ def verify_switched_h2(design: Design, modeset: ModeSet) -> None:
 
 
 def check_switched_h2(
-    what: str, modes, poly: WeightedPolytope, pre: Preconditioner, gains, lyapunov, cost: float, initial: int, gamma: float, mu: float, mu_on_diagonal: bool, pole_radius
+    what: str,
+    modes,
+    poly: WeightedPolytope,
+    pre: Preconditioner,
+    gains,
+    lyapunov,
+    cost: float,
+    initial: int,
+    gamma: float,
+    mu: float,
+    mu_on_diagonal: bool,
+    pole_radius,
 ) -> None:
     """The numpy core of :func:`verify_switched_h2`, on physical gains and Lyapunov matrices."""
     ps = pre.polytope(poly)
@@ -364,7 +377,18 @@ def _design_switched(name: str, params: VehicleParams, spec: Mapping | None, rel
                 solution = _solve_h2(poly, modeset, gamma, initial, mu, on_diagonal, radius)
                 certified(
                     lambda solution=solution, initial=initial: check_switched_h2(
-                        name, modeset.modes, poly, solution.preconditioner, solution.gains, solution.lyapunov, solution.value, initial, gamma, mu, on_diagonal, radius
+                        name,
+                        modeset.modes,
+                        poly,
+                        solution.preconditioner,
+                        solution.gains,
+                        solution.lyapunov,
+                        solution.value,
+                        initial,
+                        gamma,
+                        mu,
+                        on_diagonal,
+                        radius,
                     )
                 )
             except lmi.LmiInfeasible:

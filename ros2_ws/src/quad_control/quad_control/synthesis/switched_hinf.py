@@ -184,7 +184,9 @@ def verify_switched_hinf(design: Design, modeset: ModeSet) -> None:
     check_switched_hinf(design.name, design.modes, poly, pre, gains, lyapunov, rho, gamma, mu, bool(design.settings.get("mu_on_diagonal", True)), radius)
 
 
-def check_switched_hinf(what: str, modes, poly: WeightedPolytope, pre: Preconditioner, gains, lyapunov, rho: float, gamma: float, mu: float, mu_on_diagonal: bool, pole_radius) -> None:
+def check_switched_hinf(
+    what: str, modes, poly: WeightedPolytope, pre: Preconditioner, gains, lyapunov, rho: float, gamma: float, mu: float, mu_on_diagonal: bool, pole_radius
+) -> None:
     """The numpy core of :func:`verify_switched_hinf`, on physical gains and Lyapunov matrices."""
     ps = pre.polytope(poly)
     s, y = solver_matrices(pre, gains, lyapunov)

@@ -127,7 +127,7 @@ class VehicleSymmetry:
         t = np.zeros((len(names), len(names)))
         for i, name in enumerate(names):
             prefix = _INTEGRAL_PREFIX if name.startswith(_INTEGRAL_PREFIX) else ""
-            base = name[len(prefix):]
+            base = name[len(prefix) :]
             if base not in self.rotational:
                 raise SymmetryError(f"symmetry {self.name}: no image for the state '{name}' (known: {sorted(self.rotational)} and {_INTEGRAL_PREFIX}<angle>)")
             source, sign = self.rotational[base]
@@ -139,7 +139,7 @@ class VehicleSymmetry:
     def source_name(self, name: str) -> str:
         """The original channel whose (signed) value is channel `name` of the image."""
         prefix = _INTEGRAL_PREFIX if name.startswith(_INTEGRAL_PREFIX) else ""
-        return prefix + self.rotational[name[len(prefix):]][0]
+        return prefix + self.rotational[name[len(prefix) :]][0]
 
     def motor_map(self) -> np.ndarray:
         """Pi, shape (4, 4): ``u'[i] = u[motors[i] - 1]``."""
@@ -155,15 +155,18 @@ class VehicleSymmetry:
 
 SYMMETRIES: tuple[VehicleSymmetry, ...] = (
     VehicleSymmetry(
-        "rotation_z_180", (3, 4, 1, 2),
+        "rotation_z_180",
+        (3, 4, 1, 2),
         {"phi": ("phi", -1), "theta": ("theta", -1), "psi": ("psi", 1), "p": ("p", -1), "q": ("q", -1), "r": ("r", 1)},
     ),
     VehicleSymmetry(
-        "reflection_x_eq_y", (4, 3, 2, 1),
+        "reflection_x_eq_y",
+        (4, 3, 2, 1),
         {"phi": ("theta", -1), "theta": ("phi", -1), "psi": ("psi", -1), "p": ("q", -1), "q": ("p", -1), "r": ("r", -1)},
     ),
     VehicleSymmetry(
-        "reflection_x_eq_minus_y", (2, 1, 4, 3),
+        "reflection_x_eq_minus_y",
+        (2, 1, 4, 3),
         {"phi": ("theta", 1), "theta": ("phi", 1), "psi": ("psi", -1), "p": ("q", 1), "q": ("p", 1), "r": ("r", -1)},
     ),
 )
@@ -260,7 +263,11 @@ def transform_design(design: Design, symmetry: VehicleSymmetry, params: VehicleP
     else:
         raise SymmetryError(f"{design.name}: no symmetry transform for designs on model '{design.model}'")
     achieved = {k: v for k, v in design.achieved.items() if not k.startswith("discrete_spectral_radius/")}
-    what = f"faulty controller the {symmetry.name} image of {design.name}'s, healthy controller shared" if design.model in _CH6_MODELS else f"{symmetry.name} image of {design.name}"
+    what = (
+        f"faulty controller the {symmetry.name} image of {design.name}'s, healthy controller shared"
+        if design.model in _CH6_MODELS
+        else f"{symmetry.name} image of {design.name}"
+    )
     if design.model in _CH6_MODELS:  # what depends on the pair is re-derived by _certified_pair
         achieved = {k: v for k, v in achieved.items() if not k.startswith("cross/") and k not in _SWITCHING_ACHIEVED}
     return dataclasses.replace(

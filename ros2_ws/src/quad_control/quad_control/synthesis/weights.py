@@ -335,4 +335,3 @@ def loop_report(model: LinearModel, weights: MixedSensitivityWeights, controller
         "t_peak_frequency_rad_s": t.peak_frequency,
         "loop_spectral_abscissa": alpha,
     }
-
