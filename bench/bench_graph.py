@@ -11,8 +11,11 @@ recorder (a recorder row is added for the in-process events case): ``quad_sim``
   messages on the intra-process bus (:mod:`quad_msgs_py.intra_process`, the default) or,
   for comparison, over DDS only;
 - **multi-process**: :class:`quad_bringup.launcher.Launch` (one process per node), the
-  executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment; and once placed
-  on CPUs by :func:`quad_bringup.launcher.pinned` (``quad run --pin``), events executor.
+  executor chosen through ``QUADFT_EXECUTOR`` in the nodes' environment; once placed
+  on CPUs by :func:`quad_bringup.launcher.pinned` (``quad run --pin``), events executor;
+  and once with the recorder (the graph ``quad run`` flies). Each node process's CPU time
+  per sample is printed too (``QUADFT_RUSAGE_DIR``): on a shared machine it varies far
+  less than the wall-clock figures.
 
 The real-time factor is the simulator's own: simulated seconds over wall seconds
 from its first sample to its last (``SimNode.flight_wall_s``, also printed in its
@@ -44,7 +47,7 @@ from quad_bringup.in_process import InProcessLaunch
 from quad_bringup.launcher import Launch, NodeSpec, pinned
 from quad_bringup.run import graph
 from quad_bringup.scenario import scenario_from_mapping
-from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS
+from quad_msgs_py.runtime import EXECUTOR_ENV, EXECUTORS, RUSAGE_ENV
 
 
 def scenario(duration: float):
@@ -83,25 +86,36 @@ def in_process(duration: float, kind: str, recorder: bool = False, intra_process
 _COMPLETED = re.compile(r"completed at t = ([0-9.]+) s in ([0-9.]+) s wall")
 
 
-def multi_process(duration: float, kind: str, pin: bool = False) -> float:
-    """Real-time factor of one multi-process flight (read from the simulator's log); `pin`: :func:`quad_bringup.launcher.pinned`."""
+#: CPU µs per sample of each node process in the multi-process flights, by row (filled by :func:`multi_process`).
+CPU_US: dict[str, list[dict[str, float]]] = {}
+
+
+def multi_process(duration: float, kind: str, pin: bool = False, recorder: bool = False, row: str = "") -> float:
+    """Real-time factor of one multi-process flight (read from the simulator's log); `pin`: :func:`quad_bringup.launcher.pinned`;
+    `recorder`: with the recorder, as ``quad run`` flies. Each node's CPU time per sample (``QUADFT_RUSAGE_DIR``, all its
+    threads, over its whole spin) goes to :data:`CPU_US` under `row`."""
     out = Path(tempfile.mkdtemp(prefix="bench_graph_"))
-    previous = os.environ.get(EXECUTOR_ENV)
+    previous = {name: os.environ.get(name) for name in (EXECUTOR_ENV, RUSAGE_ENV)}
     os.environ[EXECUTOR_ENV] = kind
+    os.environ[RUSAGE_ENV] = str(out / "rusage")
     try:
-        specs = nodes(duration, out, False)
+        specs = nodes(duration, out, recorder)
         Launch(pinned(specs) if pin else specs, "quad_sim", out, timeout_s=600).run()
         log = (out / "logs" / "quad_sim.log").read_text()
         match = _COMPLETED.search(log)
         if match is None:
             tail = "\n".join(log.splitlines()[-8:])
             raise RuntimeError(f"multi-process flight did not complete; the simulator's log ended:\n{tail}")
+        samples = round(float(match.group(1)) * 250) + 1
+        usage = {f.stem: json.loads(f.read_text()) for f in sorted((out / "rusage").glob("*.json"))}
+        CPU_US.setdefault(row, []).append({name: (u["user_s"] + u["system_s"]) / samples * 1e6 for name, u in usage.items()})
         return float(match.group(1)) / float(match.group(2))
     finally:
-        if previous is None:
-            os.environ.pop(EXECUTOR_ENV, None)
-        else:
-            os.environ[EXECUTOR_ENV] = previous
+        for name, value in previous.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
         shutil.rmtree(out, ignore_errors=True)
 
 
@@ -202,8 +216,12 @@ def main(argv: list[str] | None = None) -> int:
     rows["in-process, events, DDS only (no bus)"] = [in_process(args.duration, "events", intra_process=False) for _ in range(args.repeats)]
     rows["in-process, events, with the recorder"] = [in_process(args.duration, "events", recorder=True) for _ in range(args.repeats)]
     for kind in args.kinds:
-        rows[f"multi-process, {kind}"] = [multi_process(args.duration, kind) for _ in range(args.repeats)]
-    rows["multi-process, events, pinned (--pin)"] = [multi_process(args.duration, "events", pin=True) for _ in range(args.repeats)]
+        name = f"multi-process, {kind}"
+        rows[name] = [multi_process(args.duration, kind, row=name) for _ in range(args.repeats)]
+    name = "multi-process, events, pinned (--pin)"
+    rows[name] = [multi_process(args.duration, "events", pin=True, row=name) for _ in range(args.repeats)]
+    name = "multi-process, events, with the recorder"
+    rows[name] = [multi_process(args.duration, "events", recorder=True, row=name) for _ in range(args.repeats)]
     base = max(rows["no ROS (baseline: the Python work alone)"])
     print(f"\nclosed-loop graph, {args.duration:g} s simulated per flight, best of {args.repeats} (median)")
     print(f"  {'':<44} {'RTF':>7} {'(median)':>9} {'/ baseline':>11}")
@@ -215,6 +233,11 @@ def main(argv: list[str] | None = None) -> int:
                 f"  events / {kind}: in-process {max(rows['in-process, events']) / max(rows[f'in-process, {kind}']):.2f}x, "
                 f"multi-process {max(rows['multi-process, events']) / max(rows[f'multi-process, {kind}']):.2f}x"
             )
+    print("\nmulti-process: CPU µs per sample of each node process (all its threads, its whole spin; median of the repeats)")
+    for name, runs in CPU_US.items():
+        nodes_cpu = sorted({node for run in runs for node in run})
+        cells = "  ".join(f"{node} {statistics.median(run.get(node, 0.0) for run in runs):.0f}" for node in nodes_cpu)
+        print(f"  {name:<44} {cells}")
     lat = latencies()
     print("\nper-sample Python work, no ROS (µs, best of 5 x 2000)")
     for name, us in lat.items():
@@ -222,7 +245,7 @@ def main(argv: list[str] | None = None) -> int:
     budget = 4000.0 / 20.0
     print(f"  budget per 4 ms sample at 20x real time: {budget:.0f} µs for all of it, messages included")
     if args.json:
-        args.json.write_text(json.dumps({"duration_s": args.duration, "rtf": rows, "latency_us": lat}, indent=2))
+        args.json.write_text(json.dumps({"duration_s": args.duration, "rtf": rows, "cpu_us_per_sample": CPU_US, "latency_us": lat}, indent=2))
     return 0
 
 

@@ -9,7 +9,11 @@ flown by :func:`quad_bringup.harness.fly` in this process, alternately:
   :mod:`quad_fdd.observer_kernel`, :mod:`quad_control.kernels`, :mod:`quad_bringup.wire_kernel`;
   the plant's RK4 kernel in both rows);
 - **readable** (the baseline, same run): every one of those kernels off, the cores'
-  numpy / Python forms, as ``test_compiled_golden.py`` flies them.
+  numpy / Python forms, as ``test_compiled_golden.py`` flies them;
+- **fdd off** (detector section): only the detector's kernels off (observer and decisions,
+  :mod:`quad_fdd.detector_kernel`), the rest compiled: the compiled detector's share of a flight;
+- **ctl off** (controller section): only the controller's kernels off (:mod:`quad_control.kernels`),
+  the rest compiled: the compiled controller's share (``bench_controller.py`` times it alone).
 
 Both flights are checked to give the same streams byte for byte. Per row, best of
 ``--repeats``: the real-time factor per core, simulated seconds over the process's CPU
@@ -35,7 +39,7 @@ import yaml
 from quad_bringup import harness, wire_kernel
 from quad_bringup.scenario import scenario_from_mapping
 from quad_control import kernels
-from quad_fdd import observer_kernel
+from quad_fdd import detector_kernel, observer_kernel
 
 SCENARIOS = Path(harness.__file__).resolve().parents[1] / "scenarios"
 
@@ -59,6 +63,28 @@ def readable():
         yield
     finally:
         observer_kernel.ENABLED, kernels.ENABLED, harness.wire_state, wire_kernel.wire_states = saved
+
+
+@contextlib.contextmanager
+def readable_detector():
+    """Detector section: only the detector's kernels off (observer and decision logic), restored on exit."""
+    saved = observer_kernel.ENABLED, detector_kernel.ENABLED
+    observer_kernel.ENABLED = detector_kernel.ENABLED = False
+    try:
+        yield
+    finally:
+        observer_kernel.ENABLED, detector_kernel.ENABLED = saved
+
+
+@contextlib.contextmanager
+def readable_controller():
+    """Controller section: only the controller's kernels off, restored on exit."""
+    saved = kernels.ENABLED
+    kernels.ENABLED = False
+    try:
+        yield
+    finally:
+        kernels.ENABLED = saved
 
 
 def timed(sc) -> tuple[float, float, harness.HarnessFlight]:
@@ -94,6 +120,16 @@ def main(argv: list[str] | None = None) -> int:
             cpu, wall, reference = timed(sc)
         best["readable"] = min(best["readable"], (cpu, wall))
         identical &= same(compiled, reference)
+        # Detector section: the same flight with the readable detector only.
+        with readable_detector():
+            cpu, wall, reference = timed(sc)
+        best["fdd off"] = min(best.get("fdd off", (float("inf"), float("inf"))), (cpu, wall))
+        identical &= same(compiled, reference)
+        # Controller section: the same flight with the readable controller only.
+        with readable_controller():
+            cpu, wall, reference = timed(sc)
+        best["ctl off"] = min(best.get("ctl off", (float("inf"), float("inf"))), (cpu, wall))
+        identical &= same(compiled, reference)
     rows = {}
     print(f"\n{args.scenario}: {duration:g} simulated s, best of {args.repeats}")
     print(f"{'':10s} {'CPU s':>8s} {'RTF/core':>9s} {'wall s':>8s} {'RTF wall':>9s}")
@@ -102,6 +138,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:10s} {cpu:8.2f} {duration / cpu:8.1f}x {wall:8.2f} {duration / wall:8.1f}x")
     ratio = best["readable"][0] / best["compiled"][0]
     print(f"\ncompiled / readable (CPU): {ratio:.2f}x; streams identical: {identical}")
+    print(f"detector section: compiled / fdd off (CPU): {best['fdd off'][0] / best['compiled'][0]:.2f}x")
+    print(f"controller section: compiled / ctl off (CPU): {best['ctl off'][0] / best['compiled'][0]:.2f}x")
     print(f"load average after: {os.getloadavg()}")
     if args.json:
         args.json.write_text(json.dumps({"scenario": args.scenario, "duration_s": duration, "rows": rows, "ratio": ratio, "identical": identical}, indent=2))

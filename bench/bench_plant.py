@@ -8,9 +8,15 @@ Measures, best of R repeats of N steps each (median and min over the repeats):
   validation, thrust clip + fault inputs, one RK4 step of the 16-state model,
   yaw wrap, loss check, numpy copy of the 12-state returned);
 - the same with two faults configured (fault states evaluated each sub-step);
+- the same with the plant kernel off (``quad_sim.plant_kernel.ENABLED = False``: the
+  clip, fault inputs, wrap and loss check in Python around the compiled RK4, the
+  golden tests' readable path): what compiling the whole step buys;
 - quadft kernel: the compiled RK4 step ``make_rk4_integrator(params)(x, u, 1e-3)``
   alone (what ``Plant.step`` integrates with), to show how much of
   ``Plant.step`` is API overhead;
+- one simulator period, ``Simulation.sample`` + ``submit`` + ``advance`` (four RK4
+  sub-steps at 250 Hz, sensor noise, envelope check: the plant's share of a harness
+  sample), with the plant and sensor kernels on and off;
 - the force-lag baseline: ``Plant.step`` and the kernel with the compiled kernel of
   ``--baseline-rev`` (default: the last revision whose rotors lagged in force,
   f' = (u - f) / tau), read from git into a temporary module: what the seed's
@@ -51,10 +57,12 @@ from _quadft_path import ensure_importable  # noqa: E402
 
 IMPORT_SOURCE = ensure_importable()
 
+from quad_sim import plant_kernel  # noqa: E402
 from quad_sim.dynamics import Plant, make_full_derivative, rk4_step  # noqa: E402
 from quad_sim.faults import FaultSchedule  # noqa: E402
 from quad_sim.params import VehicleParams  # noqa: E402
 from quad_sim.rk4_kernel import make_rk4_integrator  # noqa: E402
+from quad_sim.simulation import SimConfig, Simulation  # noqa: E402
 
 DT = 1e-3
 N_COMMAND_SETS = 16  # power of two: cycled with i & (N - 1)
@@ -146,6 +154,35 @@ def time_loop(step_fn, reset_fn, commands, steps: int, repeats: int) -> list[flo
     return out
 
 
+def readable_plant(params: VehicleParams, faults: FaultSchedule | None = None) -> Plant:
+    """A plant built with :data:`quad_sim.plant_kernel.ENABLED` off (the readable path)."""
+    plant_kernel.ENABLED = False
+    try:
+        return Plant(params, faults)
+    finally:
+        plant_kernel.ENABLED = True
+
+
+def simulation_periods(compiled: bool):
+    """(period, reset) for :func:`time_loop`: one ``sample``/``submit``/``advance`` of a fresh 250 Hz simulation per call."""
+    holder = {}
+
+    def reset():
+        plant_kernel.ENABLED = compiled
+        try:
+            holder["sim"] = Simulation(SimConfig(duration_s=1e6))
+        finally:
+            plant_kernel.ENABLED = True
+
+    def period(c):
+        sim = holder["sim"]
+        sample = sim.sample()
+        sim.submit(sample.stamp_ns, c)
+        sim.advance()
+
+    return period, reset
+
+
 def summary(us: list[float]) -> dict:
     return {"median": statistics.median(us), "min": min(us), "all": us}
 
@@ -226,6 +263,15 @@ def main() -> int:
     fplant = Plant(params, faults)
     faulted = summary(time_loop(lambda c: fplant.step(c, DT), fplant.reset, commands, args.steps, args.repeats))
 
+    # 1c. the plant kernel off: the readable step around the compiled RK4.
+    rplant = readable_plant(params)
+    readable = summary(time_loop(lambda c: rplant.step(c, DT), rplant.reset, commands, args.steps, args.repeats))
+
+    # 1d. one simulator period (4 sub-steps), kernels on and off; 5000 periods (20 s) per repeat, hover +-0.5 % stays upright.
+    periods = min(args.steps, 5000)
+    sim_compiled = summary(time_loop(*simulation_periods(True), commands, periods, args.repeats))
+    sim_readable = summary(time_loop(*simulation_periods(False), commands, periods, args.repeats))
+
     # 2. quadft core: rk4_step on the full derivative, plain floats (no validation, clip, faults, numpy copy).
     deriv = make_full_derivative(params)
     core_state = {"x": [0.0] * 12 + [hover] * 4}
@@ -252,12 +298,12 @@ def main() -> int:
     if isinstance(old, str):
         force_lag = force_lag_kernel = None
     else:
-        oplant = Plant(params)
+        oplant = readable_plant(params)  # the readable step integrates with self._integrate, the old kernel here
         oplant._integrate = old.make_rk4_integrator(params)
 
         def old_reset():  # hover; the last four states of the old kernel are forces, not speeds
             oplant.reset()
-            oplant._x = [0.0] * 12 + [hover] * 4
+            oplant._buffer[12:16] = hover
 
         force_lag = summary(time_loop(lambda c: oplant.step(c, DT), old_reset, commands, args.steps, args.repeats))
         old_integrate = old.make_rk4_integrator(params)
@@ -283,6 +329,7 @@ def main() -> int:
     rows = [
         ("quadft Plant.step (public API)", quadft),
         ("quadft Plant.step, 2 faults configured", faulted),
+        ("quadft Plant.step, plant kernel off", readable),
         ("quadft kernel (compiled RK4 step)", kernel),
         *(
             ()
@@ -293,6 +340,8 @@ def main() -> int:
             )
         ),
         ("quadft readable rk4_step + full_derivative", core),
+        ("Simulation period (4 sub-steps), kernels on", sim_compiled),
+        ("Simulation period, kernels off", sim_readable),
         ("numpy baseline (vectorised, this file)", numpy_res),
     ]
     if isinstance(rotorpy, dict):
@@ -304,6 +353,11 @@ def main() -> int:
     print(f"  target  quadft Plant.step <= 30 µs           : {q:.2f} µs -> {'MET' if q <= 30 else 'NOT MET'}")
     print(f"  Plant.step / kernel                          : {q / kernel['min']:.2f}  (API overhead per call {q - kernel['min']:.2f} µs)")
     print(f"  readable rk4_step / kernel                   : {core['min'] / kernel['min']:.1f}  (what compiling buys)")
+    print(f"  Plant.step kernel off / on                   : {readable['min'] / q:.2f}  (what the plant kernel buys)")
+    print(
+        f"  Simulation period kernels off / on           : {sim_readable['min'] / sim_compiled['min']:.2f}  "
+        f"({sim_compiled['min']:.2f} µs per 4 ms period: {4000.0 / sim_compiled['min']:.0f}x real time for the plant alone)"
+    )
     if force_lag is None:
         print(f"  {old}")
     else:
@@ -329,6 +383,9 @@ def main() -> int:
                 {
                     "quadft": quadft,
                     "faulted": faulted,
+                    "readable": readable,
+                    "simulation_period": sim_compiled,
+                    "simulation_period_readable": sim_readable,
                     "kernel": kernel,
                     "core": core,
                     "numpy": numpy_res,

@@ -17,11 +17,11 @@ from pathlib import Path
 
 import control
 
+from quad_control.gains.models import attitude_altitude
+from quad_control.gains.registry import builder, load_specs
 from quad_control.synthesis import ch5_designs
 from quad_control.synthesis.cli import SPECS_FILE, synthesise
 from quad_control.synthesis.full_order import shifted_plant
-from quad_control.synthesis.models import attitude_altitude
-from quad_control.synthesis.registry import builder, load_specs
 from quad_control.synthesis.weights import weights_from_spec
 from quad_sim.params import VehicleParams
 

@@ -74,6 +74,7 @@ for path in gain_files:
 scenarios = sorted(scenarios_dir().rglob("*.yaml"))
 for path in scenarios:
     load_scenario(path)
+synthesis_at_load = sorted(m for m in sys.modules if m.startswith("quad_control.synthesis"))
 # Re-certification is numpy's, not skipped: a re-sealed file claiming half its certified
 # average dwell time must be refused with the solvers gone.
 doc = yaml.safe_load((GAINS_DIR / "ch6_ilom_inner.yaml").read_text())
@@ -93,7 +94,7 @@ flight = fly(scenario_from_mapping({
     "faults": [{"type": "loss_of_motor", "motor": 3, "intervals": [[0.3, 1.0]]}],
 }, "no_solvers"))
 print("RESULT " + json.dumps({
-    "probe_attempts": probe_attempts, "attempts": attempts[probe_attempts:], "synthesis_at_import": synthesis_at_import,
+    "probe_attempts": probe_attempts, "attempts": attempts[probe_attempts:], "synthesis_at_import": synthesis_at_import, "synthesis_at_load": synthesis_at_load,
     "loaded": sorted(m for m in sys.modules if m.split(".")[0] in SOLVERS),
     "gain_files": len(gain_files), "scenarios": len(scenarios), "refused": refused,
     "samples": len(flight.log.t),
@@ -114,14 +115,24 @@ def test_nodes_gain_files_scenarios_and_a_flight_without_solvers():
     outcome = _run(_RUNTIME)
     assert outcome["probe_attempts"] == len(SOLVERS)  # the hook refused each of them
     assert outcome["attempts"] == [] and outcome["loaded"] == [], outcome
-    # The runtime/offline boundary: importing the nodes and the harness reaches into the offline
-    # package for the plant's linear models only (quad_control.gains holds the gain-file model,
-    # loader and certificate checks); a new runtime import of synthesis must be added here knowingly.
-    assert outcome["synthesis_at_import"] == [
+    # The runtime/offline boundary: importing the nodes and the harness imports nothing of the
+    # offline package (quad_control.gains holds the gain-file model, the design models, the
+    # registry, the discretisation and the certificate checks). Loading the gain files reaches
+    # into it only for the chapter-7 certificate checks, which still sit beside their syntheses
+    # (switched_hinf, switched_h2, output_feedback_ch7 and what they import), solver-free on this
+    # path (the hook above shows it). A new runtime use of synthesis must be added here knowingly.
+    assert outcome["synthesis_at_import"] == [], outcome["synthesis_at_import"]
+    assert outcome["synthesis_at_load"] == [
         "quad_control.synthesis",
         "quad_control.synthesis.augmented_model",
-        "quad_control.synthesis.models",
-    ], outcome["synthesis_at_import"]
+        "quad_control.synthesis.certificates_ch7",
+        "quad_control.synthesis.line_search",
+        "quad_control.synthesis.lmi",
+        "quad_control.synthesis.output_feedback_ch7",
+        "quad_control.synthesis.switched_h2",
+        "quad_control.synthesis.switched_hinf",
+        "quad_control.synthesis.switched_state_feedback",
+    ], outcome["synthesis_at_load"]
     assert outcome["gain_files"] > 30 and outcome["scenarios"] >= 11, outcome
     # Refused by numpy's re-check of the average dwell time bound (6.42), naming the file:
     # "...ch6_ilom_inner.yaml: certificate check failed: (6.42): stored T_a* = 0.367881 s is below ..."
@@ -145,3 +156,25 @@ print("RESULT " + json.dumps({"attempts": attempts, "raised": raised}))
 """
     )
     assert outcome == {"attempts": ["clarabel"], "raised": True}
+
+
+def test_the_runtime_gains_never_import_the_offline_side():
+    # quad_control.synthesis imports from quad_control.gains, never the reverse: no import
+    # statement of a gains module (lazy ones inside functions included) names synthesis. The
+    # registry names the offline build functions and the chapter-7 checks as strings only.
+    import ast
+    from pathlib import Path
+
+    import quad_control.gains
+
+    offenders = []
+    for path in sorted(Path(quad_control.gains.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):  # `from quad_control import synthesis` too
+                names = [f"{node.module}.{alias.name}" for alias in node.names]
+            else:
+                continue
+            offenders += [f"{path.name}: {name}" for name in names if name.startswith("quad_control.synthesis")]
+    assert offenders == [], offenders

@@ -1,5 +1,5 @@
 # Settings of every design `quad synth` builds (order = build order). Each
-# design's build function is registered in quad_control/synthesis/registry.py;
+# design's build function is registered in quad_control/gains/registry.py;
 # its gain file is gains/<name>.yaml. Changing a value here and running
 # `./quad synth --only <name>` regenerates that file. `motors` asks for the design
 # for a fault of each listed motor: gains/<name>_m<k>.yaml for each k other than
@@ -178,17 +178,28 @@ designs:
   ch6_outer_pi:
     design: {inner_bandwidth_rad_s: 3.5, separation_ratio: 5.0, damping: 0.7}
     discretisation: {method: tustin, dt_s: 0.02, prewarp_rad_s: null}
+  ch7_outer_pi:
+    design: {inner_bandwidth_rad_s: 14.0, separation_ratio: 5.0, damping: 0.7}
+    discretisation: {method: tustin, dt_s: 0.02, prewarp_rad_s: null}
+    notes: {bandwidth_rad_s: 'Chapter 7 keeps the chapter-6 outer-loop procedure (7.5) for faster inner loops: the chapter-7
+        attitude loops (frozen gains on both vertices, rotor lag compensated to 0.05 s) have -3 dB bandwidths of 11-43
+        rad/s, so the outer loop is placed at 14 / 5 = 2.8 rad/s (4x below the slowest). The chapter-6 outer loop (0.7
+        rad/s at w_n = 0.42 rad/s) took 3-5 s to make up a lift deficit: heave losses of 18-48 % at the LOE steps of
+        Fig. 7.10 with gains that keep the lift to 0.3-1.5 %; 2.2 rad/s put the overshoot of the 28 s demand step into the
+        32 s window (16 % fault-free); 3.4 and 4.0 rad/s lost the relaxed H-inf flight (its rotors already 30 % of the
+        time on their limits).'}
   ch7_switched_hinf_min:
     motors: [1, 2, 3, 4]
     design:
       faulty_motor: 3
       degraded_effectiveness: 0.5
       g2_factor: 0.05
+      thrust_row_faulty_factor: [null, 0.03]
       f_reading: repeat
       pole_radius: 200.0
       gamma_grid: [10.0, 30.0, 100.0, 400.0]
       refine_steps: 2
-    notes: {rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+    notes: {thrust_row_faulty_factor: 'Ours, not the seed''s (its problem, reproduced by `python -m quad_control.synthesis.ch7`, keeps (7.87)): the faulty motor''s entry of the thrust rows of the degraded-mode F~_2 is 0.03 x the others'' (the seed''s 0.1), so the degraded gain restores the torque of a loss of effectiveness with motor 3 and keeps the lift: 1.000 of it at LOE 0.4 / 0.5 (seed weights 0.985 / 0.978). The healthy-mode weights are the seed''s.', rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
         rho = 21.703 vs 21.70. Our default adds a pole-radius constraint |s| < 200 rad/s (without it the optimum
         needs poles near -8000 rad/s and gains ~1e4 that no inner loop can run).', gamma: Line-search optimum of
         rho over gamma; the seed's gamma = 400 was a grid choice.}
@@ -198,13 +209,14 @@ designs:
       faulty_motor: 3
       degraded_effectiveness: 0.5
       g2_factor: 0.05
+      thrust_row_faulty_factor: [null, 0.03]
       f_reading: repeat
       pole_radius: 200.0
       gamma_grid: [10.0, 30.0, 100.0, 400.0]
       refine_steps: 2
       mu: 1.09
       mu_on_diagonal: true
-    notes: {rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+    notes: {thrust_row_faulty_factor: 'Ours, not the seed''s (its problem, reproduced by `python -m quad_control.synthesis.ch7`, keeps (7.87)): the faulty motor''s entry of the thrust rows of the degraded-mode F~_2 is 0.03 x the others'' (the seed''s 0.1), so the degraded gain restores the torque of a loss of effectiveness with motor 3 and keeps the lift: 1.000 of it at LOE 0.4 / 0.5 (seed weights 0.985 / 0.978). The healthy-mode weights are the seed''s.', rho: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
         rho = 23.057 vs 23.06 (the mu inequality must hold for i = j too; dropping it gives 21.85). Our default
         adds a pole-radius constraint |s| < 200 rad/s (without it the optimum needs poles near -8000 rad/s and gains
         ~1e4 that no inner loop can run).', gamma: Line-search optimum; the seed fixed gamma = 100.}
@@ -214,11 +226,12 @@ designs:
       faulty_motor: 3
       degraded_effectiveness: 0.5
       h2_disturbance: column
+      thrust_row_faulty_factor: [null, 0.06]
       f_reading: repeat
       pole_radius: 200.0
       gamma_grid: [1.0, 10.0, 100.0]
       refine_steps: 0
-    notes: {J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+    notes: {thrust_row_faulty_factor: 'Ours, not the seed''s (its problem, reproduced by `python -m quad_control.synthesis.ch7`, keeps (7.87)): the faulty motor''s entry of the thrust rows of the degraded-mode F~_2 is 0.06 x the others'' (the seed''s 0.1), so the degraded gain restores the torque of a loss of effectiveness with motor 3 and keeps the lift: 1.003-1.006 of it at LOE 0.4 / 0.5 (seed weights 0.997 / 0.995). The healthy-mode weights are the seed''s.', J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
         J = 3.057 vs 3.05 (H~ read as one 9x1 column; the diagonal reading gives 4.63). J keeps falling as gamma
         decreases, so the search ends at the grid edge gamma = 1: the seed''s gamma = 200 is not a minimiser here.',
       gamma: Grid edge (see J).}
@@ -228,26 +241,30 @@ designs:
       faulty_motor: 3
       degraded_effectiveness: 0.5
       h2_disturbance: column
+      thrust_row_faulty_factor: [null, 0.06]
       f_reading: repeat
       pole_radius: 200.0
       gamma_grid: [1.0, 10.0, 100.0]
       refine_steps: 0
       mu: 1.1
       mu_on_diagonal: true
-    notes: {J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
+    notes: {thrust_row_faulty_factor: 'Ours, not the seed''s (its problem, reproduced by `python -m quad_control.synthesis.ch7`, keeps (7.87)): the faulty motor''s entry of the thrust rows of the degraded-mode F~_2 is 0.06 x the others'' (the seed''s 0.1), so the degraded gain restores the torque of a loss of effectiveness with motor 3 and keeps the lift: 1.003-1.006 of it at LOE 0.4 / 0.5 (seed weights 0.997 / 0.995). The healthy-mode weights are the seed''s.', J: '`python -m quad_control.synthesis.ch7` solves the seed''s own problem (its gamma, no pole radius):
         J = 10.845 vs 10.86. As for the min-switching H2 design, J falls with gamma and the search ends at gamma
         = 1.', gamma: Grid edge (see J).}
   ch7_robust_h2_constant:
     motors: [1, 2, 3, 4]
     design: {faulty_motor: 3, degraded_effectiveness: 0.5, h2_disturbance: column, f_reading: repeat, pole_radius: 60.0,
-      weights_mode: healthy, decay_rate: 4.0}
-    notes: {h2_norm: 'Departs from the seed on purpose (+134 %). Reported as an H2 norm, as msfsyn''s h2opt is; pole
+      weights_mode: healthy, decay_rate: 4.0, thrust_row_faulty_factor: 0.1}
+    notes: {h2_norm: 'Departs from the seed on purpose (+172 %). Reported as an H2 norm, as msfsyn''s h2opt is; pole
         region Re < -4 1/s and pole modulus < 60 rad/s. The seed''s "suitable weighting matrices" are not printed: the
         degraded-mode H2 weights reproduce its 2.82 (2.87, the synthesis default, tested) but their one gain pushes motor 3
         so hard (up to 1085 N per rad s) that the seed''s sensor noise drives it bang-bang and the vehicle is lost 2.1 s
-        into Fig. 7.10. The healthy-mode weights (6.61) with the modulus bound give gains of <= 67 that fly the whole of
-        Fig. 7.10 (frozen loops with the compensated rotor lag: radius 0.991), attitude within 2.3 deg, but with a heave
-        error RMS of 0.88 m/s (switched designs 0.15): the conservative baseline, more degraded than the seed''s.'}
+        into Fig. 7.10 (with the modulus bound: 272, lost at 1.2 s). The healthy-mode weights (H2 6.61, gains <= 67) held
+        the attitude but restored the pitch torque of a loss of effectiveness by lowering the opposite rotor: 14-19 % of the
+        lift lost at LOE 0.4-0.5 (0.74-1.09 N short, heave error RMS 0.88 m/s). Ours: the healthy-mode weights with the
+        faulty motor''s entry of the thrust rows of F penalised 10x less (thrust_row_faulty_factor 0.1, the reduced penalty
+        (7.87) gives it in F~_2): H2 7.69, gains <= 84, 0.3-0.5 % of the lift lost (0.03 N), heave losses 8-11 % at the
+        Fig. 7.10 steps with ch7_outer_pi.'}
   ch7_switched_hinf_output_feedback:
     motors: [1, 2, 3, 4]
     design:
@@ -262,3 +279,23 @@ designs:
         bound: rho = 21.07 at the seed''s gamma and epsilon, 19.06 after the search.', gamma: 'Coarse grid {100,
         700} x epsilon {0.003, 0.063} in designs.yaml; the finer default grid gives the same optimum region.', epsilon: See
         gamma; the optimum sits at the grid's lower epsilon edge.}
+  ch7_switched_hinf_output_feedback_poles:
+    motors: [1, 2, 3, 4]
+    design:
+      faulty_motor: 3
+      degraded_effectiveness: 0.5
+      young_bound: schur
+      gamma_grid: [100.0, 700.0]
+      epsilon_grid: [0.003, 0.063]
+      refine_steps: 0
+      pole_radius: 100.0
+    notes: {rho: 'Not the seed''s problem: Theorem 7.3.4 (sufficient form, as ch7_switched_hinf_output_feedback) plus the
+        disk LMI of Chilali and Gahinet on every pair (controller i, vertex j) with P~_i of (7.41), |s| < 100 rad/s (the
+        cross term bounded as in (7.47)). The unconstrained design needs controller poles at -22136 and -3606 rad/s,
+        beyond the 250 Hz loop; this one has every controller pole within 40 rad/s and every frozen closed-loop pole
+        within 28 rad/s, at rho = 22.20 against 19.06 unconstrained (the seed''s printed 2 is below the floor ||G1||^2 =
+        2.08). |s| < 60 rad/s is infeasible on this grid. Not yet flyable: closed at 250 Hz (Tustin) with the plant''s rotor
+        lag, which no chapter-7 design model has, the loop is slowly unstable (spectral radius 1.0032-1.0036 per period;
+        1.0014-1.0019 with the lag compensated to 0.05 s; 0.983 without the lag), as the unconstrained design is
+        (1.0030-1.0046): the next step is the lag in the design model.', gamma: 'Coarse grid {100, 700} x epsilon {0.003, 0.063}, as
+        for the unconstrained design.'}

@@ -70,4 +70,5 @@ axes:
         set:
           controller: min_switching
           inner_design: {template: "ch7_switched_hinf_min{motor[suffix]}"}
-          detector: null
+          controller_options.monitor_detector: true        # the detector flies beside it, for the unrecoverable verdict only
+          detector: {}                                     # the node's defaults (the loop reads no decision: no T_D to model)

@@ -36,15 +36,21 @@ thesis's schemes.
 
 The scenario loader imports the callable and calls it (:func:`build_command_source`), so a
 bad name, a factory that raises, or an object without the interface is refused at load,
-naming the file and the key.
+naming the file and the key. :func:`source_files` lists the user's code behind a callable
+(what a campaign's resume key hashes, :mod:`quad_bringup.campaign.identity`).
 """
 
 from __future__ import annotations
 
+import ast
 import importlib
+import importlib.util
 import re
-from collections.abc import Callable, Mapping
+import sys
+import sysconfig
+from collections.abc import Callable, Collection, Iterator, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -135,6 +141,100 @@ def load_factory(spec: str, where: str) -> Callable[[CommandSourceParameters], A
     if not callable(target):
         raise CommandSourceError(f"{where} = {spec!r}: {attribute} is not callable")
     return target
+
+
+def source_files(spec: str, *, covered: Collection[str] = ()) -> tuple[tuple[str, Path], ...]:
+    """The user's code behind the callable ``module:callable`` `spec`: (module name, source file) pairs, sorted.
+
+    That is the named module; every source file of its top-level package (of the module alone
+    when it is at top level), so that what the package reads by name (``importlib``) is
+    covered too; and, transitively, every module those files import (``import`` and
+    ``from ... import`` statements anywhere in them, relative ones included) whose source is a
+    ``.py`` file outside the standard library and the installed ``site-packages`` /
+    ``dist-packages`` (installed packages change with their version, not with an edit). The
+    top-level packages in `covered` (hashed elsewhere) are left out. Modules are located, not
+    run: a module is imported only when its parent package is needed to locate it (as
+    :func:`importlib.util.find_spec` does); an import that cannot be located (an optional
+    dependency that is absent) is skipped.
+    """
+    module = spec.partition(":")[0]
+    named = _located(module)
+    if named is None:
+        raise CommandSourceError(f"command source {spec!r}: no Python source file for module {module}")
+    top = module.partition(".")[0]
+    pending = [(module, named)]
+    package = _located(top) if top not in covered else None
+    if package is not None and package.name == "__init__.py" and not _installed(package):
+        pending += list(_package_files(top, package.parent))
+    found: dict[str, Path] = {}
+    while pending:
+        name, path = pending.pop()
+        if name in found:
+            continue
+        found[name] = path
+        for imported in sorted(_imports(name, path)):
+            if imported.partition(".")[0] in covered or imported in found:
+                continue
+            source = _located(imported)
+            if source is not None and not _installed(source):
+                pending.append((imported, source))
+    return tuple(sorted(found.items()))
+
+
+def _located(name: str) -> Path | None:
+    """The ``.py`` source file of module `name`, or None (not found, built in, compiled, namespace package)."""
+    loaded = sys.modules.get(name)
+    spec = getattr(loaded, "__spec__", None)
+    if spec is None:
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError, AttributeError):  # a parent that is no package, or __main__ without a spec
+            return None
+    origin = getattr(spec, "origin", None)
+    return Path(origin).resolve() if isinstance(origin, str) and origin.endswith(".py") else None
+
+
+def _installed(path: Path) -> bool:
+    """True for a file of the standard library or of an installed distribution."""
+    if {"site-packages", "dist-packages"} & set(path.parts):
+        return True
+    roots = {sysconfig.get_paths()[key] for key in ("stdlib", "platstdlib")}
+    return any(path.is_relative_to(Path(root).resolve()) for root in roots)
+
+
+def _package_files(top: str, root: Path) -> Iterator[tuple[str, Path]]:
+    """(module name, file) of every ``.py`` file under the package directory `root` of top-level package `top`."""
+    for path in root.rglob("*.py"):
+        if "__pycache__" in path.parts:
+            continue
+        parts = path.relative_to(root).with_suffix("").parts
+        parts = parts[:-1] if parts[-1] == "__init__" else parts
+        yield ".".join((top, *parts)), path.resolve()
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """Absolute names of every module the source file `path` of module `name` may import (parents included)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    try:
+        tree = ast.parse(path.read_bytes(), filename=str(path))
+    except (SyntaxError, ValueError):
+        return set()  # not this function's to judge: the module imported when the scenario was loaded
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            bases = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            try:
+                base = importlib.util.resolve_name("." * node.level + (node.module or ""), package) if node.level else node.module or ""
+            except (ImportError, ValueError):
+                continue
+            bases = [base, *(f"{base}.{alias.name}" for alias in node.names if alias.name != "*")]  # `from pkg import submodule`
+        else:
+            continue
+        for base in bases:
+            parts = base.split(".")
+            names.update(".".join(parts[: k + 1]) for k in range(len(parts)) if parts[0])
+    return names
 
 
 def parameters_from_values(values: Mapping[str, Any], where: str, *, noun: str = "parameter") -> CommandSourceParameters:

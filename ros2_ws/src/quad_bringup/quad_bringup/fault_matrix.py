@@ -10,9 +10,10 @@ flown design's certificate), and judged by :func:`judge`:
   one is never violated by switching), and the velocity error's inf-norm back inside
   0.1 m/s (held 1 s) after every fault change (:mod:`quad_bringup.kpi`);
 * ``declared``: the controller's unrecoverable verdict (status key ``unrecoverable``,
-  ``FlightKpis.unrecoverable``), with its reason;
+  ``FlightKpis.unrecoverable``), with its reason, given before the vehicle was lost (the
+  table gives the lead time);
 * ``unrecovered``: neither, with the criteria it fails (:data:`CRITERIA`); ``lost`` among
-  them without a verdict is a vehicle lost in silence.
+  them without a verdict before the loss is a vehicle lost in silence.
 
 ``python -m quad_bringup.fault_matrix [--write README]`` flies the matrix and prints the
 Markdown table, or rewrites it between :data:`BEGIN` and :data:`END` in the README.
@@ -27,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from quad_bringup.kpi import DEFAULT_BAND_M_S, DEFAULT_HOLD_S
+from quad_bringup.kpi import DEFAULT_BAND_M_S, DEFAULT_HOLD_S, verdict_times
 
 #: The matrix's campaign spec, a shipped campaign (quad_bringup.campaign.cli.campaigns_dir).
 SPEC_NAME = "fault_matrix"
@@ -92,8 +93,15 @@ def judge(record: Mapping[str, Any]) -> Verdict:
     if slow:
         failed.append("tracking")
         notes.append("not back in 0.1 m/s after " + ", ".join(f"M{e['motor']} {e['event']} at {e['t_s']:g} s" for e in slow))
-    if record["unrecoverable"]:
-        return Verdict("declared", tuple(failed), f"declared: {record['unrecoverable']}")
+    times = verdict_times(record["unrecoverable"])
+    lost_at = record["lost_at_s"] if record["outcome"] != "completed" else None
+    if times and (lost_at is None or times[0] <= lost_at):
+        first = record["unrecoverable"].split("; t = ")[0]
+        more = f" (+{len(times) - 1} more)" if len(times) > 1 else ""
+        lead = "" if lost_at is None else f"; lost at {lost_at:.2f} s, {lost_at - times[0]:.2f} s after it"
+        return Verdict("declared", tuple(failed), f"{first}{more}{lead}; peak {attitude:.0f} deg")
+    if times:
+        notes.append(f"declared only after the loss: {record['unrecoverable']}")
     if not failed:
         return Verdict("recovered", (), "recovered, " + notes[-1] + f", slowest {record['recovery_max_s']:.1f} s")
     return Verdict("unrecovered", tuple(failed), "; ".join(notes))

@@ -344,6 +344,8 @@ ILOC, ILOC_NONE, ILOC_HEALTHY, ILOC_FDD = "iloc_switched", "iloc_no_reinit", "il
 ILOM, ILOM_NONE = "ilom_switched", "ilom_no_reinit"
 HINF, H2, CONSTANT = "loe_hinf_min", "loe_h2_min", "loe_constant_h2"
 HINF_RELAXED, H2_RELAXED, OUTPUT = "loe_hinf_relaxed", "loe_h2_relaxed", "loe_output_feedback"
+# The min-switching flights with the plain rule (no hysteresis band): the relaxed rule's reference (Figs. 7.15-7.16).
+HINF_PLAIN, H2_PLAIN = "loe_hinf_min_plain", "loe_h2_min_plain"
 #: The thesis's T_D [s] (6.4.2).
 T_D = {"iloc": 0.5, "ilom": 0.1}
 
@@ -453,8 +455,11 @@ _HEALTHY_HOLDS = (
     "flight below and Fig. 6.17). The thesis's divergence is not reproduced."
 )
 _CHATTER = (
-    "Min-switching picks, every period, the gain of the smaller Lyapunov value of the measured state; near the "
-    "origin the values are close and the sensor noise flips the choice (quad_bringup/test/test_flight_ch7.py)."
+    "The plain rule (7.12)/(7.69) picks, every period, the gain of the smaller Lyapunov value of the measured state; "
+    "near the origin the values are close and the sensor noise flips the choice (~90 and ~16 switches/s). The shipped "
+    "flights run it with the hysteresis band of their ch7_switching_hysteresis, certified when the design loads "
+    "(quad_control.min_switching); a band that no longer meets the target needs widening, if its certificate allows "
+    "(quad_bringup/test/test_flight_ch7.py)."
 )
 _NOT_FLOWN = (
     "Not flown: the flight controller runs chapter-6 output feedback on its own models and chapter-7 state feedback; "
@@ -913,7 +918,7 @@ CLAIMS: tuple[Claim, ...] = (
         "1/s",
         lambda f: fault_free_switch_rate(f[HINF]),
         Target("at_most", bound=1.0),
-        "switches per second over the fault-free time",
+        "switches per second over the fault-free time (the scenario's rule: min with its ch7_switching_hysteresis band)",
         _CHATTER,
     ),
     Claim(
@@ -925,7 +930,7 @@ CLAIMS: tuple[Claim, ...] = (
         "1/s",
         lambda f: fault_free_switch_rate(f[H2]),
         Target("at_most", bound=1.0),
-        "switches per second over the fault-free time",
+        "switches per second over the fault-free time (the scenario's rule: min with its ch7_switching_hysteresis band)",
         _CHATTER,
     ),
     Claim(
@@ -1012,9 +1017,9 @@ CLAIMS: tuple[Claim, ...] = (
         "the relaxed rule significantly reduces the chattering (H-inf)",
         None,
         "-",
-        lambda f: _switch_ratio(f, HINF_RELAXED, HINF),
+        lambda f: _switch_ratio(f, HINF_RELAXED, HINF_PLAIN),
         Target("at_most", bound=0.5),
-        "switches of relaxed H-inf over switches of min-switching H-inf",
+        "switches of relaxed H-inf over switches of min-switching H-inf with the plain rule (7.12), no hysteresis band",
     ),
     Claim(
         "ch7_relaxed_chatter_h2",
@@ -1023,9 +1028,9 @@ CLAIMS: tuple[Claim, ...] = (
         "the relaxed rule significantly reduces the chattering (H2)",
         None,
         "-",
-        lambda f: _switch_ratio(f, H2_RELAXED, H2),
+        lambda f: _switch_ratio(f, H2_RELAXED, H2_PLAIN),
         Target("at_most", bound=0.5),
-        "switches of relaxed H2 over switches of min-switching H2",
+        "switches of relaxed H2 over switches of min-switching H2 with the plain rule (7.69), no hysteresis band",
     ),
     Claim(
         "ch7_output_heave",

@@ -60,6 +60,9 @@ def write_report(summary: dict, kpis: FlightKpis, scenario_name: str, notes: lis
     json_path.write_text(json.dumps(document, indent=2, allow_nan=False) + "\n")
     lines = [f"# Flight report: {scenario_name}", ""]
     lines += [f"> {n}" for n in notes] + [""]
+    if kpis.verdict_lead_s is not None:
+        when = "before" if kpis.verdict_lead_s >= 0.0 else "after"
+        lines += [f"> The first unrecoverable verdict came {abs(kpis.verdict_lead_s):.3f} s {when} the vehicle was lost.", ""]
     lines += kpi_markdown(kpis) + ["", "## Run", "", "| quantity | value |", "|---|---|"]
     for key in ("samples", "commands_rejected", "final_velocity_m_s", "final_position_m", "wall_s", "real_time_factor"):
         if key in summary:

@@ -103,6 +103,8 @@ class InProcessLaunch:
             if spec.name == self.primary:
                 connected = lambda: all(Path(n.ready_file).exists() for n in self.nodes if n.ready_file)  # noqa: E731
                 self._spin_until(graph, connected, time.monotonic() + CONNECT_TIMEOUT_S, "connected")
+                if spec.start_file:  # created here with the rest of the graph connected: it may start at once
+                    Path(spec.start_file).touch()
             self.instances[spec.name] = self._create(spec, graph.context)
             graph.add(self.instances[spec.name])
         deadline = time.monotonic() + self.timeout_s  # --timeout bounds the flight, not the start-up

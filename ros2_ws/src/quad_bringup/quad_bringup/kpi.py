@@ -84,6 +84,7 @@ Flight
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, is_dataclass
 from enum import Enum
@@ -109,6 +110,8 @@ _COLUMN = {name: i for i, name in enumerate(CONTROL_STATE_FIELDS)}
 _STAMP_NS = 1e9
 #: Slack [s] of time comparisons (stamps are whole nanoseconds, read back as float seconds).
 _EPS_S = 1e-9
+#: The time of each verdict in the controller's ``unrecoverable`` status (quad_control.fault_verdict.Verdict.describe).
+_VERDICT_TIME = re.compile(r"(?:^|; )t = (-?[0-9.]+) s: ")
 
 
 #: Columns of :meth:`FlightKpis.headline` (the cross-run table) and their headers.
@@ -310,6 +313,12 @@ class FlightKpis:
         """JSON-ready form: nested dicts and lists, ``None`` for n/a and non-finite numbers."""
         return jsonable(self)
 
+    @property
+    def verdict_lead_s(self) -> float | None:
+        """How long [s] before the vehicle was lost the first unrecoverable verdict came (negative: after); None without both."""
+        times = verdict_times(self.unrecoverable)
+        return None if not times or self.lost_at_s is None else self.lost_at_s - times[0]
+
     def headline(self) -> dict:
         """The cross-run table's row, keys :data:`HEADLINE_HEADERS` in order (None for n/a).
 
@@ -339,6 +348,11 @@ class FlightKpis:
             "recovery_max_s": max(recoveries) if recoveries else None,
             "not_recovered": sum(e.recovery in ("not_recovered", "lost") for e in self.events) if vel else None,
         }
+
+
+def verdict_times(unrecoverable: str) -> list[float]:
+    """The times [s] of the verdicts in an ``unrecoverable`` status ("; "-separated ``t = ... s: ...`` lines), in order."""
+    return [float(t) for t in _VERDICT_TIME.findall(unrecoverable or "")]
 
 
 def jsonable(value):

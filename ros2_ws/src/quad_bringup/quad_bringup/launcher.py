@@ -112,6 +112,11 @@ class NodeSpec:
         If set, the primary node starts only once this file exists (the node
         creates it when it is connected, e.g. the recorder once it has matched
         every publisher it must not miss).
+    start_file : str
+        The primary only: if set, its process is started with the others (it loads while they
+        do) and the launcher creates this file once every ready file exists; the node must not
+        begin before (the simulator's ``start_file`` parameter). Unset: the process itself is
+        started only then.
     finishes_itself : bool
         After the primary exits, let this node exit by itself (up to a grace time)
         before it is signalled, e.g. the recorder draining its last messages.
@@ -127,6 +132,7 @@ class NodeSpec:
     module: str
     parameters: dict = field(default_factory=dict)
     ready_file: str = ""
+    start_file: str = ""
     finishes_itself: bool = False
     cpus: tuple[int, ...] = ()
     batch_scheduling: bool = False
@@ -233,8 +239,11 @@ class Launch:
         env = isolated_environment(self._lease.domain_id)
         logs = self.run_dir / "logs"
         logs.mkdir(parents=True, exist_ok=True)
+        start_file = next(n.start_file for n in self.nodes if n.name == self.primary)
+        if start_file:
+            Path(start_file).unlink(missing_ok=True)  # a previous launch's
         for node in sorted(self.nodes, key=lambda n: n.name == self.primary):  # the primary last
-            if node.name == self.primary:
+            if node.name == self.primary and not start_file:
                 self._await_ready()
             params = write_node_params(self.run_dir, node)
             log = open(logs / f"{node.name}.log", "wb")
@@ -249,6 +258,10 @@ class Launch:
                 preexec_fn=_start_node(node),
             )
             log.close()
+        if start_file:
+            self._await_ready()
+            if self._stop_signal is None:
+                Path(start_file).touch()
 
     def _await_ready(self) -> None:
         """Wait for every node's ready file (a node that dies meanwhile fails the launch)."""

@@ -5,7 +5,15 @@
 ``raw=True`` and hands the CDR bytes unchanged to the ROS-free
 :class:`~quad_bringup.recording.BagRecorder` (MCAP by default, sqlite3 on
 request; chunks compressed with ``compression``, zstd by default): no
-deserialisation on the hot path. Each contract message is written at its own
+deserialisation on the hot path. It takes the messages itself, every 20 ms of
+wall time, all that its readers hold (:func:`quad_msgs_py.intra_process.take_all`),
+instead of having the executor dispatch each one: a turn of rclpy's wait-set
+executor per message cost more than the write, and on two cores the recorder's CPU
+is taken from the lockstep loop (``bench/README.md``). The readers keep up to
+10000 messages per topic, and the simulator never runs more than
+``max_recorder_lag_s`` ahead of the bag, so nothing is lost between two takes.
+
+Each contract message is written at its own
 stamp (``header.stamp``, or the clock value for ``/clock``): every contract
 message begins with one, so the bag's time axis is simulated time and two runs
 of one scenario give the same flight streams.
@@ -76,7 +84,10 @@ __all__ = ["BagRecorder", "RecorderError", "RecorderNode", "extra_topic", "recov
 NODE_NAME = "recorder"
 _QUIET_S = 0.5  # wall time without a message after the simulator's end before closing
 _GIVE_UP_S = 5.0  # ... and the longest it waits for a stream to reach the last sample
-_PROGRESS_PERIOD_S = 0.02  # wall time between progress messages: a simulator held by max_recorder_lag_s waits at most this long past the catch-up
+_PROGRESS_PERIOD_S = 0.02  # wall time between takes and progress messages: a simulator held by max_recorder_lag_s waits at most this long past the catch-up
+# Messages taken per topic and turn at most, so that the timers (commits, the end) get their turns
+# under any backlog; a reader queues 10000 (the contract's depth), a turn at 50x real time brings ~250.
+_TAKE_LIMIT = 2000
 _EXTRA_QOS = topics.QosSpec(topics.Reliability.RELIABLE, topics.Durability.VOLATILE, 1000)
 
 #: Every node's log (rcl publishes it: reliable, transient local, keep last 1000, lifespan 10 s; the
@@ -185,11 +196,16 @@ class RecorderNode(Node):
         self._newest_ns = 0  # the newest simulated stamp written: where /rosout lines go
         contract = {t.name for t in topics.ALL_TOPICS}
         self._recorded = {}
+        # The recorder takes its messages itself, every _PROGRESS_PERIOD_S, all that are queued
+        # (_take_and_report): a wait-set executor's turn per message cost several times the write.
+        taken_here = intra_process.taken_by_the_node()
         for topic in recorded:
             write = self._write if topic.name in contract else self._write_log if topic is ROSOUT else self._write_on_arrival
             self._recorded[topic.name] = intra_process.create_subscription(
-                self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True
+                self, classes[topic.name], topic, lambda raw, name=topic.name, w=write: w(name, raw), raw=True, callback_group=taken_here
             )
+        # The sensors last: the progress it publishes then covers what was taken with them.
+        self._taken = sorted(self._recorded.values(), key=lambda sub: sub.topic_name == topics.SENSORS.name)
         self._expected = expected
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # the node may run on sim time, which stands still until the simulator starts
         self.create_timer(self.get_parameter("flush_period_s").value, self.bag.flush, clock=steady)
@@ -206,7 +222,7 @@ class RecorderNode(Node):
         # Flow control: how far the bag has got, for a simulator that must not run away from it.
         self._pub_progress = intra_process.create_publisher(self, ClockMessage, topics.RECORDER_PROGRESS)
         self._progress_sent: int | None = None
-        self.create_timer(_PROGRESS_PERIOD_S, self._publish_progress, clock=steady)
+        self.create_timer(_PROGRESS_PERIOD_S, self._take_and_report, clock=steady)
         self._ready_file = self.get_parameter("ready_file").value
         if self._ready_file:
             self._ready_timer = self.create_timer(0.02, self._check_ready, clock=steady)
@@ -240,9 +256,15 @@ class RecorderNode(Node):
         # must not keep the recorder from closing.
         self.bag.write(topic, raw, self._newest_ns)
 
+    def _take_and_report(self) -> None:
+        """Write every message queued on the recorded topics (up to _TAKE_LIMIT each), then say how far the bag has got."""
+        for subscription in self._taken:
+            intra_process.take_all(subscription, _TAKE_LIMIT)
+        self._publish_progress()
+
     def _publish_progress(self) -> None:
-        # The sensor stream stands for all: the wait-set executor takes one message per
-        # ready subscription in turn, so the streams drain together; and it is the one
+        # The sensor stream stands for all: each take empties the other readers before
+        # the sensors' (_take_and_report), so the streams drain together; and it is the one
         # stream every flight has to the end (a detector may go silent mid-flight, and a
         # minimum over its streams would then hold the simulator for good).
         written = self._last_stamp[topics.SENSORS.name]

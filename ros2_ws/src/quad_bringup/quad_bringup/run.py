@@ -114,7 +114,10 @@ def graph(
     params["quad_sim"]["trusted_publishers"] = trusted
     if "quad_control" in params:
         params["quad_control"]["trusted_publishers"] = trusted
-    flight = others + [NodeSpec("quad_sim", scenario.node_modules["quad_sim"], params["quad_sim"])]
+    start = ""
+    if ready_dir is not None:  # the simulator loads while the others connect; it flies once they have (NodeSpec.start_file)
+        start = params["quad_sim"]["start_file"] = str(ready_dir / "quad_sim.start")
+    flight = others + [NodeSpec("quad_sim", scenario.node_modules["quad_sim"], params["quad_sim"], start_file=start)]
     if bag is None:
         return flight
     # The recorder must have matched every publisher of the other nodes before the simulator
@@ -244,8 +247,7 @@ def main(argv: list[str] | None = None) -> int:
         "--progress",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help="a progress bar (simulated time, real-time factor, ETA) with faults and switches as they happen "
-        "(default: when stderr is a terminal; not with --in-process)",
+        help="a progress bar (simulated time, real-time factor, ETA) with faults and switches as they happen (default: when stderr is a terminal)",
     )
     args = parser.parse_args(argv)
     if args.list:
@@ -254,8 +256,6 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_COMPLETED
     if args.foxglove is None and (args.foxglove_wait or args.foxglove_host != "127.0.0.1"):
         parser.error("argument --foxglove-host/--foxglove-wait: only with --foxglove")
-    if args.progress and args.in_process:
-        parser.error("argument --progress: the bar follows a graph of node processes; not with --in-process")
     if args.foxglove is not None and args.in_process:
         parser.error("argument --foxglove: the live view runs in a process of its own, off the flight; not with --in-process")
     live_view = None if args.foxglove is None else LiveView(args.foxglove, args.foxglove_host, args.foxglove_wait)
@@ -290,12 +290,16 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         print(f"quad run: --out {run_dir}: cannot write the run directory: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    show_progress = args.progress or (args.progress is None and sys.stderr.isatty())
     if args.in_process:
         from quad_bringup.in_process import InProcessLaunch
 
-        launch = InProcessLaunch(
-            graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression), primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout
-        )
+        nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression)
+        if show_progress:  # the bar as one more node of the graph (quad_bringup.progress_monitor)
+            from quad_bringup.progress_monitor import progress_node
+
+            nodes.append(progress_node(scenario.sim.duration_s))
+        launch = InProcessLaunch(nodes, primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     else:
         nodes = graph(scenario, bag, run_dir, storage=args.storage, compression=args.compression, live_view=live_view)
         try:
@@ -305,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_USAGE
         launch = Launch(nodes, primary="quad_sim", run_dir=run_dir, timeout_s=args.timeout)
     progress = None
-    if not args.in_process and (args.progress or (args.progress is None and sys.stderr.isatty())):
+    if not args.in_process and show_progress:
         from quad_bringup.progress_monitor import FlightProgress
 
         progress = FlightProgress(launch, scenario.sim.duration_s, sys.stderr)

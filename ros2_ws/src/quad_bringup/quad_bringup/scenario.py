@@ -25,9 +25,11 @@ Schema (every key optional except ``name``)::
     gains_dir: ""                # directory of the gain files ("" = the committed ones); relative to the scenario file
     controller_options: {}       # other quad_control parameters: outer_design, rotor_lag_compensation_s,
                                  # ch7_rotor_lag_compensation (auto | off | fixed: chapter 7 and the fallback),
-                                 # yaw_rate_reference_time_constant_s, lost_motor_probe_n, detector_timeout_samples
+                                 # ch7_switching_hysteresis (band mu_h >= 1 of the chapter-7 rule, certified; 0 = plain),
+                                 # yaw_rate_reference_time_constant_s, lost_motor_probe_n, detector_timeout_samples,
+                                 # monitor_detector (min_switching: a detector flies beside it, for the unrecoverable verdict)
     reference: [[0, 0, 0, 0]]    # world velocity steps [[t, vx, vy, vz], ...] [s, m/s], times increasing
-    detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched only)
+    detector: {}                 # quad_fdd.detector.DetectorConfig overrides (switched, or min_switching with monitor_detector)
     ideal_detector_delay_s: 0.1  # instead of the residual detector, the seed's assumption (6.4.2): the true faulty
                                  # motors, this late [s] (switched only; for studies of the controllers alone)
     node_modules: {}             # run a node from another importable module: {quad_fdd|quad_control|feedforward: module}
@@ -80,9 +82,11 @@ CONTROLLER_OPTIONS = (
     "outer_design",
     "rotor_lag_compensation_s",
     "ch7_rotor_lag_compensation",
+    "ch7_switching_hysteresis",
     "yaw_rate_reference_time_constant_s",
     "lost_motor_probe_n",
     "detector_timeout_samples",
+    "monitor_detector",
 )
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 _KEYS = {
@@ -195,6 +199,8 @@ class Scenario:
     @property
     def reads_detector(self) -> bool:
         """The flight has a detector node (the chapter-6 switched scheme, or a command source reading its decisions)."""
+        if self.controller == "min_switching":  # a detector beside the chapter-7 loop, for its unrecoverable verdict
+            return bool(self.controller_parameters.get("monitor_detector", False))
         return self.controller == "switched" or (self.controller == "external" and self.command_source_reads_decisions)
 
     @property
@@ -237,7 +243,11 @@ class Scenario:
         # never on their node clock, so they do not follow /clock (use_sim_time would cost
         # each of them one /clock callback per period; their log lines carry wall time).
         if self.controller == "feedforward":
-            nodes["feedforward"] = {"use_sim_time": True, "hover_force": self.model_vehicle.hover_force}
+            nodes["feedforward"] = {
+                "use_sim_time": True,
+                "hover_force": self.model_vehicle.hover_force,
+                "wait_for_command_subscribers": 1 + detector + recorder,
+            }
         else:
             nodes["quad_control"] = {
                 "use_sim_time": False,

@@ -84,6 +84,20 @@ def test_two_workers_give_the_same_table_as_one(one_worker, tmp_path):
     assert (directory / "campaign.parquet").read_bytes() == (tmp_path / "two" / "campaign.parquet").read_bytes()
     workers = {json.loads(line)["worker"] for line in (tmp_path / "two" / "journal.jsonl").read_text().splitlines() if '"worker"' in line}
     assert len(workers) >= 1  # which worker flew what is in the journal, not in the table
+    # both workers warmed up (imports, kernels) before the fly phase, which is timed without it
+    summary = json.loads((tmp_path / "two" / "summary.json").read_text())
+    assert result.warmed_workers == summary["warmed_workers"] == 2 and result.warm_up_s > 0 and result.check_wall_s > 0
+    assert summary["task_cpu_s_mean"] > 0
+
+
+def test_checks_are_chunked_in_order_and_cover_every_flight():
+    from quad_bringup.campaign.engine import CHECK_CHUNK, _chunks
+
+    for n, workers in ((0, 2), (1, 2), (7, 2), (100, 1), (1000, 2), (33, 8)):
+        chunks = _chunks(list(range(n)), workers)
+        assert [i for c in chunks for i in c] == list(range(n))
+        assert all(1 <= len(c) <= CHECK_CHUNK for c in chunks)
+        assert n < 4 * workers or len(chunks) >= 4 * workers  # enough tasks to keep every worker busy
 
 
 def test_a_rerun_flies_nothing_and_rewrites_the_same_table(one_worker):

@@ -228,3 +228,39 @@ def test_a_campaign_flies_an_edited_command_source_again(tmp_path, monkeypatch):
     assert flight_key(scenario, kpi, "code") == first
     module.write_text("def make(parameters):\n    raise NotImplementedError  # edited\n")
     assert flight_key(scenario, kpi, "code") != first
+
+
+def test_the_key_covers_the_helpers_a_command_source_imports_and_its_whole_package(tmp_path, monkeypatch):
+    # An edit of a helper the controller imports (a sibling module, a module of its package, a
+    # relative import, an import inside a function) flies it again; an unrelated file, an
+    # installed package or the packages the code digest covers do not enter its key.
+    from quad_bringup.campaign.identity import flight_key
+    from quad_bringup.command_source import source_files
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    files = {
+        "byo_helpers.py": "GAIN = 1.0\n",
+        "byo_unrelated.py": "X = 1\n",
+        "byo_pkg/__init__.py": "",
+        "byo_pkg/control.py": "import numpy as np\nimport quad_control.pipeline\nimport byo_helpers\nfrom . import law\n\n"
+        "def make(parameters):\n    from byo_pkg.lazy import LATER\n    raise NotImplementedError\n",
+        "byo_pkg/law.py": "from .tuning import K\n",
+        "byo_pkg/tuning.py": "K = 2.0\n",
+        "byo_pkg/lazy.py": "LATER = 3\n",
+        "byo_pkg/data/table.py": "TABLE = [1, 2]  # read by name (importlib), never imported by a statement\n",
+    }
+    for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    spec = "byo_pkg.control:make"
+    modules = [name for name, _ in source_files(spec, covered=("quad_control",))]
+    assert modules == ["byo_helpers", "byo_pkg", "byo_pkg.control", "byo_pkg.data.table", "byo_pkg.law", "byo_pkg.lazy", "byo_pkg.tuning"], modules
+    scenario = {"controller": "external", "command_source": spec, "seed": 1}
+    kpi = {"band_m_s": 0.1, "hold_s": 1.0}
+    key = flight_key(scenario, kpi, "code")
+    (tmp_path / "byo_unrelated.py").write_text("X = 2\n")
+    assert flight_key(scenario, kpi, "code") == key
+    for name in ("byo_helpers.py", "byo_pkg/tuning.py", "byo_pkg/lazy.py", "byo_pkg/data/table.py"):
+        (tmp_path / name).write_text((tmp_path / name).read_text() + "# edited\n")
+        assert flight_key(scenario, kpi, "code") != key, name
+        key = flight_key(scenario, kpi, "code")

@@ -1,8 +1,8 @@
 """Golden test of the compiled per-sample path: every stream of a flight is the readable code's, bit for bit.
 
-The harness flies each scenario twice in this process: as it runs (the observer, controller
-and Odometry kernels of :mod:`quad_fdd.observer_kernel`, :mod:`quad_control.kernels`,
-:mod:`quad_bringup.wire_kernel`), and with every kernel switched off (the numpy and Python
+The harness flies each scenario twice in this process: as it runs (the observer, controller,
+plant/sensor and Odometry kernels of :mod:`quad_fdd.observer_kernel`, :mod:`quad_control.kernels`,
+:mod:`quad_sim.plant_kernel`, :mod:`quad_bringup.wire_kernel`), and with every kernel switched off (the numpy and Python
 forms the kernels are written against). Every per-sample stream and every array of the
 flight log must be the same bytes. (The harness is the multi-process graph's flight byte
 for byte, ``test_harness.py``, so this holds for the graph too.)
@@ -18,6 +18,9 @@ from quad_bringup import harness, wire_kernel
 from quad_bringup.scenario import scenario_from_mapping
 from quad_control import kernels
 from quad_fdd import observer_kernel
+from quad_sim import plant_kernel
+from quad_sim.sim_parameters import sim_config_from_parameters
+from quad_sim.simulation import Simulation
 
 SCENARIOS = Path(harness.__file__).resolve().parents[1] / "scenarios"
 #: Shipped scenarios cut past their first fault: chapter 6 (ILOM, ILOC, the detector switching) and
@@ -39,6 +42,7 @@ def readable(monkeypatch):
     def off() -> None:
         monkeypatch.setattr(observer_kernel, "ENABLED", False)
         monkeypatch.setattr(kernels, "ENABLED", False)
+        monkeypatch.setattr(plant_kernel, "ENABLED", False)
         monkeypatch.setattr(harness, "wire_state", harness._wire_state_readable)
         monkeypatch.setattr(wire_kernel, "wire_states", lambda states, fallback: np.array([fallback(x) for x in states]).reshape(-1, 12))
 
@@ -87,10 +91,14 @@ def test_the_readable_switch_reaches_the_cores(readable):
     observer, _ = cores_from_parameters(params["quad_fdd"], "test")
     inner = build_controller_pipeline(controller_config_from_parameters(params["quad_control"])).controller.inner
     assert observer._gain_call is not None and inner.controller._compiled is not None
+    sim = Simulation(sim_config_from_parameters(params["quad_sim"]))
+    assert sim.plant._compiled and sim.sensors._compiled
     readable()
     observer, _ = cores_from_parameters(params["quad_fdd"], "test")
     inner = build_controller_pipeline(controller_config_from_parameters(params["quad_control"])).controller.inner
     assert observer._gain_call is None and inner.controller._compiled is None
+    sim = Simulation(sim_config_from_parameters(params["quad_sim"]))
+    assert not sim.plant._compiled and not sim.sensors._compiled
     assert harness.wire_state is harness._wire_state_readable
 
 

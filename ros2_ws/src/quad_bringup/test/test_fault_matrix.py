@@ -18,7 +18,21 @@ import copy
 
 import pytest
 
-from quad_bringup.fault_matrix import BEGIN, CRITERIA, END, README, cells, committed_table, fly_matrix, fly_scenario, judge, label_of, table, with_table
+from quad_bringup.fault_matrix import (
+    BEGIN,
+    CRITERIA,
+    END,
+    README,
+    cells,
+    committed_table,
+    fly_matrix,
+    fly_scenario,
+    judge,
+    label_of,
+    table,
+    verdict_times,
+    with_table,
+)
 from quad_sim.params import VehicleParams
 
 #: The timeout only bounds a hang: lockstep flights compute the same whatever the wall time, and at a load average
@@ -38,33 +52,44 @@ RECOVERED = {
     ("ilom", 1, "ch6"),
     *every("loe_30", "ch6", None, (1, 2, 4)),
     *every("loe_30", "ch7", None),
+    *every("loe_50", "ch7", None),  # the polytope's vertex: no verdict (its effectiveness read as 0.6-0.8)
     ("loe_50", 1, "ch6"),
     ("loe_50", 2, "ch6"),
     ("loe_80", 2, "ch6"),
     ("loe_80", 3, "ch6"),
 }
-#: Cells the controller declares unrecoverable, with a fragment of the reason it gives (none today).
-DECLARED: dict = {}
+#: Cells the controller declares unrecoverable before the vehicle is lost, with a fragment of the reason it gives
+#: (quad_control.fault_verdict; the lead times are in the README's table).
+DECLARED = {
+    # ch6, stuck at 0.3 and 1.8 m g/4: the healthy controller alone for the T_D = 0.5 s before the switch tilts the vehicle
+    # past 50 deg; declared at the switch (t = 4.55 s), 1.4 s before motor 2's loss at 5.9 / 6.0 s, 10.5 s before the others'
+    # at 15 s (stuck at 1.8: also the trim, 0.5 s later, the carrying pair at ~0.2 N per rotor). Stuck at 0.3 on motors
+    # 1, 3, 4 the vehicle is not lost (peak 50-67 deg, not back in the band).
+    **every("loc_0.3", "ch6", "tilted", (1, 2, 3, 4)),
+    **every("loc_1.8", "ch6", "tilted", (1, 2, 3, 4)),
+    # ch7 (its design: a loss of effectiveness of 0.5-1 of its own motor) with the detector beside it: a lost motor, a stuck
+    # one, an 80 % loss and two opposite lost motors are outside; declared 0.13-0.14 s (ILOM), 0.16-0.17 s (stuck at 0.3),
+    # 0.22-0.26 s (LOE 80 %), 0.24-0.27 s (stuck at 1.8) and 0.56-1.5 s (the others) before the loss.
+    **every("ilom", "ch7", "does not follow its command"),
+    **every("loc_0.3", "ch7", "does not follow its command"),
+    ("loc_1.0", 1, "ch7"): "stuck high",
+    ("loc_1.0", 2, "ch7"): "lost or stuck low",
+    ("loc_1.0", 3, "ch7"): "does not follow its command",
+    ("loc_1.0", 4, "ch7"): "stuck high",
+    **every("loc_1.8", "ch7", "with no command (stuck)"),
+    **every("loe_80", "ch7", "lost or stuck low"),
+    **every("two_opposite", "ch7", "faulty: the chapter-7 design certifies a loss of effectiveness of motor"),
+}
 #: Cells neither recovered nor declared, with the criteria they fail (fault_matrix.CRITERIA), as measured.
-#: "lost" without a verdict is a vehicle lost in silence.
+#: "lost" without a verdict is a vehicle lost in silence: none is.
 KNOWN_UNRECOVERED = {
     # ch6, ILOM on the thesis schedule: peak 14-15 deg, back in 0.1 m/s ~12.3 s after the loss at 20 s, but
     # after the return at 39 s motors 2-4 are not back in the band within the 5.5 s left before 44.5 s.
     **every("ilom", "ch6", ("tracking",), (2, 3, 4)),
-    # ch6, stuck at 0.3 m g/4: the healthy controller alone for the T_D = 0.5 s before the switch tilts the
-    # vehicle to 56-67 deg; the onset is declared 0.55 s after it (T_D = 0.5 s: detection-delay violations);
-    # motor 2 lost (tilt) at 5.9 s, in silence.
-    **every("loc_0.3", "ch6", ("attitude", "certificate", "tracking"), (1, 3, 4)),
-    ("loc_0.3", 2, "ch6"): ("lost", "attitude", "certificate"),
     # ch6, stuck at the hover force: its residual stays ~0 (stuck where the hover command is), so the detector
     # never declares it and the healthy controller flies it (peak 2-6 deg); the audit counts the undeclared
     # faulty periods as detection-delay violations (5 s, 4 s); the later changes not re-settled in 4 s.
     **every("loc_1.0", "ch6", ("certificate", "tracking")),
-    # ch6, stuck at 1.8 m g/4: lost (tilt) 2 s into the second stuck period (15 s; motor 2 at 6.0 s, in the
-    # first), in silence: the pair's 2 x 2.07 N is below the weight, so flight_controller._check_feasible finds
-    # a trim; the onsets are declared 0.56 s after them.
-    **every("loc_1.8", "ch6", ("lost", "attitude", "certificate", "tracking"), (1, 3, 4)),
-    ("loc_1.8", 2, "ch6"): ("lost", "attitude", "certificate"),
     # ch6, LOE: peak 5-8 deg, tracked; one onset or return declared 0.108-0.112 s after it (T_D = 0.1 s), or
     # not back in the band within the 6-10 s window.
     ("loe_30", 3, "ch6"): ("certificate",),
@@ -78,17 +103,6 @@ KNOWN_UNRECOVERED = {
     ("two_opposite", 3, "ch6"): ("certificate",),
     ("two_opposite", 2, "ch6"): ("certificate", "tracking"),
     ("two_opposite", 4, "ch6"): ("certificate", "tracking"),
-    # ch7 reads no detector and so has no verdict at all. Its design covers an effectiveness of 0.5-1 of one
-    # motor: every lost, stuck or 80 % weakened motor loses the vehicle (tilt) 0.3-1.7 s after the onset, and
-    # two opposite lost motors fall (speed 10 m/s at 5.3 s), all in silence. LOE 50 %: tracked, but not back
-    # in the band within 6 s of the return (k back to 1).
-    **every("ilom", "ch7", ("lost", "attitude")),
-    **every("loc_0.3", "ch7", ("lost", "attitude")),
-    **every("loc_1.0", "ch7", ("lost", "attitude")),
-    **every("loc_1.8", "ch7", ("lost", "attitude")),
-    **every("loe_50", "ch7", ("tracking",)),
-    **every("loe_80", "ch7", ("lost", "attitude")),
-    **every("two_opposite", "ch7", ("lost",)),
 }
 
 
@@ -144,8 +158,11 @@ def test_the_judge_applies_the_issues_rule():
         events=[{"motor": 3, "event": "onset", "t_s": 4.0, "recovery": "lost"}],
     )
     assert judge(lost).silent_loss and judge(lost).failed == ("lost",) and "lost at 5.3 s (speed)" in judge(lost).detail
-    declared = judge({**lost, "unrecoverable": "t = 4.1 s: motors 2, 3: two adjacent motors faulty"})
+    declared = judge({**lost, "unrecoverable": "t = 4.100 s: motors 2, 3: two adjacent motors faulty; t = 5.000 s: motor 1: x"})
     assert declared.kind == "declared" and not declared.silent_loss and "two adjacent" in declared.detail
+    assert "(+1 more); lost at 5.30 s, 1.20 s after it" in declared.detail and verdict_times(lost["lost_reason"]) == [5.3]
+    late = judge({**lost, "unrecoverable": "t = 5.400 s: motor 3: stuck"})  # after the loss: silent all the same
+    assert late.silent_loss and "declared only after the loss" in late.detail
     with pytest.raises(ValueError, match="not flown: refused"):
         judge({"status": "refused", "message": "no gains"})
 
@@ -156,7 +173,19 @@ def test_the_spec_expands_to_the_issues_matrix():
     for m, opposite in ((1, 3), (2, 4), (3, 1), (4, 2)):  # the typed template gives the opposite motor as an int
         assert [f["motor"] for f in planned[("two_opposite", m, "ch6")]["faults"]] == [m, opposite]
     assert planned[("loc_1.8", 2, "ch6")]["faults"][0]["force"] == pytest.approx(1.8 * VehicleParams().hover_force, abs=1e-6)
-    assert planned[("ilom", 4, "ch7")]["inner_design"] == "ch7_switched_hinf_min_m4" and "detector" not in planned[("ilom", 4, "ch7")]  # null removes it
+    ch7 = planned[("ilom", 4, "ch7")]
+    assert ch7["inner_design"] == "ch7_switched_hinf_min_m4" and ch7["controller_options"]["monitor_detector"] is True and ch7["detector"] == {}
+    assert planned[("loc_0.3", 1, "ch7")]["controller_options"] == {"monitor_detector": True}  # the family's null, then the scheme's key
+
+
+def test_a_chapter_7_cell_flies_a_detector_beside_its_loop_and_the_switched_cell_none_of_that():
+    from quad_bringup.scenario import scenario_from_mapping
+
+    planned = {label_of(f): f.scenario for f in cells()}
+    ch7 = scenario_from_mapping(dict(planned[("loe_30", 1, "ch7")]), "ch7 cell")
+    assert ch7.reads_detector and ch7.node_parameters(False)["quad_control"]["ros__parameters"]["monitor_detector"] is True
+    alone = scenario_from_mapping({**planned[("loe_30", 1, "ch7")], "controller_options": None, "detector": None}, "ch7 alone")
+    assert not alone.reads_detector and "quad_fdd" not in alone.node_parameters(False)
 
 
 def test_a_typed_template_refuses_what_it_cannot_convert(tmp_path):
@@ -202,9 +231,14 @@ class TestMatrix:
         # Every one of them is a loss the controller did not declare: a verdict would make it "declared".
         assert all(not records[c]["unrecoverable"] and records[c]["outcome"] == "vehicle_lost" for c in silent)
 
-    def test_declared_cells_name_their_reason(self, records):
+    def test_declared_cells_name_their_reason_before_the_vehicle_is_lost(self, records):
         for cell, fragment in DECLARED.items():
-            assert fragment in records[cell]["unrecoverable"]
+            assert fragment in records[cell]["unrecoverable"], (cell, records[cell]["unrecoverable"])
+        leads = {c: records[c]["lost_at_s"] - verdict_times(records[c]["unrecoverable"])[0] for c in DECLARED if records[c]["outcome"] != "completed"}
+        assert len(leads) == 29 and min(leads.values()) > 0.1, leads  # 0.13 s the least (ch7, ILOM)
+
+    def test_no_verdict_where_a_scheme_recovers(self, records):
+        assert {c: records[c]["unrecoverable"] for c in RECOVERED} == dict.fromkeys(RECOVERED, "")
 
     def test_the_committed_readme_table_is_current(self, records):
         assert committed_table() == table(records), f"regenerate it: python -m quad_bringup.fault_matrix --write ({README})"
@@ -232,7 +266,8 @@ MISMATCH_UNRECOVERED = {
     # +20 % mass: peak 28-29 deg; the return at 39 s declared 0.25 s after it (T_D = 0.1 s).
     **{("mass+20%", m): ("certificate",) for m in MOTORS},
     # -20 % mass: false alarms from 0.59 s in healthy flight (the detector's model is 20 % heavier: switches and
-    # average-dwell-time / detection-delay violations); lost (tilt) at 20.6 s, 0.6 s after the loss, in silence;
+    # average-dwell-time / detection-delay violations); lost (tilt) at 20.6 s, 0.6 s after the loss, in silence: the
+    # detector never declares that loss, so the controller flies healthy and has no decision to judge;
     # motor 4 survives at 44 deg.
     **{("mass-20%", m): ("lost", "attitude", "certificate") for m in (1, 2, 3)},
     ("mass-20%", 4): ("attitude", "certificate", "tracking"),

@@ -13,6 +13,7 @@ import sys
 import textwrap
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -37,14 +38,24 @@ SCENARIO = {
 }
 
 INTRUDER = textwrap.dedent('''
-    """Publishes plausible messages of TYPE on TOPIC at 200 Hz as node NAME, until killed."""
-    import sys, time
+    """Publishes plausible messages of TYPE on TOPIC at 200 Hz as node NAME, until killed.
+
+    With a third argument TRIGGER, it comes up first (imports, DDS participant: the slow part,
+    0.3-15 s on a loaded machine) as a node of another name with no publisher, prints "armed",
+    and creates the node NAME and its publisher only once the file TRIGGER exists.
+    """
+    import os, sys, time
     import rclpy
     from rclpy.node import Node
     from quad_msgs_py import topics
 
     topic = {t.name: t for t in (*topics.ALL_TOPICS, *topics.FLOW_CONTROL_TOPICS)}[sys.argv[1]]
     rclpy.init()
+    if len(sys.argv) > 3:
+        standby = Node(sys.argv[2] + "_standby")  # the participant, discovered before the flight
+        print("armed", flush=True)
+        while not os.path.exists(sys.argv[3]):
+            time.sleep(0.01)
     node = Node(sys.argv[2])
     cls = topics.message_class(topic.type_name)
     pub = node.create_publisher(cls, topic.name, topics.rclpy_qos(topic))
@@ -58,8 +69,12 @@ INTRUDER = textwrap.dedent('''
 ''')
 
 
-def intrude(tmp_path, topic: str, name: str):
-    """A function that starts the intruder on a domain id, and the list its process lands in."""
+def intrude(tmp_path, topic: str, name: str, trigger: Path | None = None):
+    """A function that starts the intruder on a domain id, and the list its process lands in.
+
+    With `trigger`, the function returns once the intruder is armed (see INTRUDER); it
+    intrudes when the file `trigger` is created.
+    """
     script = tmp_path / "intruder.py"
     script.write_text(INTRUDER)
     procs: list[subprocess.Popen] = []
@@ -67,14 +82,14 @@ def intrude(tmp_path, topic: str, name: str):
     def start(domain_id: int) -> None:
         procs.append(
             subprocess.Popen(
-                [sys.executable, str(script), topic, name],
+                [sys.executable, str(script), topic, name, *([str(trigger)] if trigger else [])],
                 env=isolated_environment(domain_id),
                 preexec_fn=die_with_parent,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.STDOUT,
             )
         )
-        procs[-1].stdout.readline()  # "intruding": its publisher exists
+        procs[-1].stdout.readline()  # "armed", or "intruding": its publisher exists
 
     return start, procs
 
@@ -141,18 +156,23 @@ class _Entered:
 
 
 def test_an_impostor_under_the_controllers_name_stops_a_multi_process_flight(tmp_path, monkeypatch, capfd):
-    start, procs = intrude(tmp_path, topics.ROTOR_COMMANDS.name, "quad_control")
+    trigger = tmp_path / "intrude-now"
+    start, procs = intrude(tmp_path, topics.ROTOR_COMMANDS.name, "quad_control", trigger)
     original = launcher.Launch.start
 
     def start_with_intruder(self):
+        # Armed beside the graph's nodes while they come up, so that its slow start-up cannot
+        # outlast the flight on a loaded machine; it takes the controller's name and publishes
+        # only once the flight runs: found by the guard's checks, not by its latch.
         original(self)
+        start(self._lease.domain_id)
         sim_log = self.run_dir / "logs" / "quad_sim.log"
 
-        def later() -> None:  # once the flight runs: found by the guard's checks, not by its latch
-            deadline = time.monotonic() + 120
+        def later() -> None:
+            deadline = time.monotonic() + 120  # bounds a graph that never starts (the test then fails on rc)
             while time.monotonic() < deadline and not (sim_log.exists() and "simulation started" in sim_log.read_text()):
                 time.sleep(0.05)
-            start(self._lease.domain_id)
+            trigger.touch()
 
         threading.Thread(target=later, daemon=True).start()
 

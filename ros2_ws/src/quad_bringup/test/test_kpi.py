@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from quad_bringup.flight_log import FlightLog
-from quad_bringup.kpi import HEADLINE_HEADERS, KpiError, flight_kpis
+from quad_bringup.kpi import HEADLINE_HEADERS, KpiError, flight_kpis, verdict_times
 from quad_bringup.report import kpi_markdown
 from quad_bringup.report import main as report_main
 from quad_control.switching_supervisor import SwitchingCertificate, ViolationKind
@@ -211,6 +211,9 @@ def test_the_controllers_unrecoverable_verdict_is_a_kpi_and_in_the_report():
     kpis = flight_kpis(log)
     assert kpis.unrecoverable == verdict and f"| unrecoverable | {verdict} |" in "\n".join(kpi_markdown(kpis))
     assert flight_kpis(make_log()).unrecoverable == ""
+    assert kpis.verdict_lead_s is None  # the vehicle was not lost
+    lost = replace(kpis, outcome="vehicle_lost", lost_at_s=6.0, unrecoverable=f"{verdict}; t = 5.500 s: motor 1: stuck")
+    assert verdict_times(lost.unrecoverable) == [5.092, 5.5] and lost.verdict_lead_s == pytest.approx(0.908)
 
 
 def test_a_flight_whose_tracking_error_stays_above_the_bound_diverged_and_is_lost():

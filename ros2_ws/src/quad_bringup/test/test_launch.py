@@ -198,3 +198,42 @@ def test_nodes_die_with_a_launcher_killed_hard(tmp_path):
     while any(alive(int(pid)) for pid in children) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not any(alive(int(pid)) for pid in children)
+
+
+_STAGE_NODE = """
+import pathlib, sys, time, yaml
+params = yaml.safe_load(open(sys.argv[sys.argv.index("--params-file") + 1]))
+(name, p), = ((k, v["ros__parameters"]) for k, v in params.items())
+log = pathlib.Path(p["log"])
+with log.open("a") as f:
+    f.write(f"{name} started {time.monotonic()}\\n")
+if p.get("ready_file"):
+    time.sleep(1.0)  # a node that takes its time to connect
+    pathlib.Path(p["ready_file"]).touch()
+    with log.open("a") as f:
+        f.write(f"{name} ready {time.monotonic()}\\n")
+    time.sleep(30)  # until the launcher stops it
+else:
+    while not pathlib.Path(p["start_file"]).exists():
+        time.sleep(0.01)
+    with log.open("a") as f:
+        f.write(f"{name} go {time.monotonic()}\\n")
+"""
+
+
+def test_a_primary_with_a_start_file_loads_with_the_others_and_goes_once_they_are_ready(tmp_path, monkeypatch):
+    # quad run's simulator (start_file): its process starts with the others, so it loads while they
+    # do, but the launcher creates the start file only once every ready file exists.
+    (tmp_path / "stage_node.py").write_text(_STAGE_NODE)
+    monkeypatch.setenv("PYTHONPATH", f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    log = tmp_path / "stages.log"
+    ready, start = tmp_path / "other.ready", tmp_path / "primary.start"
+    nodes = [
+        NodeSpec("other", "stage_node", {"log": str(log), "ready_file": str(ready)}, ready_file=str(ready)),
+        NodeSpec("primary", "stage_node", {"log": str(log), "start_file": str(start)}, start_file=str(start)),
+    ]
+    start.touch()  # a previous launch's: removed before anything starts
+    result = Launch(nodes, "primary", tmp_path / "run", timeout_s=60).run()
+    assert result.exit_codes["primary"] == 0, result
+    t = {" ".join(line.split()[:2]): float(line.split()[2]) for line in log.read_text().splitlines()}
+    assert t["primary started"] < t["other ready"] <= t["primary go"], t

@@ -40,6 +40,7 @@ SCENARIOS = {
     "healthy_tracking": 26.0,
     "default:small_probe": 62.0,
     "ilom_no_reinit:small_probe": 62.0,
+    "loe_min_switching:monitored": None,
 }
 #: Variants of a shipped scenario (``name:variant``): the ILOM pair with a 0.3 N probe on the lost motor and the
 #: detector's 40 ms decision delay (the default until the hover-force probe), whose returns are abrupt.
@@ -47,7 +48,9 @@ VARIANTS = {
     "small_probe": {
         "controller_options": {"lost_motor_probe_n": 0.3},
         "detector": {"decision_delay_s": 0.04, "recovery_delay_s": 0.0, "clear_persistence_s": 0.004},
-    }
+    },
+    # The chapter-7 loop with the detector beside it, for the unrecoverable verdict (quad_control.fault_verdict).
+    "monitored": {"controller_options": {"monitor_detector": True}},
 }
 
 
@@ -154,10 +157,11 @@ def test_min_switching_tracks_the_loss_of_effectiveness_without_a_detector(fligh
     minimum, relaxed = flights["loe_min_switching"][1], flights["loe_relaxed"][1]
     assert relaxed.switching.count < 0.2 * minimum.switching.count  # the relaxed rule (7.28) switches far less
     constant = flights["loe_constant_h2"][1]
-    # One robust H2 gain (healthy-mode weights, see designs.yaml) holds the attitude but not the lift under each loss
-    # of effectiveness: measured vz RMS 0.878 m/s against 0.151 for both switched rules (7.27)/(7.28).
+    # One robust H2 gain (healthy-mode weights with the thrust-row tuning, see designs.yaml) holds the attitude and the
+    # lift under each loss of effectiveness: measured vz RMS 0.162 m/s against 0.174 for the worse switched rule
+    # (with the seed's thrust rows it lost the lift: 0.878 m/s).
     switched = max(minimum.velocity_error["vz"].rms, relaxed.velocity_error["vz"].rms)
-    assert constant.outcome == "completed" and constant.velocity_error["vz"].rms > 4.0 * switched
+    assert constant.outcome == "completed" and constant.velocity_error["vz"].rms < 1.1 * switched
 
 
 def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):
@@ -167,3 +171,14 @@ def test_no_false_alarm_and_no_switch_in_a_healthy_flight(flights):
     error = log.truth[:, 9:12] - log.control[:, :3]
     for end in (14.0, 26.0):  # the ends of the x and y levels
         assert np.abs(error[window(log, end - 0.5, 0.5)].mean(axis=0)).max() < 0.15  # within 30 % of a 0.5 m/s step
+
+
+def test_no_unrecoverable_verdict_in_a_flight_a_scheme_recovers(flights):
+    # Healthy, the default ILOM schedule, ILOC, chapter 7 on its own polytope (k = 0.6, 0.9, 0.5 of motor 3) beside a detector.
+    assert {name: kpis.unrecoverable for name, (_, kpis) in flights.items()} == dict.fromkeys(flights, "")
+
+
+def test_the_detector_beside_the_chapter_7_loop_judges_it_and_changes_nothing_it_flies(flights):
+    (alone, _), (monitored, kpis) = flights["loe_min_switching"], flights["loe_min_switching:monitored"]
+    assert kpis.outcome == "completed" and monitored.counts["/quad/fdd/decision"] == monitored.t.size and monitored.decisions[:, 2].any()
+    assert np.array_equal(monitored.commands, alone.commands) and np.array_equal(monitored.truth, alone.truth)

@@ -27,6 +27,7 @@ from typing import Any
 
 import yaml
 
+from quad_control.fault_verdict import Polytope
 from quad_control.flight_controller import FlightController
 from quad_control.gains.catalogue import GAINS_DIR, MOTORS
 from quad_control.gains.design import Design
@@ -89,6 +90,14 @@ CONTROLLER_PARAMETERS = parameter_table(
             "chapter 7 (and the fallback): auto = compensate to 0.05 s if that lowers the design's worst frozen-loop radius, off = none, "
             "fixed = to rotor_lag_compensation_s",
         ),
+        ParameterSpec(
+            "ch7_switching_hysteresis",
+            0.0,
+            "chapter 7 (and the fallback): band mu_h >= 1 of the switching rule (keep the active gain while its x'P x <= mu_h min), "
+            "certified for the design when loaded; 0 = the rule's own (plain min, or the relaxed design's mu)",
+            0.0,
+            1000.0,
+        ),
         ParameterSpec("yaw_rate_reference_time_constant_s", 0.15, "ILOM r_ref filter [s]; 0 = step", 0.0, 10.0),
         ParameterSpec(
             "lost_motor_probe_n",
@@ -96,6 +105,11 @@ CONTROLLER_PARAMETERS = parameter_table(
             "chapter-6 faulty mode: margin [N] by which a faulty motor is commanded above what it delivers, so the detector sees it return; 0 = off",
             0.0,
             2.0,
+        ),
+        ParameterSpec(
+            "monitor_detector",
+            False,
+            "chapter 7: read the detector's decisions for the unrecoverable verdict (a fault outside the design's polytope; the loop reads none)",
         ),
         ParameterSpec("reference", "[[0, 0, 0, 0]]", "velocity reference [[t, vx, vy, vz], ...] [s, m/s] (YAML), times increasing"),
         ParameterSpec("control_rate_hz", 250, "sensor/command rate [Hz]; must be the rate the gain files were discretised for", 1, 10000),
@@ -138,6 +152,9 @@ class ControllerConfig:
         Chapter 7 and the fallback: :attr:`MinSwitchingOptions.rotor_lag_compensation_s
         <quad_control.min_switching.MinSwitchingOptions>` (target rotor time constant [s],
         None uncompensated, ``"auto"`` decided from the design).
+    ch7_switching_hysteresis : float or None
+        Chapter 7 and the fallback: :attr:`MinSwitchingOptions.hysteresis
+        <quad_control.min_switching.MinSwitchingOptions>` (None: the rule's own band).
     lost_motor_probe_n : float
         [N], see :class:`~quad_control.flight_controller.FlightController`.
     reference : VelocityReference
@@ -146,6 +163,8 @@ class ControllerConfig:
     detector_timeout_samples : int
     vehicle : VehicleParams
         The design model (what the gain files are re-certified against), not the simulated vehicle.
+    monitor_detector : bool
+        Chapter 7: judge the detector's decisions against the design's polytope (:mod:`quad_control.fault_verdict`).
     """
 
     inner_design: str
@@ -162,6 +181,8 @@ class ControllerConfig:
     detector_timeout_samples: int
     vehicle: VehicleParams
     ch7_rotor_lag_compensation_s: float | str | None = AUTO
+    ch7_switching_hysteresis: float | None = None
+    monitor_detector: bool = False
 
 
 def design_path(name: str, gains_dir: Path, where: str, key: str, noun: str = "parameter") -> Path:
@@ -209,6 +230,9 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
     except ValueError as exc:
         raise ParameterError(f"{where}: {exc}") from None
     ch7_lag = {Ch7RotorLag.AUTO: AUTO, Ch7RotorLag.OFF: None, Ch7RotorLag.FIXED: lag}[Ch7RotorLag(v["ch7_rotor_lag_compensation"])]
+    hysteresis = v["ch7_switching_hysteresis"] or None
+    if hysteresis is not None and hysteresis < 1.0:
+        raise ParameterError(f"{where}: {noun} 'ch7_switching_hysteresis' = {hysteresis!r}: expected 0 (the rule's own) or a band >= 1")
     if ch7_lag == 0.0:
         raise ParameterError(f"{where}: {noun} 'rotor_lag_compensation_s' = 0: 'ch7_rotor_lag_compensation' = fixed needs a time constant > 0 s")
     gains_dir = Path(v["gains_dir"]) if v["gains_dir"] else GAINS_DIR
@@ -229,6 +253,8 @@ def controller_config_from_parameters(values: Mapping[str, Any], where: str = f"
         detector_timeout_samples=v["detector_timeout_samples"],
         vehicle=VehicleParams.from_mapping(group(v, "vehicle"), source=f"{where} vehicle.*"),
         ch7_rotor_lag_compensation_s=ch7_lag,
+        ch7_switching_hysteresis=hysteresis,
+        monitor_detector=v["monitor_detector"],
     )
 
 
@@ -272,7 +298,7 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
     try:
         inner_design, outer = _load(config, "inner_design", where, noun), _load(config, "outer_design", where, noun)
         rule = config.switching_rule.value if config.switching_rule else None
-        ch7 = MinSwitchingOptions(rule=rule, rotor_lag_compensation_s=config.ch7_rotor_lag_compensation_s)
+        ch7 = MinSwitchingOptions(rule=rule, rotor_lag_compensation_s=config.ch7_rotor_lag_compensation_s, hysteresis=config.ch7_switching_hysteresis)
         certificate = FlightController.certificate_of(inner_design)
         if inner_design.model == AUGMENTED_MODEL:
             inner = MinSwitchingInnerLoop(inner_design, config.vehicle, ch7)
@@ -293,6 +319,8 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
                         f"{where}: {noun} 'fallback_design' = {config.fallback_design!r}: the fallback must be a chapter-7 design "
                         f"({design.name}: model {design.model!r})"
                     )
+        if config.monitor_detector and inner.reads_fault_mode:
+            raise ParameterError(f"{where}: {noun} 'monitor_detector' = true: for chapter-7 designs (a chapter-6 loop reads the detector itself)")
         period = 1.0 / config.control_rate_hz
         if abs(inner.dt - period) > 1e-12:
             raise ParameterError(
@@ -307,6 +335,7 @@ def build_flight_controller(config: ControllerConfig, where: str = f"{NODE_NAME}
             fallback,
             ch7,
             config.lost_motor_probe_n,
+            Polytope.from_design(inner_design) if config.monitor_detector and not inner.reads_fault_mode else None,
         )
     except ParameterError:
         raise
@@ -320,7 +349,8 @@ def build_controller_pipeline(config: ControllerConfig, where: str = f"{NODE_NAM
     return ControllerPipeline(
         controller,
         period_ns=1_000_000_000 // config.control_rate_hz,
-        reads_decisions=config.mode_source is ModeSource.FDD and controller.reads_fault_mode,
+        # chapter 6 switches on them (mode source fdd); a chapter-7 loop with a polytope judge reads them for its verdict only
+        reads_decisions=controller.reads_fault_mode and (config.mode_source is ModeSource.FDD or not controller.inner.reads_fault_mode),
         timing=config.timing,
         detector_timeout_samples=config.detector_timeout_samples,
     )

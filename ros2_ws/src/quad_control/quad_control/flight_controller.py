@@ -30,9 +30,15 @@ come its residuals d_i [N], the input each motor delivers minus what it was comm
   never climbs after a recovering motor. A weakened motor (effectiveness k) held so
   settles where it delivers ``k P / (1 - k)``, P the probe: it flies as a stuck motor;
 - a set no scheme flies (two adjacent motors, three or more, a motor with no gains, a
-  stuck force the opposite motor cannot balance within the thrust): an *unrecoverable*
+  stuck force no trim balances within the rotor limits, a vehicle tilted beyond the faulty
+  designs' linearisation; :mod:`quad_control.fault_verdict`): an *unrecoverable*
   verdict naming the motors and why (:attr:`FlightController.verdicts`, once per cause),
   and, best effort, the faulty controller of the motor it was flying.
+
+Chapter 7 beside a detector (``polytope`` given): the loop flies as it would without one,
+and each decision is judged against what its design certifies (a loss of effectiveness of
+one motor in [k_min, 1], :class:`~quad_control.fault_verdict.PolytopeJudge`); a fault
+outside it is declared unrecoverable as above.
 
 Fallback. A chapter-6 loop depends on the detector; when the detector goes silent,
 :meth:`FlightController.fall_back` hands the vehicle to a chapter-7 loop (designed for
@@ -49,9 +55,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import NamedTuple
 
+from quad_control.fault_verdict import Polytope, PolytopeJudge, Verdict, tilt_beyond, trim_shortfall
 from quad_control.gains.design import Design
 from quad_control.inner_loop import CONTROLLER_INDEX, FAULTY, HEALTHY, InnerLoop, Problem, opposite
 from quad_control.min_switching import AUGMENTED_MODEL, MinSwitchingInnerLoop, MinSwitchingOptions
@@ -105,30 +111,6 @@ class ControlOutput(NamedTuple):
     motor: int = 0
 
 
-@dataclass(frozen=True)
-class Verdict:
-    """A fault no scheme of the flight recovers.
-
-    Attributes
-    ----------
-    t_s : float
-        When it was declared [s].
-    motors : tuple of int
-        The motors concerned, ascending.
-    reason : str
-        Why, in one sentence.
-    """
-
-    t_s: float
-    motors: tuple[int, ...]
-    reason: str
-
-    def describe(self) -> str:
-        """``t = 5.092 s: motors 2, 3: ...``: one line for logs and reports."""
-        which = "motor" if len(self.motors) == 1 else "motors"
-        return f"t = {self.t_s:.3f} s: {which} {', '.join(map(str, self.motors))}: {self.reason}"
-
-
 class _Plan(NamedTuple):
     """What the inner loop flies this sample."""
 
@@ -159,6 +141,10 @@ class FlightController:
     lost_motor_probe_n : float
         Faulty mode: margin [N] by which a faulty motor is commanded above what it is
         estimated to deliver (see the module docstring); 0 = none.
+    polytope : Polytope, optional
+        Chapter-7 loops only: what the design certifies. Given, the controller reads the
+        detector's decisions (:attr:`reads_fault_mode`) for the unrecoverable verdict alone
+        (:class:`~quad_control.fault_verdict.PolytopeJudge`); the loop still reads none.
     """
 
     def __init__(
@@ -171,12 +157,15 @@ class FlightController:
         fallback: Design | Mapping[int, Design] | None = None,
         fallback_options: MinSwitchingOptions = MinSwitchingOptions(),
         lost_motor_probe_n: float = 0.0,
+        polytope: Polytope | None = None,
     ) -> None:
         ratio = outer.pi.dt / inner.dt
         if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(f"FlightController: outer period {outer.pi.dt} s is not a whole number of inner periods {inner.dt} s")
         if fallback is not None and not inner.reads_fault_mode:
             raise ValueError("FlightController: a fallback is for inner loops that read the detector; the chapter-7 loop reads none")
+        if polytope is not None and inner.reads_fault_mode:
+            raise ValueError("FlightController: a polytope judge is for chapter-7 loops; a chapter-6 loop reads the detector itself")
         if not (math.isfinite(lost_motor_probe_n) and lost_motor_probe_n >= 0.0):
             raise ValueError(f"FlightController: lost_motor_probe_n = {lost_motor_probe_n!r} N, expected >= 0")
         self.outer, self.inner, self.reference, self.params = outer, inner, reference, params
@@ -215,6 +204,8 @@ class FlightController:
         self._ages: dict[int, int] = {}  # faulty motor -> samples since its estimate began
         self._infeasible_since: float | None = None
         self._declared: list[Verdict] = []  # verdicts of the sample being answered
+        self._causes: set[tuple[tuple[int, ...], str]] = set()  # (motors, cause) of the verdicts declared
+        self._judge = None if polytope is None else PolytopeJudge(polytope, inner.dt)  # chapter 7 beside a detector
 
     @staticmethod
     def certificate_of(design: Design) -> SwitchingCertificate:
@@ -228,8 +219,8 @@ class FlightController:
 
     @property
     def reads_fault_mode(self) -> bool:
-        """True while the flying inner loop wants the detector's decision each sample."""
-        return self.inner.reads_fault_mode
+        """True while the flying inner loop, or the chapter-7 verdict, wants the detector's decision each sample."""
+        return self.inner.reads_fault_mode or self._judge is not None
 
     @property
     def yaw_reference(self) -> str:
@@ -265,6 +256,9 @@ class FlightController:
 
     def fall_back(self, t_s: float, reason: str) -> bool:
         """Hand the vehicle to the chapter-7 fallback from now on; False if there is none or it already flies."""
+        if self._judge is not None:  # chapter 7: only the verdict read the detector; the loop flies on without it
+            self._judge = None
+            return True
         if not self._fallbacks or self.fallback_at is not None:
             return False
         motor = getattr(self.inner, "faulty_motor", 3)
@@ -304,10 +298,18 @@ class FlightController:
             if faulty_motors is None:
                 raise ValueError(f"FlightController.step: t = {t_s} s: the {type(self.inner).__name__} needs the detector's decision")
             plan = self._plan(t_s, faulty_motors, residuals)
+            if plan.mode == FAULTY and (tilt := tilt_beyond(measured)) is not None:
+                self._declare(t_s, faulty_motors, f"tilted {tilt:.0f} deg in faulty mode: outside the faulty designs' linearisation about hover", cause="tilt")
             command = self.inner.step(self._setpoint, measured, plan.mode, plan.motor, plan.delivered, plan.held)
             motor = command.motor
         else:
             command = self.inner.step(self._setpoint, measured, None)
+            if self._judge is not None and faulty_motors:
+                outside = self._judge.update(faulty_motors, residuals, self._sent[0])
+                if outside is not None:
+                    self._declare(t_s, *outside, cause="polytope")
+            elif self._judge is not None:
+                self._judge.update((), None, None)
         index = CONTROLLER_INDEX[command.mode]
         switched = self._index is not None and (index != self._index or motor != self._flown_motor)
         previous_motor, self._flown_motor, self._index = self._flown_motor, motor, index
@@ -332,18 +334,19 @@ class FlightController:
 
     # --- fault handling (chapter 6) ------------------------------------------------------------
 
-    def _declare(self, t_s: float, motors: Sequence[int], reason: str) -> None:
-        """Record an unrecoverable verdict, once per (motors, reason)."""
+    def _declare(self, t_s: float, motors: Sequence[int], reason: str, cause: str = "") -> None:
+        """Record an unrecoverable verdict, once per (motors, `cause`), or per (motors, reason) without a cause."""
         motors = tuple(sorted(set(motors)))
-        if any(v.motors == motors and v.reason == reason for v in self.verdicts):
+        if (motors, cause or reason) in self._causes:
             return
+        self._causes.add((motors, cause or reason))
         verdict = Verdict(float(t_s), motors, reason)
         self.verdicts.append(verdict)
         self._declared.append(verdict)
 
     def _plan(self, t_s: float, faulty_motors: Sequence[int], residuals: Sequence[float] | None) -> _Plan:
         """Choose the mode, the motor whose faulty controller flies, the trim's delivered forces and the held commands."""
-        faulty = tuple(sorted(set(int(m) for m in faulty_motors)))
+        faulty = tuple(sorted(set(map(int, faulty_motors)))) if faulty_motors else ()
         self._update_estimates(faulty, residuals)
         if not faulty:
             self._infeasible_since = None
@@ -369,7 +372,7 @@ class FlightController:
         if motor not in inner.motors:
             self._declare(t_s, (motor,), f"no gains for a fault of motor {motor} (gain sets for motors {', '.join(map(str, inner.motors))})")
             return _Plan(HEALTHY, None, None, None)
-        pair = tuple(m for m in faulty if m in (motor, opposite(motor)))
+        pair = faulty if len(faulty) == 1 else tuple(m for m in faulty if m in (motor, opposite(motor)))
         if residuals is None:  # the design's assumption; the seed's ILOM probe on a lost motor
             lost = inner.problem is Problem.ILOM and self._probe > 0.0
             return _Plan(FAULTY, motor, None, {m: self._probe for m in pair} if lost else None)
@@ -413,25 +416,17 @@ class FlightController:
                 self._estimates[m] += self._estimate_gain * (raw - self._estimates[m])
 
     def _check_feasible(self, t_s: float, pair: tuple[int, ...], delivered: Mapping[int, float]) -> None:
-        """Declare the flight unrecoverable once the faulty pair's forces have exceeded the weight for :data:`INFEASIBLE_FOR_S`.
+        """Declare the flight unrecoverable once no faulty-mode trim has held for :data:`INFEASIBLE_FOR_S`.
 
-        A stuck motor's opposite must deliver as much to balance its torque about the
-        other arm; with the two above m g the carrying pair would have to push down.
+        A stuck motor's opposite must deliver as much to balance its torque about the other arm;
+        the carrying pair must then trim within the rotor limits with a margin
+        (:func:`~quad_control.fault_verdict.trim_shortfall`).
         """
-        motor = pair[0]
-        balanced = sum(delivered.values()) + (delivered[motor] if len(pair) == 1 else 0.0)
-        if balanced <= self.params.weight:
+        shortfall = trim_shortfall(delivered, pair[0], self.params)
+        if shortfall is None:
             self._infeasible_since = None
             return
         if self._infeasible_since is None:
             self._infeasible_since = t_s
         if t_s - self._infeasible_since >= INFEASIBLE_FOR_S:
-            forces = ", ".join(f"M{m} {f:.2f} N" for m, f in sorted(delivered.items()))
-            self._declare(
-                t_s,
-                pair,
-                (
-                    f"stuck at {forces}: with its opposite matching it to balance the torque, the pair lifts "
-                    f"{balanced:.2f} N, more than the weight m g = {self.params.weight:.2f} N; no trim holds the vehicle"
-                ),
-            )
+            self._declare(t_s, pair, shortfall, cause="trim")

@@ -50,8 +50,11 @@ from that unreachable f1 direction, and it stays bounded in flight. A yaw-ahead
 correction of (6.21)-(6.22) for the inner loop's lag at |r| (0.94 at -22 deg) moves
 the slowest pole by less than 0.02 1/s: not needed.
 
-Plain Python floats are used where it is hot (mixing, clipping, compensators); the
-switched controller is :class:`quad_control.switched_controller.SwitchedController`.
+The switched controller is :class:`quad_control.switched_controller.SwitchedController`.
+:meth:`InnerLoop.step` is written readably (:meth:`~InnerLoop._step_readable`, plain
+Python floats for the mixing, clipping and compensation) and runs compiled
+(:func:`quad_control.kernels.inner_step`, the same numbers bit for bit: the whole sample
+in one call) whenever the kernels are on and every mode's controller has one order.
 """
 
 from __future__ import annotations
@@ -66,6 +69,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from quad_control import kernels
 from quad_control.gains.design import Design
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.switched_controller import SwitchedController
@@ -82,6 +86,7 @@ COMMON = "common"
 #: Controller index per mode, as plotted by the seed (Figs. 6.13, 6.22: 1 fault-free, 2 faulty;
 #: chapter 7: 1 healthy vertex or the constant gain, 2 degraded vertex).
 CONTROLLER_INDEX = {HEALTHY: 1, FAULTY: 2, DEGRADED: 2, COMMON: 1}
+_MOTORS = frozenset((1, 2, 3, 4))
 
 
 class Problem(Enum):
@@ -212,12 +217,18 @@ class RotorLagCompensator:
         forces = [float(f) for f in initial_forces]
         if len(forces) != 4 or not min(forces) >= 0.0:
             raise ValueError(f"RotorLagCompensator: expected 4 initial forces >= 0 N, got {forces}")
-        self._speeds = speeds_from_forces(forces)
+        #: Estimated rotor speeds s_hat [sqrt(N)], shape (4,) (an array: :func:`quad_control.kernels.inner_step` advances it in place).
+        self.speeds = np.array(speeds_from_forces(forces))
 
     @property
     def estimate(self) -> list[float]:
         """Estimated delivered forces f1..f4 [N]."""
-        return forces_from_speeds(self._speeds)
+        return forces_from_speeds(self.speeds.tolist())
+
+    @property
+    def constants(self) -> tuple[float, float, float, float]:
+        """``(g, exp(-dt / tau), low, high)``: the speed gain, the lag's decay per sample and the rotor limits [N]."""
+        return self._gain, self._decay, self._low, self._high
 
     def command(self, wanted: Sequence[float], fixed: Mapping[int, float] | None = None) -> tuple[list[float], int]:
         """Rotor demands [N] (clipped) for the wanted delivered forces, and how many were clipped; advances the estimate.
@@ -225,14 +236,14 @@ class RotorLagCompensator:
         `fixed` maps rotor indices (0..3) to demands [N] sent as they are (clipped, not
         compensated): a faulty motor's held command; the estimate follows what was sent.
         """
-        gain, decay = self._gain, self._decay
+        gain, decay, speeds = self._gain, self._decay, self.speeds.tolist()
         targets = speeds_from_forces([float(w) for w in wanted])
-        out, clipped = clip_to_limits(forces_from_speeds([s + gain * (w - s) for s, w in zip(self._speeds, targets)]), self._low, self._high)
+        out, clipped = clip_to_limits(forces_from_speeds([s + gain * (w - s) for s, w in zip(speeds, targets)]), self._low, self._high)
         if fixed:
             for i, force in fixed.items():
                 out[i] = clip(float(force), self._low, self._high)
         sent = speeds_from_forces(out)
-        self._speeds = [u + (s - u) * decay for s, u in zip(self._speeds, sent)]
+        self.speeds[:] = [u + (s - u) * decay for s, u in zip(speeds, sent)]
         return out, clipped
 
 
@@ -358,6 +369,8 @@ class InnerLoop:
         tc = options.yaw_rate_reference_time_constant_s
         self._r_ref_gain = 1.0 if tc is None else 1.0 - math.exp(-self.dt / tc)
         self._r_ref = 0.0
+        self._keys = {m: _faulty_key(m) for m in self.motors}
+        self._kernel = self._kernel_arguments() if self.controller.kernel_pack is not None else None
 
     @property
     def mode(self) -> str:
@@ -436,6 +449,22 @@ class InnerLoop:
             if motor not in self.designs:
                 raise ValueError(f"InnerLoop.step: no faulty controller for motor {motor!r}; motors {list(self.motors)}")
             self.faulty_motor = motor
+            if held and not held.keys() <= _MOTORS:
+                raise ValueError(f"InnerLoop.step: held commands for motors {sorted(held)}; expected motors 1..4")
+        if self._kernel is not None:
+            return self._step_compiled(setpoint, measured, mode, motor, delivered, held)
+        return self._step_readable(setpoint, measured, mode, motor, delivered, held)
+
+    def _step_readable(
+        self,
+        setpoint: AttitudeSetpoint,
+        measured: Sequence[float],
+        mode: str,
+        motor: int | None,
+        delivered: Mapping[int, float] | None,
+        held: Mapping[int, float] | None,
+    ) -> InnerCommand:
+        """:meth:`step` readably, once `mode` and `motor` are checked."""
         phi, theta, psi, r = float(measured[0]), float(measured[1]), float(measured[2]), float(measured[5])
         trim = self.trim(mode, setpoint.thrust, motor, delivered)
         if self.problem is Problem.ILOC:
@@ -457,6 +486,65 @@ class InnerLoop:
         fixed = {m - 1: f for m, f in held.items()} if (held and mode == FAULTY) else None
         forces, clipped = rotor_demands(self._compensator, wanted, self.params, fixed)
         return InnerCommand(tuple(forces), (setpoint.roll, setpoint.pitch, third_ref), error, tuple(deviation), mode, clipped, motor if mode == FAULTY else 0)
+
+    def _kernel_arguments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, bool]:
+        """What every sample of :func:`quad_control.kernels.inner_step` shares (see :meth:`_step_compiled`)."""
+        p, compensator = self.params, self._compensator
+        lag = compensator.constants if compensator is not None else (0.0, 0.0, p.min_rotor_force, p.max_rotor_force)
+        constants = np.array([p.weight, p.yaw_moment_coefficient, p.rotational_drag, float(self.options.heading), self._r_ref_gain, *lag])
+        constants.setflags(write=False)
+        speeds = compensator.speeds if compensator is not None else np.zeros(4)
+        return constants, speeds, np.zeros(22), self.problem is Problem.ILOM, compensator is not None
+
+    def _step_compiled(
+        self,
+        setpoint: AttitudeSetpoint,
+        measured: Sequence[float],
+        mode: str,
+        motor: int | None,
+        delivered: Mapping[int, float] | None,
+        held: Mapping[int, float] | None,
+    ) -> InnerCommand:
+        """:meth:`step` through :func:`quad_control.kernels.inner_step`: the same numbers as :meth:`_step_readable`, bit for bit.
+
+        The kernel reads the controllers packed by the :class:`SwitchedController` (``kernel_pack``), the
+        active mode's index and this sample's, and re-initialises when they differ; it advances the
+        controller state and the compensator's speeds (its `speeds`, unused without one) in place.
+        `constants`: ``(m g, d, k_r, psi_d, r_ref filter gain, compensator gain, decay, low, high)``.
+        `io` (22): the held demands of rotors 1..4 and whether each has one (the kernel clears it), in;
+        the demands, the error, delta_f, the third reference, the count clipped and the filtered r_ref, out.
+        """
+        constants, speeds, io, ilom, compensated = self._kernel
+        controller = self.controller
+        pack, calls, index = controller.kernel_pack
+        faulty = mode == FAULTY
+        key = self._keys[motor] if faulty else HEALTHY
+        given_m = given_o = 0.0
+        has_o = False
+        if faulty:
+            given = delivered or {}
+            given_m = float(given[motor]) if motor in given else self.assumed_delivery(setpoint.thrust)
+            other = given.get(opposite(motor))
+            has_o = other is not None
+            if has_o:
+                given_o = float(other)
+            if held:
+                for m, force in held.items():
+                    io[m - 1], io[m + 3] = force, 1.0
+        switching = key != controller.mode
+        roll, pitch, thrust, virtual_input, _ = setpoint
+        phi, theta, psi, r = float(measured[0]), float(measured[1]), float(measured[2]), float(measured[5])
+        kernels.inner_step(
+            pack, calls, index[controller.mode], index[key], switching and controller.reinitialise, controller.state, speeds, io, constants,
+            roll, pitch, thrust, virtual_input[2], phi, theta, psi, r, self._r_ref, faulty, motor if faulty else 0, given_m, has_o, given_o, ilom, compensated,
+        )  # fmt: skip
+        if switching:
+            controller.switched_by_kernel(key)
+        values = io.tolist()
+        self._r_ref = values[21]
+        return InnerCommand(
+            tuple(values[8:12]), (roll, pitch, values[19]), tuple(values[12:15]), tuple(values[15:19]), mode, int(values[20]), motor if faulty else 0
+        )
 
 
 def _by_motor(design: Design | Mapping[int, Design]) -> dict[int, Design]:

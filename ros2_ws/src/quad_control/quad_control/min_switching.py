@@ -16,9 +16,30 @@ with the gain of the vertex sigma picked by the rule of the design, on the
   argmin (7.28 / 7.75), with the design's mu;
 - ``"constant"``: the one gain of ``ch7_robust_h2_constant`` (7.5.3), never switches.
 
+Hysteresis (``MinSwitchingOptions.hysteresis`` = mu_h). On the measured state the plain
+rule chatters: near the origin the values x~' P_i x~ are close and the sensor noise flips
+the argmin (~90 switches/s fault-free for the min H-inf design). With a band mu_h > 1 the
+active i is kept while ``x~' P_i x~ <= mu_h min_j x~' P_j x~`` -- the form of (7.28),
+on any design. It is certified, and refused otherwise, when the design is loaded
+(:func:`quad_control.gains.switching_certificates.verify_hysteresis_band`): a switch then
+lowers ``V = x~' P_sigma x~`` by mu_h at least, and if on every vertex of the LOE polytope
+each active ``V_i`` decays on its band (S-procedure, the stability part of (7.29)/(7.77)
+at mu_h), V decays along every trajectory and every LOE history: the loop stays globally
+exponentially stable (continuous-time, without the rotor lag, as every chapter-7
+certificate). A band up to the design's own (1 for min, its mu for relaxed) needs no new
+certificate. A wider band is certified for stability (a decay rate), not for the design's
+rho / J bound, which its LMIs prove for its own band only. With the committed min designs
+every P_i already certifies its own gain on the whole polytope (multiplier 0), so every band
+is certified; the check still runs on whatever the gain files hold. Measured (seed 1, the
+thesis scenarios): fault-free 90.6 -> 0 switches/s (H-inf, mu_h = 1.1) and 16.0 -> 0
+(H2, mu_h = 1.5); the loop then keeps the degraded vertex's gain through the flight (for
+the H-inf design no band above max eig(P_healthy^-1 P_degraded) = 1.104 ever leaves it), with
+heave losses at the fault steps within a point of the plain rule's (the plain rule flies
+that gain 92-100 % of the faulty time anyway; quad_bringup/test/test_flight_ch7.py).
+
 ``P_i`` are the gain file's ``lyapunov/<mode>`` certificates and ``K_i`` its
 ``controllers[mode].d`` (shape (4, 9), N per state unit). The signs agree with
-:func:`quad_control.synthesis.augmented_model.integral_augmented`: its A~ has
+:func:`quad_control.gains.models.integral_augmented`: its A~ has
 ``z' = -angles`` (r_ref = 0), which is the derivative of the integral of the error
 ``reference - angle``; the design's loop is ``x~' = (A~ + B~_j K_i) x~``.
 
@@ -75,10 +96,11 @@ import scipy.linalg
 
 from quad_control import kernels
 from quad_control.gains.design import Design, DesignKind
+from quad_control.gains.models import build_model
+from quad_control.gains.switching_certificates import HysteresisCertificate, verify_hysteresis_band
 from quad_control.inner_loop import COMMON, RotorLagCompensator, rotor_demands
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.switching_rules import lyapunov_values
-from quad_control.synthesis.models import build_model
 from quad_sim.linearisation import LinearModel
 from quad_sim.params import VehicleParams
 
@@ -125,6 +147,12 @@ class MinSwitchingOptions:
         False: the raw angles of (7.83), the reference entering through the integrators only.
     dt : float
         Control period [s], > 0.
+    hysteresis : float or None
+        Band mu_h >= 1 of the switching rule: the active i is kept while
+        ``x~' P_i x~ <= mu_h min_j x~' P_j x~`` (see the module notes); None: the rule's own
+        (1 for ``"min"``, the design's mu for ``"relaxed"``), the plain rule. A band beyond
+        the rule's own must be certified for the design's P_i, K_i on its polytope, else the
+        loop refuses it. Not for the constant gain.
     """
 
     rule: str | None = None
@@ -132,6 +160,7 @@ class MinSwitchingOptions:
     heading: float = 0.0
     error_coordinates: bool = True
     dt: float = DEFAULT_DT_S
+    hysteresis: float | None = None
 
     def __post_init__(self) -> None:
         if self.rule is not None and self.rule not in {r.value for r in SwitchingRule}:
@@ -143,6 +172,11 @@ class MinSwitchingOptions:
             raise ValueError(f"MinSwitchingOptions.heading = {self.heading!r}: expected a finite angle [rad]")
         if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
             raise ValueError(f"MinSwitchingOptions.dt = {self.dt!r}: expected a control period > 0 s")
+        band = self.hysteresis
+        if band is not None and not (isinstance(band, (int, float)) and not isinstance(band, bool) and math.isfinite(band) and band >= 1.0):
+            raise ValueError(f"MinSwitchingOptions.hysteresis = {band!r}: expected None or a band mu_h >= 1")
+        if band is not None and self.rule == SwitchingRule.CONSTANT.value:
+            raise ValueError(f"MinSwitchingOptions.hysteresis = {band!r}: the constant rule does not switch (hysteresis needs 'min' or 'relaxed')")
 
 
 class MinSwitchingCommand(NamedTuple):
@@ -244,6 +278,27 @@ def _auto_compensation(gains: tuple[bytes, ...], model: str, model_args: tuple[t
     return AUTO_COMPENSATION_S if worst(AUTO_COMPENSATION_S) < worst(None) else None
 
 
+@functools.lru_cache(maxsize=64)
+def _band_certificate(
+    gains: tuple[bytes, ...],
+    lyapunov: tuple[bytes, ...],
+    modes: tuple[str, ...],
+    model: str,
+    model_args: tuple[tuple[str, Any], ...],
+    params: VehicleParams,
+    band: float,
+    name: str,
+) -> HysteresisCertificate:
+    """:func:`~quad_control.gains.switching_certificates.verify_hysteresis_band` on the model's vertices, once per process.
+
+    Keyed like :func:`_auto_compensation`: the gains' and P_i's bytes ((4, 9) and (9, 9) float64) and the band.
+    """
+    vertices = [(v.a, v.b) for v in build_model(model, params, **dict(model_args)).models]
+    ks = [np.frombuffer(k, dtype=float).reshape(4, STATE_SIZE) for k in gains]
+    ps = [np.frombuffer(p, dtype=float).reshape(STATE_SIZE, STATE_SIZE) for p in lyapunov]
+    return verify_hysteresis_band(ks, ps, vertices, band, modes, f"design {name}")
+
+
 def design_rule(design: Design) -> SwitchingRule:
     """The switching rule a chapter-7 state-feedback design was solved for (see :class:`MinSwitchingOptions`)."""
     if design.kind is DesignKind.STATE_FEEDBACK:
@@ -280,7 +335,11 @@ class MinSwitchingInnerLoop:
     lyapunov : tuple of numpy.ndarray
         P_i, shape (9, 9) each (empty for the constant gain).
     mu : float
-        Relaxation factor of the relaxed rule (1 otherwise).
+        Relaxation factor of the relaxed rule (1 otherwise): the band the design was solved for.
+    band : float
+        Hysteresis band mu_h in use (``options.hysteresis``, else `mu`; 1 for the constant gain).
+    band_certificate : HysteresisCertificate or None
+        The certificate of a band beyond `mu` (None when none was needed).
     faulty_motor : int
         Motor (1..4) whose loss of effectiveness the polytope models (for the flight record only).
     dt : float
@@ -332,6 +391,25 @@ class MinSwitchingInnerLoop:
                 if p is None or p.shape != (STATE_SIZE, STATE_SIZE):
                     raise ValueError(f"design {design.name}: certificates.{key} must be a {STATE_SIZE}x{STATE_SIZE} matrix for the switching rule")
                 lyapunov.append(p)
+        if rule is SwitchingRule.CONSTANT and options.hysteresis is not None:
+            raise ValueError(f"design {design.name} is a constant gain: MinSwitchingOptions.hysteresis = {options.hysteresis!r} has nothing to switch")
+        self.band = self.mu if options.hysteresis is None else float(options.hysteresis)
+        self.band_certificate: HysteresisCertificate | None = None
+        if self.band > self.mu:
+            key = (
+                tuple(k.tobytes() for k in gains),
+                tuple(np.ascontiguousarray(p).tobytes() for p in lyapunov),
+                modes,
+                design.model,
+                tuple(sorted(design.model_args.items())),
+                params,
+                self.band,
+                design.name,
+            )
+            try:
+                self.band_certificate = _band_certificate(*key)
+            except TypeError:  # an unhashable model argument: certify without the cache
+                self.band_certificate = _band_certificate.__wrapped__(*key)
         self.design_name = design.name
         self.rule = rule
         self.modes = modes
@@ -341,6 +419,8 @@ class MinSwitchingInnerLoop:
         self.params = params
         self.options = options
         self.dt = float(options.dt)
+        # The band test runs for the relaxed rule, and for min with a band > 1 (plain min stays the argmin, ties included).
+        self._banded = rule is SwitchingRule.RELAXED or self.band > 1.0
         self.integrals = np.zeros(3)
         self.active: int | None = 0 if rule is SwitchingRule.CONSTANT else None
         self.switches = 0
@@ -388,7 +468,7 @@ class MinSwitchingInnerLoop:
         values = lyapunov_values(x, self.lyapunov)
         best = int(values.argmin())  # ties to the lowest index, as quad_control.switching_rules
         values = values.tolist()
-        if self.rule is SwitchingRule.RELAXED and self.active is not None and values[self.active] <= self.mu * values[best]:
+        if self._banded and self.active is not None and values[self.active] <= self.band * values[best]:
             best = self.active
         return best, tuple(values)
 
@@ -426,8 +506,8 @@ class MinSwitchingInnerLoop:
                 error,
                 self.dt,
                 -1 if self.active is None else self.active,
-                self.rule is SwitchingRule.RELAXED,
-                self.mu,
+                self._banded,
+                self.band,
             )
             values, deviation = tuple(lyapunov.tolist()), deviation.tolist()
         if self.active is not None and index != self.active:

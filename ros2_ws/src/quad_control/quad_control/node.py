@@ -41,7 +41,7 @@ from quad_control.pipeline import NS_PER_S, Answer
 from quad_msgs_py import intra_process, topics
 from quad_msgs_py.cdr import decode_decision_residuals, decode_odometry, encode_joint_state, encode_rotor_forces
 from quad_msgs_py.conversions import MessageError, status_message
-from quad_msgs_py.graph_guard import trusted_publishers
+from quad_msgs_py.graph_guard import publisher_counts, trusted_publishers
 from quad_msgs_py.runtime import EvaluationStream, StartGate, declare_parameters, run_node
 from quad_msgs_py.topics import CONTROL_STATE_FIELDS, WORLD_FRAME
 
@@ -76,6 +76,7 @@ class ControllerNode(Node):
         self._allowed = [
             (sub.topic_name, allowed[sub.topic_name]) for sub in (self._sub_sensors, self._sub_decisions) if sub is not None and sub.topic_name in allowed
         ]
+        self._publisher_counts = publisher_counts(self, [topic for topic, _ in self._allowed])
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # in lockstep, simulated time stands still while we wait
         self.create_timer(_WATCH_PERIOD_S, self._watch, clock=steady)
         source = config.mode_source.value if self.core.reads_fault_mode else "state-dependent rule (no detector)"
@@ -90,8 +91,7 @@ class ControllerNode(Node):
         if not self._refusing:
             # The graph's count, not the subscription's matched count: the graph knows a writer
             # before it is matched with our reader, so this sees the sender of the message at hand.
-            for topic, allowed in self._allowed:
-                count = self.count_publishers(topic)
+            for (topic, allowed), count in zip(self._allowed, self._publisher_counts()):
                 if count > allowed:
                     self._refusing = f"{topic} has {count} publishers, the graph has {allowed}"
                     text = f"{self._refusing}: its input is refused from now on (a foreign publisher; the flight cannot go on safely)"

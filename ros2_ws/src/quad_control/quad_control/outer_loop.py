@@ -89,23 +89,21 @@ class VelocityLoop:
         self._uz_range = (-params.weight + 1e-3, 4.0 * params.max_rotor_force - params.weight)
         calls = kernels.calls_for(pi.a, pi.b, pi.c, pi.d) if kernels.ENABLED else None
         self._compiled = None if calls is None else (pi.a, pi.b, pi.c, pi.d, calls)
-        self._limits = (params.weight, self.max_tilt, *self._uz_range)
+        self._limits = np.array([params.weight, self.max_tilt, *self._uz_range])
+        self._limits.setflags(write=False)
+        self._out = np.empty(7)  # the kernel's (phi_d, theta_d, u_f, u_x, u_y, u_z, saturated)
 
     def step(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:
         """One sample: world velocity reference and measurement [m/s], current yaw [rad]."""
         if self._compiled is not None:
-            values, saturated, state = kernels.velocity_step(
-                *self._compiled,
-                self.state,
-                np.ascontiguousarray(v_ref, dtype=float),
-                np.ascontiguousarray(v_measured, dtype=float),
-                float(psi),
-                self._limits,
-            )
-            if state.size == self.state.size:  # else u_z + m g <= 0: the numpy form raises
-                self.state = state
-                phi, theta, thrust, u_x, u_y, u_z = values
-                return AttitudeSetpoint(phi, theta, thrust, (u_x, u_y, u_z), saturated)
+            vx, vy, vz = v_ref
+            mx, my, mz = v_measured
+            a, b, c, d, calls = self._compiled
+            v = float(vx), float(vy), float(vz), float(mx), float(my), float(mz)
+            if kernels.velocity_step(a, b, c, d, calls, self.state, self._limits, *v, float(psi), self._out):
+                phi, theta, thrust, u_x, u_y, u_z, saturated = self._out.tolist()
+                return AttitudeSetpoint(phi, theta, thrust, (u_x, u_y, u_z), saturated != 0.0)
+        # the numpy form (and its refusal of u_z + m g <= 0, which the kernel leaves to it)
         return self._step_numpy(v_ref, v_measured, psi)
 
     def _step_numpy(self, v_ref: Sequence[float], v_measured: Sequence[float], psi: float) -> AttitudeSetpoint:

@@ -14,7 +14,9 @@ re-initialisation improves the transient but voids the dwell-time guarantee.
 :meth:`SwitchedController.step` runs per sample: written here with numpy
 (:meth:`~SwitchedController._step_numpy`), it runs compiled
 (:func:`quad_control.kernels.state_space_step`, the same numbers bit for bit) whenever
-the kernels are on and numpy would multiply every mode's matrices through BLAS.
+the kernels are on and numpy would multiply every mode's matrices through BLAS. The
+chapter-6 inner loop's kernel (:func:`quad_control.kernels.inner_step`) does the switch
+and the step within its own sample, from :attr:`SwitchedController.kernel_pack`.
 """
 
 from __future__ import annotations
@@ -59,16 +61,39 @@ class SwitchedController:
         self.reinitialise = reinitialise
         self.dt = steps.pop()
         self._pinv = {m: np.linalg.pinv(c.c) for m, c in self.controllers.items()}
-        # Per mode: (A, B, C, D, their dgemv arguments) for the kernel; None runs the numpy form.
+        # Per mode: (A, B, C, D, the dgemv arguments of A, B, C, D, C^+) for the kernel; None runs the numpy form.
         self._compiled = None
+        #: For :func:`quad_control.kernels.inner_step`, which switches (6.61) and steps in place: (every mode's A, B, C, D, C^+
+        #: in one flat array, each one's dgemv arguments and offset in it (shape (modes, 5, 5)), the index of each mode);
+        #: None when the kernels are off or the modes' orders differ (the re-initialised state would change size).
+        self.kernel_pack: tuple[np.ndarray, np.ndarray, dict[str, int]] | None = None
         if kernels.ENABLED:
-            calls = {m: kernels.calls_for(c.a, c.b, c.c, c.d) for m, c in self.controllers.items()}
+            calls = {m: kernels.calls_for(c.a, c.b, c.c, c.d, self._pinv[m]) for m, c in self.controllers.items()}
             if all(call is not None for call in calls.values()):
                 self._compiled = {m: (c.a, c.b, c.c, c.d, calls[m]) for m, c in self.controllers.items()}
                 self._scratch = np.empty(max(c.shape[0] + 2 * c.order for c in self.controllers.values()))
+                if len({c.order for c in self.controllers.values()}) == 1:
+                    self.kernel_pack = self._pack(calls)
         self.mode = mode
         self.state = np.zeros(self.controllers[mode].order)
         self.switches = 0
+
+    def _pack(self, calls: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, dict[str, int]]:
+        """:attr:`kernel_pack`: each matrix copied whole (C order, so its dgemv arguments hold) at a multiple of 8 entries."""
+        matrices = [(m, j, x) for m, c in self.controllers.items() for j, x in enumerate((c.a, c.b, c.c, c.d, self._pinv[m]))]
+        offsets, size = [], 0
+        for _, _, x in matrices:
+            offsets.append(size)
+            size += -(-x.size // 8) * 8
+        pack = np.zeros(size)
+        table = np.zeros((len(self.controllers), 5, 5), dtype=np.int64)
+        index = {m: k for k, m in enumerate(self.controllers)}
+        for (m, j, x), offset in zip(matrices, offsets):
+            pack[offset : offset + x.size] = x.ravel()
+            table[index[m], j] = (*calls[m][j], offset)
+        pack.setflags(write=False)
+        table.setflags(write=False)
+        return pack, table, index
 
     def output(self, error: Sequence[float]) -> np.ndarray:
         """u = C x + D e of the active mode, without advancing."""
@@ -100,5 +125,10 @@ class SwitchedController:
             old, new = self.controllers[self.mode], self.controllers[mode]
             u_old = old.c @ self.state + old.d @ e
             self.state = self._pinv[mode] @ (u_old - new.d @ e)
+        self.mode = mode
+        self.switches += 1
+
+    def switched_by_kernel(self, mode: str) -> None:
+        """Make `mode` active after :func:`quad_control.kernels.inner_step` switched to it (re-initialising :attr:`state` in place)."""
         self.mode = mode
         self.switches += 1

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from quad_control.gains.design import DesignKind
+from quad_control.gains.models import attitude_altitude, closed_loop_matrix
 from quad_control.synthesis.ch5_designs import DEFAULT_SPECS, TABLE_5_3, design_ch5_glover_doyle, design_ch5_lmi_full_order, design_ch5_structured
 from quad_control.synthesis.full_order import glover_doyle, reduced_glover_doyle, shifted_plant
 from quad_control.synthesis.hinf_norm import sweep_peak
-from quad_control.synthesis.models import attitude_altitude, closed_loop_matrix
 from quad_control.synthesis.weights import TABLE_5_2, mixed_sensitivity_plant, weights_from_spec
 from quad_sim import VehicleParams
 

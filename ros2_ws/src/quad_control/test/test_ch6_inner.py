@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from quad_control.gains.design import DesignKind
+from quad_control.gains.models import closed_loop_matrix, iloc_rotational, ilom_rotational
 from quad_control.synthesis.ch6_inner import DEFAULT_SPECS, MODES, SEED_REFERENCE, cross_closed_loops, design_ch6_iloc_inner, design_ch6_ilom_inner
 from quad_control.synthesis.hinf_norm import sweep_peak
-from quad_control.synthesis.models import closed_loop_matrix, iloc_rotational, ilom_rotational
 from quad_control.synthesis.weights import sensitivities
 from quad_sim import VehicleParams
 

@@ -14,9 +14,9 @@ import pytest
 
 from quad_control.gains.catalogue import GAINS_DIR
 from quad_control.gains.gainfile import load_gain_file
+from quad_control.gains.models import ilom_rotational
 from quad_control.inner_loop import InnerLoop, InnerLoopOptions, Problem, RotorLagCompensator
 from quad_control.outer_loop import AttitudeSetpoint
-from quad_control.synthesis.models import ilom_rotational
 from quad_sim.params import VehicleParams
 
 P = VehicleParams()

@@ -15,7 +15,9 @@ import scipy.linalg
 
 from quad_control.configuration import build_flight_controller, controller_config_from_parameters
 from quad_control.gains.catalogue import GAINS_DIR
+from quad_control.gains.discretisation import discretise
 from quad_control.gains.gainfile import load_gain_file
+from quad_control.gains.models import build_model
 from quad_control.inner_loop import COMMON
 from quad_control.min_switching import (
     AUTO_COMPENSATION_S,
@@ -26,8 +28,6 @@ from quad_control.min_switching import (
 )
 from quad_control.outer_loop import AttitudeSetpoint
 from quad_control.switching_rules import min_switching, relaxed_min_switching
-from quad_control.synthesis.discretisation import discretise
-from quad_control.synthesis.models import build_model
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from quad_control.gains.models import MODELS, build_model, ch7_augmented_rotational, ch7_rotational, vertex_effectiveness
 from quad_control.synthesis import ch7, lmi
 from quad_control.synthesis.augmented_model import (
     COUPLING_BLOCK,
@@ -14,12 +15,10 @@ from quad_control.synthesis.augmented_model import (
     seed_h2_weights,
     seed_hinf_weights,
     seed_output_feedback_weights,
-    vertex_effectiveness,
     weighted_polytope,
 )
 from quad_control.synthesis.certificates_ch7 import Preconditioner, candidate_scalings, solve_preconditioned
 from quad_control.synthesis.line_search import line_search
-from quad_control.synthesis.models import MODELS, build_model, ch7_augmented_rotational, ch7_rotational
 from quad_sim import VehicleParams
 from quad_sim.linearisation import rotational_model
 

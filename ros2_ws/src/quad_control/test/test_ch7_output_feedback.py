@@ -13,14 +13,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from quad_control.gains import gainfile
+from quad_control.gains import gainfile, registry
 from quad_control.gains.design import DesignKind
+from quad_control.gains.models import ch7_rotational, closed_loop_matrix
 from quad_control.switching_rules import min_switching
-from quad_control.synthesis import registry
 from quad_control.synthesis.augmented_model import seed_output_feedback_weights, weighted_polytope
 from quad_control.synthesis.certificates_ch7 import CertificateError, Preconditioner
 from quad_control.synthesis.lmi import LmiInfeasible
-from quad_control.synthesis.models import ch7_rotational, closed_loop_matrix
 from quad_control.synthesis.output_feedback_ch7 import (
     design_ch7_switched_hinf_output_feedback,
     exact_condition,

@@ -12,11 +12,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from quad_control.gains import gainfile
+from quad_control.gains import gainfile, registry
 from quad_control.gains.design import DesignKind
-from quad_control.synthesis import registry
+from quad_control.gains.models import ch7_augmented_rotational
 from quad_control.synthesis.certificates_ch7 import CertificateError
-from quad_control.synthesis.models import ch7_augmented_rotational
 from quad_control.synthesis.switched_h2 import (
     design_ch7_robust_h2_constant,
     design_ch7_switched_h2_min,

@@ -16,13 +16,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from quad_control.gains import gainfile
+from quad_control.gains import gainfile, registry
 from quad_control.gains.design import DesignKind
+from quad_control.gains.models import ch7_augmented_rotational, ch7_rotational
 from quad_control.switching_rules import min_switching, relaxed_min_switching
-from quad_control.synthesis import registry
 from quad_control.synthesis.certificates_ch7 import CertificateError
 from quad_control.synthesis.lmi import LmiInfeasible
-from quad_control.synthesis.models import ch7_augmented_rotational, ch7_rotational
 from quad_control.synthesis.switched_hinf import (
     DEFAULT_SPECS,
     design_ch7_switched_hinf_min,

@@ -6,9 +6,10 @@ import control as ct
 import numpy as np
 import pytest
 
+from quad_control.gains import discretisation as disc
+from quad_control.gains import models, registry
 from quad_control.gains.design import Design, DesignKind, StateSpace
-from quad_control.synthesis import discretisation as disc
-from quad_control.synthesis import models, outer_pi, registry
+from quad_control.synthesis import outer_pi
 from quad_sim.params import VehicleParams
 
 PARAMS = VehicleParams()

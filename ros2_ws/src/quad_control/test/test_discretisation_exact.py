@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
+from quad_control.gains import discretisation as disc
 from quad_control.gains.design import StateSpace
-from quad_control.synthesis import discretisation as disc
 
 
 def random_system(rng, n, m, p):

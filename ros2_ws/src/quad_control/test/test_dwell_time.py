@@ -13,10 +13,11 @@ import control as ct
 import numpy as np
 import pytest
 
+from quad_control.gains import models
 from quad_control.gains import switching_certificates as sc
 from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.synthesis import dwell_time as dt
-from quad_control.synthesis import lmi, models
+from quad_control.synthesis import lmi
 from quad_control.synthesis import switched_simulation as sim
 from quad_sim.params import VehicleParams
 

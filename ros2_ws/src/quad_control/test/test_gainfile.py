@@ -161,7 +161,7 @@ def test_unreadable_and_foreign_files(tmp_path):
 
 
 def discretised(design, dt=0.02):
-    from quad_control.synthesis.discretisation import discretise_design
+    from quad_control.gains.discretisation import discretise_design
 
     return discretise_design(design, P, {"method": "tustin", "dt_s": dt, "prewarp_rad_s": None})
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from quad_control.gains.design import StateSpace
+from quad_control.gains.models import attitude_altitude, closed_loop_matrix
 from quad_control.synthesis.hinf_norm import frequency_response
-from quad_control.synthesis.models import attitude_altitude, closed_loop_matrix
 from quad_control.synthesis.weights import (
     TABLE_5_2,
     TABLE_5_2_W2,

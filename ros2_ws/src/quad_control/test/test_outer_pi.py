@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from quad_control.gains.design import DesignKind
+from quad_control.gains.models import closed_loop_matrix, translational
 from quad_control.synthesis import outer_pi
-from quad_control.synthesis.models import closed_loop_matrix, translational
 from quad_sim.params import VehicleParams
 
 PARAMS = VehicleParams()

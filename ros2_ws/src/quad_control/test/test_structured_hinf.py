@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from quad_control.gains.design import StateSpace
+from quad_control.gains.models import closed_loop_matrix, iloc_rotational
 from quad_control.synthesis.hinf_norm import frequency_response, hinf_norm, sweep_peak
-from quad_control.synthesis.models import closed_loop_matrix, iloc_rotational
 from quad_control.synthesis.structured_hinf import (
     Objective,
     Parametrisation,

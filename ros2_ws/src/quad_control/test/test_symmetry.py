@@ -19,6 +19,7 @@ import pytest
 
 from quad_control.gains.catalogue import GAINS_DIR, MOTORS, design_for_motor, designs_by_motor, load_design
 from quad_control.gains.gainfile import GainFileError, load_gain_file, write_gain_file
+from quad_control.gains.models import build_model, closed_loop_matrix
 from quad_control.gains.switching_certificates import (
     AverageDwellTimeCertificate,
     DwellTimeCertificate,
@@ -31,7 +32,6 @@ from quad_control.synthesis import switched_h2 as h2
 from quad_control.synthesis import switched_hinf as hinf
 from quad_control.synthesis.augmented_model import weighted_polytope
 from quad_control.synthesis.certificates_ch7 import Preconditioner
-from quad_control.synthesis.models import build_model, closed_loop_matrix
 from quad_control.synthesis.switched_state_feedback import disk_lmi, mu_of_pair, solver_matrices, stored_matrices
 from quad_control.synthesis.symmetry import (
     SYMMETRIES,

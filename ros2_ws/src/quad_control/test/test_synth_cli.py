@@ -6,8 +6,8 @@ import yaml
 from quad_control.gains import gainfile
 from quad_control.gains.catalogue import designs_by_motor, load_design
 from quad_control.gains.gainfile import GainFileError, load_gain_file
+from quad_control.gains.registry import DESIGNS, load_specs, spec_motors
 from quad_control.synthesis import cli
-from quad_control.synthesis.registry import DESIGNS, load_specs, spec_motors
 from quad_sim.params import VehicleParams
 
 GAINS = cli.GAINS_DIR
@@ -25,7 +25,9 @@ def test_every_design_in_designs_yaml_is_registered_and_committed():
         if motors:
             per_motor.append(name)
             assert motors == (1, 2, 3, 4) and own == 3
-    assert sorted(per_motor) == sorted(n for n in specs if n.startswith("ch7_") or n in ("ch6_iloc_inner", "ch6_ilom_inner"))
+    # Every inner loop has a design per faulty motor; the outer loops (ch6_outer_pi, ch7_outer_pi) are motor-independent.
+    inner = {n for n in specs if (n.startswith("ch7_") and n != "ch7_outer_pi") or n in ("ch6_iloc_inner", "ch6_ilom_inner")}
+    assert sorted(per_motor) == sorted(inner)
     assert sorted(p.stem for p in GAINS.glob("*.yaml")) == sorted(cli._variant_files(list(specs), specs)), "a gain file no design writes"
 
 

@@ -67,6 +67,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple
 
+from quad_fdd import detector_kernel, observer_kernel
+from quad_fdd.detector_kernel import MOTOR_SETS, STALE, KernelState
 from quad_sim.faults import MOTOR_COUNT
 
 NS_PER_S = 1_000_000_000
@@ -244,7 +246,12 @@ class Decision(NamedTuple):
 class FaultDetector:
     """Runs the per-motor decision machines; call :meth:`update` once per sample, in time order.
 
-    `config` is read once, here: its times are turned into integer nanoseconds.
+    `config` is read once, here: its times are turned into integer nanoseconds. Per sample the
+    compiled kernel of :mod:`quad_fdd.detector_kernel` decides when ``detector_kernel.ENABLED``
+    and ``observer_kernel.ENABLED`` (read here: one switch turns the detector's whole per-sample
+    path readable); otherwise the readable form below (:meth:`_update_readable` and the methods
+    it calls), which is the definition of the decisions: both give the same ones, and the same
+    numbers, bit for bit.
     """
 
     def __init__(self, config: DetectorConfig | None = None) -> None:
@@ -279,20 +286,46 @@ class FaultDetector:
         self._guard_ns = round(cfg.guard_s * NS_PER_S)
         self._settle_ns = round(cfg.settle_s * NS_PER_S)
         self._yaw_recovery = cfg.recovery is Recovery.YAW_RATE
+        self._kernel = self._kernel_state() if detector_kernel.ENABLED and observer_kernel.ENABLED else None
+
+    def _kernel_state(self) -> KernelState:
+        """The compiled form's state: the configuration's numbers and times as the readable form reads them."""
+        cfg = self.config
+        floats = (cfg.threshold_n, cfg.noise_sigmas, cfg.noise_time_constant_s, cfg.clear_threshold_n, cfg.clear_sigmas, cfg.clear_fraction) + (
+            cfg.return_sigmas,
+            cfg.clear_evidence,
+            cfg.estimate_time_constant_s,
+            cfg.guard_factor,
+            cfg.yaw_fault_rate,
+            cfg.yaw_recovery_drop,
+        )
+        ints = (self._delay_ns, self._recovery_delay_ns, self._window_ns, self._persistence_ns, self._second_ns, self._clear_persistence_ns) + (
+            self._guard_ns,
+            self._settle_ns,
+            int(self._yaw_recovery),
+            cfg.max_faulty_motors,
+        )
+        return KernelState(tuple(map(float, floats)), ints, float(cfg.noise_rms_n))
+
+    def _variances(self) -> list[float]:
+        """Residual mean square [N^2] per motor over the healthy samples, of whichever form runs."""
+        return self._variance if self._kernel is None else self._kernel.variances()
 
     @property
     def residual_rms(self) -> tuple[float, ...]:
         """Residual root mean square [N] per motor over the healthy samples (what the thresholds scale with)."""
-        return tuple(math.sqrt(v) for v in self._variance)
+        return tuple(math.sqrt(v) for v in self._variances())
 
     @property
     def delivered(self) -> tuple[float | None, ...]:
         """Estimated input [N] each faulty motor delivers (None: healthy, or no commands given)."""
+        if self._kernel is not None:
+            return self._kernel.delivered()
         return tuple(d if f else None for d, f in zip(self._delivered, self._faulty))
 
     def threshold(self, motor: int) -> float:
         """The detection threshold of `motor` (1..4) now [N] (without the guard after a recovery)."""
-        return max(self.config.threshold_n, self.config.noise_sigmas * math.sqrt(self._variance[motor - 1]))
+        return max(self.config.threshold_n, self.config.noise_sigmas * math.sqrt(self._variances()[motor - 1]))
 
     def update(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None = None) -> Decision:
         """Feed one sample: residuals d_1..d_4 [N] and the measured yaw rate r [rad/s].
@@ -309,6 +342,19 @@ class FaultDetector:
             raise ValueError(
                 f"FaultDetector.update: expected {MOTOR_COUNT} residuals and commands, got {len(residuals)} and {None if commands is None else len(commands)}"
             )
+        kernel = self._kernel
+        if kernel is None:
+            return self._update_readable(stamp_ns, residuals, yaw_rate, commands)
+        # Tuples go to the kernel as they are (it takes their numbers as float() does); other sequences as floats.
+        values = residuals if type(residuals) is tuple else tuple(map(float, residuals))
+        demands = commands if commands is None or type(commands) is tuple else tuple(map(float, commands))
+        code = kernel.update(stamp_ns, values, yaw_rate, demands)
+        if code == STALE:
+            raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {kernel.last_ns()} ns")
+        return Decision(stamp_ns, MOTOR_SETS[code])
+
+    def _update_readable(self, stamp_ns: int, residuals: Sequence[float], yaw_rate: float, commands: Sequence[float] | None) -> Decision:
+        """:meth:`update` readably (the definition the compiled kernel follows), after the length check."""
         if self._last_ns is not None and stamp_ns <= self._last_ns:
             raise ValueError(f"FaultDetector.update: stamp {stamp_ns} ns is not after the previous one {self._last_ns} ns")
         if self._last_ns is not None:

@@ -39,7 +39,7 @@ import numpy as np
 import scipy.linalg
 
 from quad_fdd import observer_kernel
-from quad_sim import blas_kernel
+from quad_sim import blas_kernel, rk4_kernel
 from quad_sim.dynamics import FULL_STATE_SIZE, ROTOR_COUNT, STATE_SIZE, forces_from_speeds, speeds_from_forces
 from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.linearisation import full_jacobians, hover_trim
@@ -162,6 +162,7 @@ class ActuatorObserver:
         self._gain_call = call
         if call is not None:
             self._innovation, self._correction = np.empty(STATE_SIZE), np.empty(OBSERVER_STATES)  # kernel scratch
+            self._constants = rk4_kernel.model_constants(params)  # the integration's, for the prediction kernel
         self.reset()
 
     def reset(self, state: Sequence[float] | None = None) -> None:
@@ -194,13 +195,9 @@ class ActuatorObserver:
         if self._gain_call is None:
             self._predict_numpy(command)
             return
-        u = tuple(map(float, command))
-        finite = False
-        if len(u) == ROTOR_COUNT:
-            x, u_eff, finite = observer_kernel.prediction_inputs(self._z, u, self._low, self._high)
-        if not finite:
+        u = command if type(command) is tuple else tuple(map(float, command))  # the kernel takes a tuple's numbers as float() does
+        if not (len(u) == ROTOR_COUNT and observer_kernel.predict(self._z, u, self._low, self._high, self._constants, self._h, self._steps)):
             raise ValueError(f"ActuatorObserver.predict: expected 4 finite forces, got {command!r}")
-        observer_kernel.store_prediction(self._z, self._integrate(x, u_eff, self._h, self._steps))
 
     def _predict_numpy(self, command: Sequence[float]) -> None:
         """The prediction, readably: RK4 on the rotor speeds from the estimate, with the clipped command plus d."""

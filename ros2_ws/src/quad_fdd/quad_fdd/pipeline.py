@@ -227,6 +227,8 @@ class DetectorPipeline:
         """
         if stamp_ns <= self.last_ns:
             raise RejectedInput(f"sensor sample at {stamp_ns} ns is not newer than the last processed {self.last_ns} ns")
+        if self._open is None and not self._sensors and not self._commands:
+            return [self._decide(stamp_ns, state)]  # nothing waits (the lockstep order): what _advance would do
         _put(self._sensors, stamp_ns, state)
         return self._advance()
 
@@ -241,6 +243,9 @@ class DetectorPipeline:
         # A finite sum means finite forces; only a sum that overflowed needs each one checked.
         if stamp_ns <= self._predicted_ns or not (math.isfinite(sum(forces)) or all(map(math.isfinite, forces))):
             raise RejectedInput(f"rotor command at {stamp_ns} ns is stale or not finite")
+        if stamp_ns == self._open and not self._sensors and not self._commands:
+            self._predict(stamp_ns, tuple(forces))  # the open sample's command, nothing else waits: what _advance would do
+            return []
         _put(self._commands, stamp_ns, tuple(forces))
         return self._advance()
 

@@ -264,3 +264,21 @@ def test_the_detection_threshold_follows_the_residual_noise():
     assert learnt.residual_rms == pytest.approx((rms,) * 4, rel=0.15)
     assert learnt.threshold(1) == pytest.approx(5 * learnt.residual_rms[0])
     assert fixed.threshold(1) == DetectorConfig().threshold_n
+
+
+def test_the_lockstep_shortcut_decides_as_the_waiting_inputs_do():
+    # Lockstep order (reading k, command k) takes the pipeline's shortcut; each reading one sample early
+    # (reading k+1 before command k) makes every input wait and go through the general loop. Same samples.
+    rng = np.random.default_rng(8)
+    readings = [rng.normal(0.0, 0.05, 12) for _ in range(300)]
+    commands = [tuple(H + rng.normal(0.0, 0.2, 4)) for _ in range(300)]
+    lockstep, early = (DetectorPipeline(ActuatorObserver(P, NoiseSpec(), DT), FaultDetector()) for _ in range(2))
+    fast, waited = [], early.add_sensor(4_000_000, readings[0])
+    for k in range(300):
+        stamp = (k + 1) * 4_000_000
+        fast += lockstep.add_sensor(stamp, readings[k])
+        assert lockstep.add_command(stamp, commands[k]) == []
+        if k + 1 < 300:
+            assert early.add_sensor(stamp + 4_000_000, readings[k + 1]) == []  # waits for command k
+        waited += early.add_command(stamp, commands[k])
+    assert len(fast) == len(waited) == 300 and fast == waited

@@ -1,12 +1,15 @@
 """The observer's compiled correction and prediction are its numpy form bit for bit, over long random sequences."""
 
+import hashlib
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from quad_fdd import observer_kernel
 from quad_fdd.observer import ActuatorObserver, observer_gain
+from quad_sim import rk4_kernel
 from quad_sim.params import VehicleParams
 from quad_sim.sensors import NoiseSpec
 
@@ -67,3 +70,11 @@ def test_the_gain_is_solved_once_and_shared_read_only():
     assert a.gain is b.gain is observer_gain(P, NoiseSpec(), a.tuning, 0.004)
     assert not a.gain.flags.writeable
     assert ActuatorObserver(P, NoiseSpec(yaw=1e-4), 0.004).gain is not a.gain
+
+
+def test_the_prediction_s_cache_key_holds_the_integration_s_source_digest():
+    # numba's on-disk cache checks only observer_kernel.py's stamp; the prediction calls quad_sim.rk4_kernel's compiled
+    # integration, so a change there must change the cache key: the digest of its source is the closure numba hashes.
+    digest = hashlib.sha256(Path(rk4_kernel.__file__).read_bytes()).hexdigest()
+    assert observer_kernel.DEPENDENCY_DIGEST == digest
+    assert [cell.cell_contents for cell in observer_kernel.predict.py_func.__closure__] == [digest]

@@ -49,6 +49,7 @@ from quad_msgs_py.throttled import Throttled
 from quad_msgs_py.topics import Durability, Topic, rclpy_qos
 
 if TYPE_CHECKING:
+    from rclpy.callback_groups import CallbackGroup
     from rclpy.context import Context
     from rclpy.executors import Executor
     from rclpy.node import Node
@@ -191,15 +192,18 @@ def create_publisher(node: Node, msg_type: type, topic: Topic) -> Publisher | _B
     return _BusPublisher(dds, bus, topic.name)
 
 
-def create_subscription(node: Node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Subscription:
+def create_subscription(
+    node: Node, msg_type: type, topic: Topic, callback: Callable[[Any], None], raw: bool = False, callback_group: CallbackGroup | None = None
+) -> Subscription:
     """A subscription to `topic` calling `callback(message or bytes)`, on the node's bus if any.
 
-    Returns the rclpy ``Subscription`` (its DDS side).
+    Returns the rclpy ``Subscription`` (its DDS side; its ``callback`` is what a message taken
+    from it must be given, see :func:`take_all`). `callback_group` is its DDS side's.
     """
     qos = rclpy_qos(topic)
     bus = bus_of(node.context)
     if bus is None or topic.qos.durability is Durability.TRANSIENT_LOCAL:
-        return node.create_subscription(msg_type, topic.name, callback, qos, raw=raw)
+        return node.create_subscription(msg_type, topic.name, callback, qos, raw=raw, callback_group=callback_group)
     name = topic.name
 
     def from_dds(data: Any) -> None:
@@ -207,4 +211,45 @@ def create_subscription(node: Node, msg_type: type, topic: Topic, callback: Call
             callback(data)
 
     bus.add_subscription(name, _LocalSubscription(msg_type, callback, raw))
-    return node.create_subscription(msg_type, name, from_dds, qos, raw=raw)
+    return node.create_subscription(msg_type, name, from_dds, qos, raw=raw, callback_group=callback_group)
+
+
+def taken_by_the_node() -> CallbackGroup:
+    """A callback group for subscriptions whose messages their node takes itself (:func:`take_all`): a wait-set executor never waits on them.
+
+    rclpy's wait-set executors leave out of the wait set whatever its group says it cannot
+    execute. An executor that dispatches such a subscription anyway (the events executor)
+    only takes a message before the node does: each message is taken, and handled, once.
+    """
+    from rclpy.callback_groups import CallbackGroup
+
+    class TakenByTheNode(CallbackGroup):
+        def can_execute(self, entity: Any) -> bool:
+            return False
+
+        def beginning_execution(self, entity: Any) -> bool:
+            return True
+
+        def ending_execution(self, entity: Any) -> None:
+            pass
+
+    return TakenByTheNode()
+
+
+def take_all(subscription: Subscription, limit: int) -> int:
+    """Take up to `limit` messages queued on rclpy `subscription` and give each to its callback; returns how many.
+
+    For a node that empties its readers itself, every so often, instead of having the
+    executor dispatch each message (a wait-set turn per message in rclpy's wait-set
+    executors): see :class:`quad_bringup.recorder.RecorderNode`.
+    """
+    handle, msg_type, raw, callback = subscription.handle, subscription.msg_type, subscription.raw, subscription.callback
+    taken = 0
+    while taken < limit:
+        with handle:
+            got = handle.take_message(msg_type, raw)
+        if got is None:
+            break
+        callback(got[0])
+        taken += 1
+    return taken

@@ -8,9 +8,11 @@ events executor is several times faster per message here.
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
 from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 from quad_msgs_py.parameters import ParameterSpec, check_parameters
@@ -23,6 +25,12 @@ if TYPE_CHECKING:
 
 EXECUTOR_ENV = "QUADFT_EXECUTOR"
 EXECUTORS = ("events", "single")
+#: Set to a directory: each node process run by :func:`run_node` profiles its spin with cProfile
+#: and writes ``<dir>/<node name>.prof`` at its end (benchmarks, ``bench/bench_graph.py --profile``).
+PROFILE_ENV = "QUADFT_PROFILE_DIR"
+#: Set to a directory: each node process run by :func:`run_node` writes ``<dir>/<node name>.json``,
+#: its CPU time and context switches over the spin (``getrusage``, every thread), without a profiler's cost.
+RUSAGE_ENV = "QUADFT_RUSAGE_DIR"
 
 
 class Matched(Protocol):
@@ -83,8 +91,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None, executo
     import rclpy
     from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException
-    from rclpy.task import Future
-    from rclpy.utilities import ok, try_shutdown
+    from rclpy.utilities import try_shutdown
 
     try:
         rclpy.init(args=args)
@@ -101,18 +108,13 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None, executo
             return 2
         executor = make_executor(executor_kind)
         executor.add_node(node)
-        # Spin in the executor's own loop (cheaper per message than spin_once), looking up every
-        # 0.1 s, on a fresh never-done future each time: rclpy 7.1.6's SingleThreadedExecutor adds a
-        # done-callback to the future on every turn, so one future for the whole run grew by
-        # ~140 B per message taken (the recorder: +61 MiB per 100 simulated s).
-        while ok() and not getattr(node, "finished", False):
-            try:
-                executor.spin_until_future_complete(Future(), timeout_sec=0.1)
-            except Exception:
-                if ok():
-                    raise
-                return 0  # a signal shut the context down while a callback was publishing
-        return int(getattr(node, "exit_code", 0))
+        spin = functools.partial(_spin, node, executor)
+        profile_dir, rusage_dir = os.environ.get(PROFILE_ENV), os.environ.get(RUSAGE_ENV)
+        if rusage_dir:
+            return _measured(spin, Path(rusage_dir) / f"{node.get_name()}.json")
+        if profile_dir:
+            return _profiled(spin, Path(profile_dir) / f"{node.get_name()}.prof")
+        return spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
@@ -121,6 +123,60 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None, executo
         if node is not None:
             node.destroy_node()
         try_shutdown()
+
+
+def _spin(node: Node, executor: Executor) -> int:
+    """Spin `node` until it finishes or the context is shut down; its exit code."""
+    from rclpy.task import Future
+    from rclpy.utilities import ok
+
+    # Spin in the executor's own loop (cheaper per message than spin_once), looking up every
+    # 0.1 s, on a fresh never-done future each time: rclpy 7.1.6's SingleThreadedExecutor adds a
+    # done-callback to the future on every turn, so one future for the whole run grew by
+    # ~140 B per message taken (the recorder: +61 MiB per 100 simulated s).
+    while ok() and not getattr(node, "finished", False):
+        try:
+            executor.spin_until_future_complete(Future(), timeout_sec=0.1)
+        except Exception:
+            if ok():
+                raise
+            return 0  # a signal shut the context down while a callback was publishing
+    return int(getattr(node, "exit_code", 0))
+
+
+def _measured(spin: Callable[[], int], out: Path) -> int:
+    """Run `spin` and write the process's CPU time [s] and context switches over it to `out` (JSON)."""
+    import json
+    import resource
+    import time
+
+    before, t0, main0 = resource.getrusage(resource.RUSAGE_SELF), time.monotonic(), time.thread_time()
+    try:
+        return spin()
+    finally:
+        after = resource.getrusage(resource.RUSAGE_SELF)
+        usage = {
+            "wall_s": time.monotonic() - t0,
+            "main_thread_s": time.thread_time() - main0,  # the executor's thread: callbacks and dispatch; the rest is DDS's threads
+            "user_s": after.ru_utime - before.ru_utime,
+            "system_s": after.ru_stime - before.ru_stime,
+            "voluntary_switches": after.ru_nvcsw - before.ru_nvcsw,
+            "involuntary_switches": after.ru_nivcsw - before.ru_nivcsw,
+        }
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(usage))
+
+
+def _profiled(spin: Callable[[], int], out: Path) -> int:
+    """Run `spin` under cProfile and write its statistics to `out` (also when the spin raises)."""
+    import cProfile
+
+    profiler = cProfile.Profile()
+    try:
+        return profiler.runcall(spin)
+    finally:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        profiler.dump_stats(out)
 
 
 class EvaluationStream:

@@ -20,6 +20,7 @@ from quad_msgs_py.graph_guard import (
     TrustedPublishers,
     foreign_endpoints,
     latch_endpoints,
+    publisher_counts,
     publishers,
 )
 from quad_msgs_py.isolation import isolated_environment
@@ -238,3 +239,18 @@ def test_rclpy_does_not_tell_a_callback_who_sent_the_message():
         pub.publish(JointState())
         graph.spin_until(lambda: bool(infos), timeout_s=30)
     assert set(infos[0]) == {"source_timestamp", "received_timestamp", "publication_sequence_number", "reception_sequence_number"}
+
+
+def test_publisher_counts_are_the_graphs_and_refuse_a_relative_name():
+    with isolated_graph() as graph:
+        node = rclpy.create_node("counter", context=graph.context)
+        graph.add(node)
+        pubs = [node.create_publisher(JointState, "/quad/rotor_commands", 10) for _ in range(2)]
+        counts = publisher_counts(node, ["/quad/rotor_commands", "/quad/sensors/odom"])
+        graph.spin_until(lambda: node.count_publishers("/quad/rotor_commands") == 2, timeout_s=30)
+        assert counts() == (node.count_publishers("/quad/rotor_commands"), node.count_publishers("/quad/sensors/odom")) == (2, 0)
+        node.destroy_publisher(pubs[0])
+        graph.spin_until(lambda: node.count_publishers("/quad/rotor_commands") == 1, timeout_s=30)
+        assert counts() == (1, 0)
+        with pytest.raises(GraphGuardError, match="not fully qualified"):
+            publisher_counts(node, ["quad/rotor_commands"])

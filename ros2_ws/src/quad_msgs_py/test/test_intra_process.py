@@ -147,3 +147,28 @@ def test_one_bus_per_context():
     with isolated_graph(intra_process=True) as graph:
         with pytest.raises(RuntimeError, match="installed"):
             intra_process.install_bus(graph.context)
+
+
+def test_take_all_gives_what_a_reader_the_executor_never_waits_on_holds_in_order_up_to_the_limit():
+    # The recorder's pattern: the subscription is in taken_by_the_node(), so a wait-set executor
+    # leaves its messages queued; take_all hands them to its callback, oldest first, `limit` at most.
+    with isolated_graph("single") as graph:
+        node = rclpy.create_node("taker", context=graph.context)
+        graph.add(node)
+        got: list[int] = []
+        sub = intra_process.create_subscription(
+            node, JointState, STREAM, lambda raw: got.append(decode_rotor_forces(raw)[0]), raw=True, callback_group=intra_process.taken_by_the_node()
+        )
+        pub = intra_process.create_publisher(node, JointState, STREAM)
+        graph.spin_until(lambda: pub.get_subscription_count() == 1, timeout_s=30)
+        for k in range(25):
+            pub.publish(encode_rotor_forces((1.0,) * 4, k))
+        deadline = time.monotonic() + 0.5
+        while time.monotonic() < deadline:
+            graph.executor.spin_once(timeout_sec=0.05)
+        assert got == []  # the executor dispatched none of them
+        taken = []
+        deadline = time.monotonic() + 30  # delivery into the reader is asynchronous (a loaded machine)
+        while len(got) < 25 and time.monotonic() < deadline:
+            taken.append(intra_process.take_all(sub, 10))
+        assert got == list(range(25)) and max(taken) == 10 and intra_process.take_all(sub, 10) == 0

@@ -37,22 +37,25 @@ dead zone below 0 N in which a fault estimate would drift unseen.
 The derivatives are written in plain Python floats (on 16-element states several
 times faster than numpy, whose array creation dominates); the integration the
 plant runs on every physics step is the same arithmetic compiled
-(:mod:`quad_sim.rk4_kernel`), see ``bench/bench_plant.py``.
+(:mod:`quad_sim.rk4_kernel`), and so is the rest of a :meth:`Plant.step` (thrust clip,
+fault inputs, yaw wrap, loss check, delivered forces: :mod:`quad_sim.plant_kernel`, one
+call per span of unchanged motor conditions); see ``bench/bench_plant.py``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 
 from quad_msgs_py.vectors import FloatVector
+from quad_sim import plant_kernel
 from quad_sim.errors import CommandError, SingularAttitudeError
 from quad_sim.faults import MOTOR_COUNT, FaultSchedule, MotorFaultState
 from quad_sim.kinematics import clip, wrap_angle
 from quad_sim.params import VehicleParams
-from quad_sim.rk4_kernel import make_rk4_integrator
+from quad_sim.rk4_kernel import make_rk4_integrator, model_constants
 
 STATE_SIZE = 12
 ROTOR_COUNT = MOTOR_COUNT
@@ -64,6 +67,7 @@ DEFAULT_MAX_STEP = 1e-3  # s; the plant integrates at >= 1 kHz
 _THETA_LIMIT = math.radians(89.0)
 
 Derivative = Callable[[FloatVector, FloatVector], list[float]]
+_Span = tuple[float, float, tuple[MotorFaultState, ...], tuple[float, ...], tuple[float, ...]]
 
 
 def make_rigid_body_derivative(params: VehicleParams) -> Derivative:
@@ -169,6 +173,11 @@ def validate_rotor_command(commands: Sequence[float]) -> tuple[float, ...]:
     return values
 
 
+def _conditions(states: tuple[MotorFaultState, ...]) -> tuple[tuple[MotorFaultState, ...], tuple[float, ...], tuple[float, ...]]:
+    """`states`, their effectiveness and their stuck forces [N], as :func:`plant_kernel.advance` takes them."""
+    return states, tuple(float(s.effectiveness) for s in states), tuple(float(s.stuck_force) for s in states)
+
+
 def rk4_step(f: Derivative, x: FloatVector, u: FloatVector, h: float) -> list[float]:
     """One classical Runge-Kutta step of size `h` [s] with input `u` held constant.
 
@@ -218,8 +227,18 @@ class Plant:
             raise ValueError(f"max_step = {max_step!r} s: expected 0 < max_step <= 0.01")
         self.max_step = float(max_step)
         self._integrate = make_rk4_integrator(self.params)
+        self._constants = model_constants(self.params)
+        self._compiled = plant_kernel.ENABLED
         self._healthy = tuple(self.faults.states(math.inf)) if self.faults.is_empty else None
-        self._steady: tuple[float, float, tuple[MotorFaultState, ...]] = (math.inf, math.inf, ())  # (from, until, states)
+        # (from, until, states, effectiveness, stuck forces): the motor conditions of the span last evaluated
+        self._steady: _Span = (math.inf, math.inf, (), (), ())
+        if self._healthy is not None:
+            self._steady = (-math.inf, math.inf, *_conditions(self._healthy))
+        self._substeps = (math.nan, 1, 0.0)  # (dt, n, h) of the last step: the simulator steps one period long
+        # The state lives in a buffer of plant_kernel.BUFFER_SIZE: the 16-state, then the delivered forces;
+        # a step writes the spare one and swaps them once the new state is known good.
+        self._buffer = np.zeros(plant_kernel.BUFFER_SIZE)
+        self._spare = np.zeros(plant_kernel.BUFFER_SIZE)
         self.reset()
 
     def reset(
@@ -253,24 +272,30 @@ class Plant:
             raise ValueError("reset: state and rotor forces must be finite")
         if min(f) < 0.0:
             raise ValueError(f"reset: rotor forces {f} N must be >= 0 (rotors only push)")
-        self._x = x + speeds_from_forces(f)
+        speeds = speeds_from_forces(f)
+        self._buffer[:] = x + speeds + forces_from_speeds(speeds)
         self._time = float(time)
         return self.state
 
     @property
     def state(self) -> np.ndarray:
-        """True 12-state, shape (12,), in the order of the module docstring."""
-        return np.array(self._x[:STATE_SIZE])
+        """True 12-state, shape (12,), in the order of the module docstring (a copy)."""
+        return self._buffer[:STATE_SIZE].copy()
+
+    @property
+    def full_state(self) -> tuple[float, ...]:
+        """The integrated 16-state: the 12-state, then the scaled rotor speeds [sqrt(N)]."""
+        return tuple(self._buffer[:FULL_STATE_SIZE].tolist())
 
     @property
     def rotor_forces(self) -> np.ndarray:
-        """Delivered rotor forces f1..f4 [N], shape (4,): f_i = s_i^2 (module docstring)."""
-        return np.array(forces_from_speeds(self._x[STATE_SIZE:]))
+        """Delivered rotor forces f1..f4 [N], shape (4,): f_i = s_i^2 (module docstring; a copy)."""
+        return self._buffer[FULL_STATE_SIZE:].copy()
 
     @property
     def rotor_speeds(self) -> np.ndarray:
-        """Scaled rotor speeds s_i = sqrt(k) w_i [sqrt(N)], shape (4,), >= 0 (module docstring)."""
-        return np.array(self._x[STATE_SIZE:])
+        """Scaled rotor speeds s_i = sqrt(k) w_i [sqrt(N)], shape (4,), >= 0 (module docstring; a copy)."""
+        return self._buffer[STATE_SIZE:FULL_STATE_SIZE].copy()
 
     @property
     def time(self) -> float:
@@ -295,7 +320,7 @@ class Plant:
         """``faults.states(t)``, reused while `t` stays in the span the last evaluation holds for."""
         steady = self._steady
         if not steady[0] <= t < steady[1]:
-            steady = self._steady = (t, self.faults.steady_until(t), self.faults.states(t))
+            steady = self._steady = (t, self.faults.steady_until(t), *_conditions(self.faults.states(t)))
         return steady[2]
 
     def step(self, commands: Sequence[float], dt: float) -> np.ndarray:
@@ -321,33 +346,66 @@ class Plant:
         SingularAttitudeError
             The vehicle reached |theta| = 90 deg or a non-finite state (lost).
         """
-        u = validate_rotor_command(commands)
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
-        n = max(1, math.ceil(dt / self.max_step - 1e-9))
-        h = dt / n
-        x: Sequence[float] = self._x
-        t0, params = self._time, self.params
-        if self._healthy is not None:  # no faults: the inputs are the same on every sub-step
-            x = self._integrate(x, effective_inputs(u, self._healthy, params), h, n)
+        return self.step_validated(validate_rotor_command(commands), dt)
+
+    def step_validated(self, u: tuple[float, ...], dt: float) -> np.ndarray:
+        """:meth:`step` for a command `u` [N] that :func:`validate_rotor_command` returned (the simulator's held command)."""
+        if dt != self._substeps[0]:
+            if not (math.isfinite(dt) and dt > 0.0):
+                raise ValueError(f"step: dt = {dt!r} s must be finite and > 0")
+            n = max(1, math.ceil(dt / self.max_step - 1e-9))
+            self._substeps = (dt, n, dt / n)
+        _, n, h = self._substeps
+        t0 = self._time
+        state = self._advance_compiled(u, t0, n, h) if self._compiled else self._advance_readable(u, t0, n, h)
+        if state is None:
+            raise SingularAttitudeError(
+                f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(self._spare[:STATE_SIZE], 4).tolist()} (inverted, |theta| >= 89 deg, or diverged)"
+            )
+        self._time = t0 + dt
+        return state
+
+    def _spans(self, t0: float, n: int, h: float) -> Iterator[tuple[int, _Span, bool]]:
+        """(sub-steps, conditions, last) of each span of the `n` sub-steps of size `h` from `t0` with one set of motor conditions.
+
+        Faults are evaluated at the start of each sub-step; the sub-steps that start before
+        the next change of any fault make one span (always one without faults: their span is endless).
+        """
+        k = 0
+        while k < n:
+            self._states_at(t0 + k * h)
+            span = self._steady
+            j = k + 1
+            while j < n and t0 + j * h < span[1]:
+                j += 1
+            yield j - k, span, j == n
+            k = j
+
+    def _advance_compiled(self, u: tuple[float, ...], t0: float, n: int, h: float) -> np.ndarray | None:
+        """The new 12-state (the buffers swapped), or None with the lost state in the spare buffer."""
+        c, low, high, spare = self._constants, self.params.min_rotor_force, self.params.max_rotor_force, self._spare
+        span = self._steady
+        if span[0] <= t0 and t0 + (n - 1) * h < span[1]:  # the conditions last evaluated hold over the step: one span, as _spans finds
+            verdict = plant_kernel.advance(c, self._buffer, u, span[3], span[4], low, high, h, n, True, spare)
         else:
-            # Faults are evaluated at the start of each sub-step; the sub-steps that
-            # start before the next change of any fault share one call.
-            k = 0
-            while k < n:
-                states = self._states_at(t0 + k * h)
-                until = self._steady[1]
-                j = k + 1
-                while j < n and t0 + j * h < until:
-                    j += 1
-                x = self._integrate(x, effective_inputs(u, states, params), h, j - k)
-                k = j
+            x = self._buffer
+            for steps, span, last in self._spans(t0, n, h):
+                verdict = plant_kernel.advance(c, x, u, span[3], span[4], low, high, h, steps, last, spare)
+                x = spare
+        if verdict != plant_kernel.OK:
+            return None
+        self._buffer, self._spare = spare, self._buffer
+        return spare[:STATE_SIZE].copy()
+
+    def _advance_readable(self, u: tuple[float, ...], t0: float, n: int, h: float) -> np.ndarray | None:
+        """:meth:`_advance_compiled` in Python (:data:`quad_sim.plant_kernel.ENABLED` off): the kernel's reference."""
+        x: Sequence[float] = tuple(self._buffer[:FULL_STATE_SIZE].tolist())
+        for steps, span, _ in self._spans(t0, n, h):
+            x = self._integrate(x, effective_inputs(u, span[2], self.params), h, steps)
         state = list(x)
         state[2] = wrap_angle(state[2])
         if not math.isfinite(sum(state)) or abs(state[1]) >= _THETA_LIMIT or math.cos(state[0]) * math.cos(state[1]) <= 0.0:
-            raise SingularAttitudeError(
-                f"vehicle lost at t = {t0 + dt:.6f} s: state {np.round(state[:STATE_SIZE], 4).tolist()} (inverted, |theta| >= 89 deg, or diverged)"
-            )
-        self._x = state
-        self._time = t0 + dt
+            self._spare[:FULL_STATE_SIZE] = state
+            return None
+        self._buffer[:] = state + forces_from_speeds(state[STATE_SIZE:])
         return np.array(state[:STATE_SIZE])

@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -69,6 +70,8 @@ class SimNode(Node):
         self._stall_wall_ns = 0
         self._ended_wall: float | None = None
         self._last_rejection_status = -_REJECTION_STATUS_PERIOD_S
+        # Started with the rest of the graph, to load while they do, but flying only once the launcher says they are connected.
+        self._start_file = Path(self._values["start_file"]) if self._values["start_file"] else None
         self.samples_published = 0
 
         self._pub_clock = intra_process.create_publisher(self, Clock, topics.CLOCK)
@@ -138,6 +141,7 @@ class SimNode(Node):
             and self._sub_commands.get_publisher_count() >= self.get_parameter("wait_for_command_publishers").value
             and (not self.get_parameter("wait_for_all_topics").value or all(p.get_subscription_count() for p in publishers))
             and (self._sub_progress is None or self._sub_progress.get_publisher_count() > 0)
+            and (not self._start_file or self._start_file.exists())
             and self._trusted_in_graph()
         )
 

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from quad_msgs_py.vectors import FloatVector
+from quad_sim import plant_kernel
 from quad_sim.dynamics import STATE_SIZE
 from quad_sim.errors import ParameterError
 from quad_sim.kinematics import wrap_angle
@@ -115,6 +116,7 @@ class SensorModel:
         self._noise: NDArray[np.float64] = np.empty((0, STATE_SIZE))  # drawn ahead in blocks (see _draw)
         self._next = 0
         self._line: deque[np.ndarray] = deque(maxlen=delay_samples + 1)
+        self._compiled = plant_kernel.ENABLED
 
     def measure(self, true_state: FloatVector) -> np.ndarray:
         """Return the measurement of `true_state` (delayed, noisy), shape (12,).
@@ -135,8 +137,11 @@ class SensorModel:
             self._draw()
         measured: NDArray[np.float64] = self._noise[self._next]  # sigma * noise, drawn ahead (see _draw); used once, so written in place
         self._next += 1
-        np.add(x, measured, out=measured)
-        measured[2] = wrap_angle(measured.item(2))
+        if self._compiled:
+            plant_kernel.noisy_reading(x, measured)
+        else:
+            np.add(x, measured, out=measured)
+            measured[2] = wrap_angle(measured.item(2))
         return measured
 
     def _draw(self) -> None:

@@ -78,6 +78,9 @@ SIM_PARAMETERS = parameter_table(
             "wait_for_all_topics", False, "also wait until every published topic has a matched subscription (set when a recorder must see everything)"
         ),
         ParameterSpec(
+            "start_file", "", "also wait until this file exists (a launcher creates it once the rest of the graph is connected; empty: no such wait)"
+        ),
+        ParameterSpec(
             "max_recorder_lag_s",
             0.0,
             "lockstep: start once a recorder's progress is matched, and hold a sample while the bag is more than this far behind "

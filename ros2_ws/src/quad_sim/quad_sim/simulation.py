@@ -23,6 +23,7 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 
@@ -150,9 +151,8 @@ class SimConfig:
         return NS_PER_S // self.control_rate_hz
 
 
-@dataclass(frozen=True)
-class Sample:
-    """What the simulator publishes for one instant.
+class Sample(NamedTuple):
+    """What the simulator publishes for one instant (a NamedTuple: one is built per period, ~5x faster than a frozen dataclass).
 
     Attributes
     ----------
@@ -196,7 +196,10 @@ class Simulation:
         self.lost_reason = ""
         self.abort_reason = ""
         self._tilt_limit_rad = config.envelope.tilt_limit_rad(config.params)
-        self._command = tuple(config.initial_command or (config.params.hover_force,) * 4)
+        self._envelope = config.envelope
+        self._lockstep = config.mode is SimMode.LOCKSTEP
+        # validated once here and in submit: the plant steps with it as it is (Plant.step_validated)
+        self._command = validate_rotor_command(config.initial_command or (config.params.hover_force,) * 4)
         self._last_accepted_ns = -1
         self.accepted = 0
         self.rejected: Counter[RejectReason] = Counter()
@@ -250,7 +253,7 @@ class Simulation:
     def _check_stamp(self, stamp_ns: int) -> RejectReason | None:
         if stamp_ns > self.stamp_ns:
             return RejectReason.FUTURE
-        if self.config.mode is SimMode.LOCKSTEP:
+        if self._lockstep:
             return None if stamp_ns == self.stamp_ns and stamp_ns != self._last_accepted_ns else RejectReason.STALE
         return None if stamp_ns > self._last_accepted_ns else RejectReason.STALE
 
@@ -276,13 +279,12 @@ class Simulation:
             raise RuntimeError(f"Simulation.advance: the run has ended ({self.outcome.value})")
         self.plant.time = self.stamp_ns / NS_PER_S
         try:
-            self.plant.step(self._command, self._period_s)
+            state = self.plant.step_validated(self._command, self._period_s)
         except SingularAttitudeError as exc:
             self.outcome = Outcome.VEHICLE_LOST
             self.lost_reason = str(exc)
             return self.outcome
-        state = self.plant.state
-        outside = self.config.envelope.violation(state, self._tilt_limit_rad)
+        outside = self._envelope.violation(state, self._tilt_limit_rad)
         if outside:  # as for the singularity, the last sample is the last one inside
             self.outcome = Outcome.VEHICLE_LOST
             self.lost_reason = f"t = {(self.stamp_ns + self.period_ns) / NS_PER_S:.3f} s: {outside}"

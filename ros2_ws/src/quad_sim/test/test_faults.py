@@ -185,7 +185,7 @@ def test_plant_steps_are_the_sub_step_by_sub_step_integration_even_when_time_goe
         )
     )
     plant = Plant(p, faults)
-    x = list(plant._x)
+    x = list(plant.full_state)
     for k, dt in enumerate([0.004, 0.003, 0.0025, 0.001, 0.0041] * 3):
         if k == 7:  # back in time: the states held for a later span must not be reused
             plant.time = 0.001
@@ -197,7 +197,7 @@ def test_plant_steps_are_the_sub_step_by_sub_step_integration_even_when_time_goe
         for i in range(n):
             x = rk4_step(derivative, x, effective_inputs(u, faults.states(t0 + i * (dt / n)), p), dt / n)
         x[2] = wrap_angle(x[2])
-        assert plant._x == x, (k, t0, dt)
+        assert list(plant.full_state) == x, (k, t0, dt)
 
 
 def test_fault_config_parsing_and_errors():

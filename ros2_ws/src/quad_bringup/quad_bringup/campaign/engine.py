@@ -6,14 +6,18 @@ journal, and hands what is missing to Dask (:mod:`distributed`): by default an e
 with its dashboards off; with ``scheduler`` an existing cluster (``dask scheduler`` /
 ``dask worker``, dask-jobqueue, dask-kubernetes, ...). Two phases:
 
-1. check: one :func:`~quad_bringup.campaign.flight.check_flight` task per flight validates
-   its scenario on a worker; the client gathers only (status, message). An ``invalid``
-   flight stops the campaign before anything flies (one line naming the spec, the flight,
-   the axis and the value); ``refused`` and ``error`` become rows.
+1. check: :func:`~quad_bringup.campaign.flight.check_flights` tasks validate the scenarios
+   on the workers, a few flights per task (:func:`_chunks`: a task costs the scheduler about
+   a millisecond, a check ~15 ms); the client gathers the :class:`~quad_bringup.campaign.flight.Checked`
+   outcomes (a few kB each). An ``invalid`` flight stops the campaign before anything flies
+   (one line naming the spec, the flight, the axis and the value); ``refused`` and ``error``
+   become rows. Then every worker warms up (:func:`_warm_up`): it imports the flight's code and
+   flies a short cut of a checked flight, on one worker first, so that what Numba compiles
+   is compiled once and cached, and loaded by the others, before any flight is timed.
 2. fly: one :func:`~quad_bringup.campaign.flight.fly_checked` task per checked flight,
-   fed the checked scenario on the worker that holds it; results stream back through
-   ``as_completed`` and each is journaled before the next is taken, so a killed campaign
-   loses nothing that had finished.
+   handed its checked scenario (no second validation; any worker may take it); results
+   stream back through ``as_completed`` and each is journaled before the next is taken, so
+   a killed campaign loses nothing that had finished.
 
 A flight whose worker dies twice (Dask's ``KilledWorker``) becomes a ``lost`` row in the
 table but not in the journal, so a rerun retries it; any other failure is the flight's and
@@ -35,7 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from quad_bringup.campaign.flight import check_flight, check_status, fly_checked
+from quad_bringup.campaign.flight import Checked, check_flights, fly_checked
 from quad_bringup.campaign.identity import code_digest, flight_key, git_commit
 from quad_bringup.campaign.journal import Journal
 from quad_bringup.campaign.spec import CampaignError, CampaignSpec, PlannedFlight, expand
@@ -44,6 +48,13 @@ from quad_bringup.campaign.table import build_table, write_table
 #: Attempts Dask gives a task whose worker dies before calling it lost (the first retry
 #: covers an unlucky worker; a flight that kills every worker it lands on is not retried forever).
 ALLOWED_FAILURES = 1
+#: Most flights one check task validates (fewer when there are few flights per worker, see :func:`_chunks`).
+CHECK_CHUNK = 16
+#: Simulated seconds of a worker's warm-up flight (:func:`_warm_up`): enough to run every per-sample call.
+WARM_UP_S = 0.1
+#: Longest wait for a group of warm-ups [s]: compiling the kernels anew takes ~10 s, a minute on a loaded
+#: machine; past it (a worker gone, its restricted task stuck) the campaign flies without the warm-up.
+WARM_UP_TIMEOUT_S = 300
 _KEYED = re.compile(r"key '([A-Za-z_][A-Za-z0-9_]*)'")
 
 
@@ -68,6 +79,10 @@ class CampaignResult:
     fly_wall_s : float
         From the first flight submitted to the last result [s].
     interrupted : bool
+    check_wall_s, warm_up_s : float
+        The check phase and the workers' warm-up (before the fly phase) [s].
+    warmed_workers : int
+        Workers that flew the warm-up.
     """
 
     directory: Path
@@ -79,6 +94,9 @@ class CampaignResult:
     wall_s: float
     fly_wall_s: float
     interrupted: bool = False
+    check_wall_s: float = 0.0
+    warm_up_s: float = 0.0
+    warmed_workers: int = 0
 
 
 @contextlib.contextmanager
@@ -142,27 +160,76 @@ def _progress(total: int, initial: int, name: str, enabled: bool, stream: TextIO
     return tqdm(total=total, initial=initial, desc=name, unit="flight", file=stream, disable=not enabled, dynamic_ncols=True, smoothing=0.1)
 
 
-def _check(client, spec: CampaignSpec, todo: Sequence[tuple[str, PlannedFlight]], code: str, progress: bool, stream: TextIO):
-    """Phase 1: the checked futures by key and their (status, message); stops at the first invalid flight."""
+def _chunks(items: Sequence[Any], workers: int) -> list[Sequence[Any]]:
+    """`items` in consecutive chunks of at most :data:`CHECK_CHUNK`, at least four per worker when there are enough."""
+    size = max(1, min(CHECK_CHUNK, len(items) // (4 * max(1, workers))))
+    return [items[i : i + size] for i in range(0, len(items), size)]
+
+
+def _check(
+    client, spec: CampaignSpec, todo: Sequence[tuple[str, PlannedFlight]], code: str, workers: int, progress: bool, stream: TextIO
+) -> dict[str, Checked]:
+    """Phase 1: the :class:`Checked` outcome of every flight by key; stops at the first invalid flight."""
     from distributed import as_completed
 
     checks = {
         # Messages name the campaign, not the spec's path: the table must not depend on where the spec lies.
-        key: client.submit(check_flight, flight.scenario, f"{spec.name}: {flight.describe()}", code, key=f"check-{key}", pure=False)
-        for key, flight in todo
+        client.submit(
+            check_flights, [(flight.scenario, f"{spec.name}: {flight.describe()}") for _, flight in chunk], code, key=f"check-{chunk[0][0]}", pure=False
+        ): chunk
+        for chunk in _chunks(todo, workers)
     }
-    statuses = {client.submit(check_status, future, key=f"status-{key}", pure=False): key for key, future in checks.items()}
-    outcome: dict[str, tuple[str, str]] = {}
+    outcome: dict[str, Checked] = {}
     flights = dict(todo)
-    with _progress(len(statuses), 0, f"{spec.name} checked", progress, stream) as bar:
-        for future in as_completed(statuses):
-            key = statuses[future]
-            outcome[key] = future.result()
-            bar.update(1)
-            if outcome[key][0] == "invalid":
-                client.cancel(list(checks.values()) + list(statuses))
-                raise CampaignError(_blame(spec, flights[key], outcome[key][1]))
-    return checks, outcome
+    with _progress(len(todo), 0, f"{spec.name} checked", progress, stream) as bar:
+        for future in as_completed(checks):
+            for (key, _), checked in zip(checks[future], future.result()):
+                outcome[key] = checked
+                if checked.status == "invalid":
+                    client.cancel(list(checks))
+                    raise CampaignError(_blame(spec, flights[key], checked.message))
+            bar.update(len(checks[future]))
+    return outcome
+
+
+def _warm_up(client, checked: Sequence[Checked], band_m_s: float, hold_s: float) -> tuple[float, int]:
+    """Fly a :data:`WARM_UP_S` cut of the first lockstep flight of each controller on every worker; returns (wall time [s], workers warmed).
+
+    One worker first, then the others: a kernel whose cached compilation is missing or stale
+    is compiled once and saved, then loaded (a worker that joins later compiles what it lacks
+    on its first flight, or loads it).
+    """
+    import dataclasses
+
+    from distributed import wait
+
+    started = time.perf_counter()
+    samples: dict[str, Checked] = {}
+    for c in checked:
+        if c.scenario is not None and c.scenario.sim.mode.value == "lockstep":
+            samples.setdefault(c.scenario.controller, c)
+    if not samples:
+        return 0.0, 0
+    cuts = [
+        Checked("ok", scenario=dataclasses.replace(c.scenario, sim=dataclasses.replace(c.scenario.sim, duration_s=min(WARM_UP_S, c.scenario.sim.duration_s))))
+        for c in samples.values()
+        if c.scenario is not None
+    ]
+    addresses = sorted(client.scheduler_info()["workers"])
+    warmed = 0
+    for group in (addresses[:1], addresses[1:]):
+        futures = [
+            client.submit(fly_checked, cut, band_m_s, hold_s, workers=[address], allow_other_workers=False, pure=False, key=f"warm-up-{i}-{address}")
+            for address in group
+            for i, cut in enumerate(cuts)
+        ]
+        try:
+            wait(futures, timeout=WARM_UP_TIMEOUT_S)
+        except TimeoutError:
+            client.cancel(futures)
+            break
+        warmed += len(group)
+    return time.perf_counter() - started, warmed
 
 
 def run_campaign(
@@ -202,12 +269,12 @@ def run_campaign(
                 todo.setdefault(key, flight)
         resumed = len({k for k in keys if k in records})
         lost: dict[str, dict] = {}
-        n_workers, fly_wall, interrupted = 0, 0.0, False
+        n_workers, fly_wall, interrupted, timing = 0, 0.0, False, {"check_wall_s": 0.0, "warm_up_s": 0.0, "warmed_workers": 0}
         try:
             if todo:
                 with dask_client(workers, scheduler) as client:
                     n_workers = len(client.scheduler_info()["workers"])
-                    fly_wall = _fly(client, spec, todo, code, records, lost, journal, resumed, len(set(keys)), progress, stream)
+                    fly_wall = _fly(client, spec, todo, code, records, lost, journal, resumed, len(set(keys)), progress, stream, timing)
         except KeyboardInterrupt:
             interrupted = True
         results = {**records, **lost}
@@ -223,6 +290,7 @@ def run_campaign(
             wall_s=time.perf_counter() - started,
             fly_wall_s=fly_wall,
             interrupted=interrupted,
+            **timing,
         )
         _write_summary(directory, spec, result, records, todo, scheduler, code)
     finally:
@@ -263,19 +331,21 @@ def retable(spec: CampaignSpec, directory: Path) -> int:
     return len(flights)
 
 
-def _fly(client, spec, todo, code, records, lost, journal, resumed, distinct, progress, stream) -> float:
-    """Phases 1 and 2 (see the module docstring); returns the fly phase's wall time [s]."""
+def _fly(client, spec, todo, code, records, lost, journal, resumed, distinct, progress, stream, timing) -> float:
+    """Phases 1 and 2 (see the module docstring); returns the fly phase's wall time [s] (the warm-up's into ``timing``)."""
     from distributed import as_completed
 
-    checks, outcome = _check(client, spec, list(todo.items()), code, progress, stream)
-    for key, (status, message) in outcome.items():
-        if status != "ok":
-            records[key] = {"status": status, "error": message}
+    checking = time.perf_counter()
+    outcome = _check(client, spec, list(todo.items()), code, len(client.scheduler_info()["workers"]), progress, stream)
+    timing["check_wall_s"] = time.perf_counter() - checking
+    for key, checked in outcome.items():
+        if checked.status != "ok":
+            records[key] = {"status": checked.status, "error": checked.message}
             journal.append(key, records[key])
-    ready = [key for key in todo if outcome[key][0] == "ok"]
+    ready = [key for key in todo if outcome[key].status == "ok"]
+    timing["warm_up_s"], timing["warmed_workers"] = _warm_up(client, [outcome[key] for key in ready], spec.kpi.band_m_s, spec.kpi.hold_s)
     started = time.perf_counter()
-    futures = {client.submit(fly_checked, checks[key], spec.kpi.band_m_s, spec.kpi.hold_s, key=f"fly-{key}", pure=False): key for key in ready}
-    del checks  # the fly tasks hold the checked scenarios from here on
+    futures = {client.submit(fly_checked, outcome.pop(key), spec.kpi.band_m_s, spec.kpi.hold_s, key=f"fly-{key}", pure=False): key for key in ready}
     failed = sum(r["status"] != "flown" for k, r in records.items() if k in todo)
     with _progress(distinct, resumed + len(todo) - len(ready), spec.name, progress, stream) as bar:
         bar.set_postfix(failed=failed, refresh=False)
@@ -322,10 +392,14 @@ def _write_summary(directory: Path, spec: CampaignSpec, result: CampaignResult, 
         "workers": result.workers,
         "scheduler": scheduler or "embedded LocalCluster (127.0.0.1)",
         "wall_s": result.wall_s,
+        "check_wall_s": result.check_wall_s,
+        "warm_up_s": result.warm_up_s,
+        "warmed_workers": result.warmed_workers,
         "fly_wall_s": result.fly_wall_s,
         "flights_per_s": len(flown_now) / result.fly_wall_s if result.fly_wall_s > 0 else None,
         "flights_per_s_per_worker": len(flown_now) / result.fly_wall_s / result.workers if result.fly_wall_s > 0 and result.workers else None,
         "task_s_mean": cpu / len(flown_now) if flown_now else None,
+        "task_cpu_s_mean": sum(r.get("cpu_s", 0.0) for r in flown_now) / len(flown_now) if flown_now else None,
         "simulated_s_per_task_s": simulated / cpu if cpu > 0 else None,
         "code_digest": code,
         "git": git_commit(Path(__file__).parent),

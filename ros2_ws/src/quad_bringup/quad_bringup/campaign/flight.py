@@ -4,8 +4,8 @@
 :func:`quad_bringup.scenario.scenario_from_mapping`, exactly as ``quad run`` would, and
 sorts the outcome:
 
-* ``ok``: the flight can fly (the :class:`Checked` keeps the validated scenario on the
-  worker, where :func:`fly_checked` picks it up without validating again);
+* ``ok``: the flight can fly (the :class:`Checked` carries the validated scenario, a few
+  kB pickled, to :func:`fly_checked`, which flies it without validating again);
 * ``refused``: a controller has no (valid) gains for this case: the scenario's
   ``inner_design`` or ``fallback_design`` names a gain file that is missing, of the wrong
   kind, or refused on load (designed for another vehicle than its ``model``); or the
@@ -28,7 +28,7 @@ from __future__ import annotations
 import re
 import time
 import traceback
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -97,9 +97,9 @@ def check_flight(scenario: Mapping[str, Any], source: str, code: str) -> Checked
         return Checked("error", f"{source}: {_one_line(exc)}")
 
 
-def check_status(checked: Checked) -> tuple[str, str]:
-    """(status, message) of a :class:`Checked`: the little the client gathers."""
-    return checked.status, checked.message
+def check_flights(flights: Sequence[tuple[Mapping[str, Any], str]], code: str) -> list[Checked]:
+    """:func:`check_flight` of each (scenario, source) of `flights`: one task checks a few (the scheduler's cost is per task)."""
+    return [check_flight(scenario, source, code) for scenario, source in flights]
 
 
 def _verdicts(kpis: FlightKpis, violations: int | None) -> tuple[bool, bool]:
@@ -180,7 +180,10 @@ def _worker_name() -> str:
 
 
 def fly_checked(checked: Checked, band_m_s: float, hold_s: float) -> dict:
-    """Fly a checked flight and return its record (``status``, ``error``, KPIs, ``wall_s``, ``worker``).
+    """Fly a checked flight and return its record (``status``, ``error``, KPIs, ``wall_s``, ``cpu_s``, ``worker``).
+
+    ``wall_s`` and ``cpu_s`` are the task's wall and process CPU time [s] (on a shared machine
+    their ratio says how much the neighbours took); like ``worker`` they go to the journal, not the table.
 
     Never raises for the flight's own failures: they come back as ``status: error``.
     """
@@ -188,7 +191,7 @@ def fly_checked(checked: Checked, band_m_s: float, hold_s: float) -> dict:
     from quad_bringup.kpi import flight_kpis
     from quad_bringup.report import certificate_for
 
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     try:
         if checked.scenario is None:
             raise ValueError(f"flight not checked ok ({checked.status}: {checked.message})")
@@ -199,5 +202,6 @@ def fly_checked(checked: Checked, band_m_s: float, hold_s: float) -> dict:
         where = traceback.extract_tb(exc.__traceback__)[-1]
         record = {"status": "error", "error": f"{_one_line(exc)} ({Path(where.filename).name}:{where.lineno})"}
     record["wall_s"] = time.perf_counter() - started
+    record["cpu_s"] = time.process_time() - cpu
     record["worker"] = _worker_name()
     return record

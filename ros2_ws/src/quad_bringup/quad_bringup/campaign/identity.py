@@ -9,9 +9,11 @@ A flight's row is a pure function of
   flight's path (:data:`FLIGHT_MODULES`), the committed gain files, the versions of Python,
   numpy, scipy and numba, and :data:`ROW_FORMAT`;
 * the gain files of a scenario's own ``gains_dir``, when it has one;
-* the source file of the module a scenario's ``command_source`` names (``controller:
-  external``, :mod:`quad_bringup.command_source`): an edit of your controller flies it
-  again (what that module imports in turn is not hashed).
+* the user's code behind a scenario's ``command_source`` (``controller: external``,
+  :func:`quad_bringup.command_source.source_files`): the named module, every source file of
+  its top-level package, and what they import outside the standard library, the installed
+  packages and :data:`FLIGHT_PACKAGES`: an edit of your controller or of a helper it
+  imports flies it again.
 
 :func:`flight_key` hashes the canonical JSON of all of these (sorted keys, no spaces,
 floats as Python writes them, which round-trip exactly). A git commit would miss an
@@ -102,14 +104,15 @@ def code_digest() -> str:
 
 
 def _command_source_digest(spec: Any) -> str | None:
-    """sha256 of the source file of the module ``spec`` (``module:callable``) names; None without one.
-
-    The module is located, not imported (the scenario's loading has imported and checked it).
-    """
+    """sha256 of the user's code behind ``spec`` (``module:callable``; module names and file contents); None without one."""
     if not isinstance(spec, str) or ":" not in spec:
         return None
-    path = _origin(spec.partition(":")[0])
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    from quad_bringup.command_source import source_files
+
+    digest = hashlib.sha256()
+    for module, path in source_files(spec, covered=FLIGHT_PACKAGES):
+        digest.update(module.encode() + b"\0" + hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()
 
 
 def flight_key(scenario: Mapping[str, Any], kpi: Mapping[str, float], code: str) -> str:

@@ -4,6 +4,13 @@
 # fault) and 0.5 (the degraded vertex) held to the end. Fig. 7.11(a)'s heave demand is not printed: +0.5 m/s from
 # 2 s, -0.5 m/s from 17 s, +0.5 m/s from 28 s, hover from 46 s, so every fault step (10, 25, 32, 40 s) meets a
 # non-zero demand held for at least 4 s (a heave loss in per cent of the demand needs one).
+# Switching: the min rule with a hysteresis band mu_h = 1.5 (controller_options.ch7_switching_hysteresis; keep the active
+# gain while x'P_i x <= mu_h min_j x'P_j x). Certified when the design loads (quad_control.min_switching, module notes):
+# a switch lowers V by mu_h, and every P_i's V_i decays on its band on both vertices of the LOE polytope. Plain (7.12)
+# chatters on the seed's sensor noise; mu_h is the smallest of 1.05, 1.1, 1.2, 1.5, 2 giving <= 1 fault-free switch/s
+# (plain 16/s, 1.2 at 1.2; over seeds 0-5 at most 0.35/s at 1.5, heave losses at 10 and 40 s within 0.1 point of plain).
+# Outer loop: ch7_outer_pi, the chapter-6 PI procedure (6.3.3) placed for the chapter-7 inner loops (7.5), 2.8 rad/s
+# (the chapter-6 loop, 0.7 rad/s, took 3-5 s to make up the lift a loss of effectiveness takes; quad_control/designs.yaml).
 name: thesis_loe_h2_min
 description: "LOE, switched H2 state feedback, min-switching (7.69) (Figs. 7.11, 7.13)"
 duration_s: 50.0
@@ -16,3 +23,6 @@ faults:
     motor: 3
     profile:
       points: [[0, 1.0], [10, 1.0], [10, 0.6], [25, 0.6], [25, 1.0], [32, 1.0], [32, 0.9], [40, 0.9], [40, 0.5]]
+controller_options:
+  outer_design: ch7_outer_pi
+  ch7_switching_hysteresis: 1.5

@@ -4,6 +4,8 @@
 # fault) and 0.5 (the degraded vertex) held to the end. Fig. 7.11(a)'s heave demand is not printed: +0.5 m/s from
 # 2 s, -0.5 m/s from 17 s, +0.5 m/s from 28 s, hover from 46 s, so every fault step (10, 25, 32, 40 s) meets a
 # non-zero demand held for at least 4 s (a heave loss in per cent of the demand needs one).
+# Outer loop: ch7_outer_pi, the chapter-6 PI procedure (6.3.3) placed for the chapter-7 inner loops (7.5), 2.8 rad/s
+# (the chapter-6 loop, 0.7 rad/s, took 3-5 s to make up the lift a loss of effectiveness takes; quad_control/designs.yaml).
 name: thesis_loe_h2_relaxed
 description: "LOE, switched H2 state feedback, relaxed min-switching (7.75) (Figs. 7.14, 7.16)"
 duration_s: 50.0
@@ -16,3 +18,5 @@ faults:
     motor: 3
     profile:
       points: [[0, 1.0], [10, 1.0], [10, 0.6], [25, 0.6], [25, 1.0], [32, 1.0], [32, 0.9], [40, 0.9], [40, 0.5]]
+controller_options:
+  outer_design: ch7_outer_pi

@@ -78,7 +78,7 @@ class StateSpace:
     @property
     def order(self) -> int:
         """Number of states."""
-        return self.a.shape[0]
+        return int(self.a.shape[0])
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -102,7 +102,7 @@ class Design:
     description : str
         One line, with the seed section it implements.
     model : str
-        Key of the plant model in :data:`quad_control.synthesis.models.MODELS`.
+        Key of the plant model in :data:`quad_control.gains.models.MODELS`.
     model_args : mapping
         Arguments of that model function (e.g. ``{"faulty_motor": 3}``).
     modes : tuple of str

@@ -28,7 +28,7 @@ file, the key and what was expected: the digest, structure, shapes, finiteness,
 symmetric positive definite Lyapunov matrices, that the stored model is the one
 the plant code gives for the stored vehicle and model arguments, that the
 discrete controllers are the recorded discretisation of the continuous ones
-(:func:`~quad_control.synthesis.discretisation.verify_discretisation`), that a
+(:func:`~quad_control.gains.discretisation.verify_discretisation`), that a
 per-motor variant ``<design>_m<k>`` is designed for motor k, and closed-loop
 stability / the design's certificate via its registered verifier.
 
@@ -53,7 +53,7 @@ import yaml
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.gains.matrix_checks import is_pd
-from quad_control.synthesis.models import MODELS, build_model
+from quad_control.gains.models import MODELS, build_model
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 
@@ -79,7 +79,7 @@ def parse_yaml(text: str) -> Any:
     return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader (CSafeLoader or SafeLoader)
 
 
-def canonical_bytes(document: Mapping) -> bytes:
+def canonical_bytes(document: Mapping[str, Any]) -> bytes:
     """The serialisation the digest is taken of: `document` without its digest, as compact sorted JSON (UTF-8).
 
     Floats are written by ``repr`` (exact), so the bytes are a function of the values
@@ -89,15 +89,15 @@ def canonical_bytes(document: Mapping) -> bytes:
     return json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=True).encode("utf-8")
 
 
-def content_digest(document: Mapping) -> str:
+def content_digest(document: Mapping[str, Any]) -> str:
     """``sha256:<hex>`` of :func:`canonical_bytes`."""
     return DIGEST_PREFIX + hashlib.sha256(canonical_bytes(document)).hexdigest()
 
 
-def sealed(document: Mapping) -> dict:
+def sealed(document: Mapping[str, Any]) -> dict[str, Any]:
     """`document` with its ``digest`` (placed right after ``format``), for :func:`dump`."""
     body = {k: v for k, v in document.items() if k != DIGEST_KEY}
-    out: dict = {}
+    out: dict[str, Any] = {}
     for key, value in body.items():
         out[key] = value
         if key == "format":
@@ -126,7 +126,7 @@ def _represent_float(dumper: yaml.SafeDumper, value: float) -> yaml.Node:
     return dumper.represent_scalar("tag:yaml.org,2002:float", text)
 
 
-def _represent_list(dumper: yaml.SafeDumper, value: list) -> yaml.Node:
+def _represent_list(dumper: yaml.SafeDumper, value: list[Any]) -> yaml.Node:
     flow = all(isinstance(v, (int, float, str, bool)) for v in value)
     return dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=flow)
 
@@ -152,7 +152,7 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _ss(system: StateSpace) -> dict:
+def _ss(system: StateSpace) -> dict[str, Any]:
     return {"a": system.a, "b": system.b, "c": system.c, "d": system.d, "dt": system.dt}
 
 
@@ -167,7 +167,7 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def design_document(design: Design, params: VehicleParams, generated: str) -> dict:
+def design_document(design: Design, params: VehicleParams, generated: str) -> dict[str, Any]:
     """The YAML document of `design` (plain builtins)."""
     modeset = build_model(design.model, params, **design.model_args)
     if tuple(modeset.modes) != tuple(design.modes):
@@ -201,7 +201,7 @@ def design_document(design: Design, params: VehicleParams, generated: str) -> di
     return sealed(parse_yaml(dump(_plain(doc))))
 
 
-def dump(document: dict) -> str:
+def dump(document: Mapping[str, Any]) -> str:
     """YAML text of a gain document (stable key order as built)."""
     return yaml.dump(document, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=120)
 
@@ -227,14 +227,14 @@ def write_gain_file(design: Design, params: VehicleParams, path: str | Path, tod
     return True
 
 
-def _undated(document: Mapping) -> dict:
+def _undated(document: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in document.items() if k not in ("generated", DIGEST_KEY)}
 
 
 # --- loading ---------------------------------------------------------------------------
 
 
-def _get(doc: Mapping, key: str, where: str, kind: type | tuple = (dict,)) -> Any:
+def _get(doc: Mapping[str, Any], key: str, where: str, kind: type | tuple[type, ...] = (dict,)) -> Any:
     if not isinstance(doc, Mapping) or key not in doc:
         raise GainFileError(f"{where}: missing key '{key}'")
     value = doc[key]
@@ -295,7 +295,7 @@ def _certificate_value(value: Any, where: str) -> Any:
 #: Designs loaded in this process, by (resolved path, mtime, size, content hash, vehicle); at most
 #: :data:`_CACHE_SIZE`, the oldest dropped first. A campaign builds every flight's controller (and
 #: validates every flight) from the same few files: each is parsed and re-certified once.
-_CACHE: dict[tuple, Design] = {}
+_CACHE: dict[tuple[str, int, int, bytes, VehicleParams | None], Design] = {}
 _CACHE_SIZE = 256
 
 
@@ -405,8 +405,8 @@ def _load_gain_file(path: Path, params: VehicleParams | None, text: str | None =
         raise GainFileError(f"{where}: {exc}") from None
     if design.name != path.stem:
         raise GainFileError(f"{where}: name = {design.name!r} differs from the file name '{path.stem}'")
-    from quad_control.synthesis.discretisation import verify_discretisation
-    from quad_control.synthesis.registry import base_design, verifier_for
+    from quad_control.gains.discretisation import verify_discretisation
+    from quad_control.gains.registry import base_design, verifier_for
 
     _, motor = base_design(design.name)
     if motor is not None and args.get("faulty_motor") != motor:
@@ -423,7 +423,7 @@ def _load_gain_file(path: Path, params: VehicleParams | None, text: str | None =
     return design
 
 
-def read_gain_document(path: str | Path, text: str | None = None) -> dict:
+def read_gain_document(path: str | Path, text: str | None = None) -> dict[str, Any]:
     """Read a gain file's YAML and check its format and digest (nothing else); the raw document.
 
     `text`, when given, is the file's content already read (`path` then only names it).

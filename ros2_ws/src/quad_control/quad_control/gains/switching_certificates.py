@@ -13,7 +13,7 @@ numpy and scipy only; finding a certificate (the LMI search, cvxpy) is
 Closed loops are generic matrices: ``matched[i]`` is A_i = A_{i,i} (plant i with
 controller i) and ``mismatched[(i, j)]`` is A_{i,j} (plant i still driven by controller j
 during the detection delay), both built with
-:func:`quad_control.synthesis.models.closed_loop_matrix` (seed 6.24); :func:`switched_loops`
+:func:`quad_control.gains.models.closed_loop_matrix` (seed 6.24); :func:`switched_loops`
 does that for a model and one controller per mode. The controller state is kept across a
 switch (seed Remarks 4 and 6), so all loops have the same dimension.
 
@@ -27,6 +27,11 @@ Theorem 6.4.2 with Lemma 6.4.1 (average dwell time with detection delay T_D, :fu
     (6.45), A_{i,j}' P_i + P_i A_{i,j} - beta P_i <= 0 (6.46) and P_i - mu P_j <= 0 (6.47):
     every switching signal with average dwell time T_a > T_a* =
     (T_D (alpha + beta) + ln mu) / alpha (6.42) is stable (:func:`average_dwell_time_bound`).
+
+Chapter 7, a hysteresis band on min-switching (:func:`verify_hysteresis_band`)
+    For state feedbacks K_i with P_i on the LOE polytope: every x' P_i x decays on the
+    region where the rule "keep i while x' P_i x <= mu_h min_k x' P_k x" may hold i
+    (S-procedure, the stability part of (7.29)/(7.77) at mu_h): the rule is then stable.
 
 Each check recomputes the largest eigenvalue of every inequality's left-hand side from
 the stored matrices alone and raises :class:`CertificateError` naming the inequality, the
@@ -46,8 +51,8 @@ from scipy.linalg import expm
 
 from quad_control.gains.design import Design, StateSpace
 from quad_control.gains.matrix_checks import max_eig
-from quad_control.synthesis.models import ModeSet, closed_loop_matrix
-from quad_control.synthesis.registry import verify_modes_stable
+from quad_control.gains.models import ModeSet, closed_loop_matrix
+from quad_control.gains.registry import verify_modes_stable
 
 
 class CertificateError(ValueError):
@@ -89,7 +94,7 @@ def switched_loops(mode_set: ModeSet, controllers: Mapping[str, StateSpace]) -> 
     Parameters
     ----------
     mode_set : ModeSet
-        Plant per mode (e.g. :func:`quad_control.synthesis.models.iloc_rotational`).
+        Plant per mode (e.g. :func:`quad_control.gains.models.iloc_rotational`).
     controllers : mapping of str to StateSpace
         Continuous controller per mode name, all of the same order (the controller
         state is kept across a switch), input e = r - y, output u (seed 6.23).
@@ -298,7 +303,7 @@ def verify_dwell_time(cert: DwellTimeCertificate, closed_loops: Sequence[np.ndar
     return dwell_violations(loops, cert.lyapunov, cert.dwell_time_s, cert.modes)
 
 
-def dwell_violations(loops, s, t_d, names) -> dict[str, float]:
+def dwell_violations(loops: Sequence[np.ndarray], s: Sequence[np.ndarray], t_d: float, names: Sequence[str]) -> dict[str, float]:
     """Largest eigenvalue of each side of (6.27)-(6.28) for loops A_i (n, n), S_i (n, n) and T_d [s]; raises :class:`CertificateError` on a violation."""
     if not (np.isfinite(t_d) and t_d > 0):
         raise CertificateError(f"dwell time T_d = {t_d!r} s: expected a finite value > 0")
@@ -342,7 +347,7 @@ def verify_average_dwell_time(
     return adt_violations(loops, cert.lyapunov, cert.alpha, cert.beta, cert.mu)
 
 
-def adt_violations(loops: SwitchedLoops, p, alpha, beta, mu) -> dict[str, float]:
+def adt_violations(loops: SwitchedLoops, p: Sequence[np.ndarray], alpha: float, beta: float, mu: float) -> dict[str, float]:
     """Largest eigenvalue of each side of (6.45)-(6.47) for `loops`, P_i (n, n), alpha, beta [1/s] and mu; raises :class:`CertificateError` on a violation."""
     names = loops.modes
     _positive_definite(p, names, "P")
@@ -356,6 +361,164 @@ def adt_violations(loops: SwitchedLoops, p, alpha, beta, mu) -> dict[str, float]
         label = f"(6.47) P_i - mu P_j <= 0 at mu = {mu:.6g} for i = '{names[i]}', j = '{names[j]}'"
         margins[f"(6.47) {names[i]},{names[j]}"] = _negative(p[i] - mu * p[j], label, strict=False)
     return margins
+
+
+# --- chapter 7: a hysteresis band on the min-switching rule ------------------------------------
+
+#: Smallest certified decay rate [1/s] of the active Lyapunov function on its band (strictness margin of the check).
+HYSTERESIS_DECAY_MARGIN = 1e-6
+#: Iterations of the golden-section search on the S-procedure multiplier (the interval shrinks by 0.618 each).
+_GOLDEN_STEPS = 80
+
+
+@dataclass(frozen=True)
+class HysteresisCertificate:
+    """Result of :func:`verify_hysteresis_band`: the band certified and the decay rate it guarantees.
+
+    Attributes
+    ----------
+    band : float
+        mu_h >= 1 of the rule "keep the active i while x' P_i x <= mu_h min_j x' P_j x, else the argmin".
+    decay_rate : float
+        alpha [1/s]: on its band the active V_i decays at least as exp(-alpha t), on every vertex.
+    multipliers : mapping of str to float
+        S-procedure multiplier tau >= 0 found per ``"<gain i>@<vertex j>"``.
+    rates : mapping of str to float
+        Certified decay rate [1/s] per ``"<gain i>@<vertex j>"`` (the smallest is `decay_rate`).
+    """
+
+    band: float
+    decay_rate: float
+    multipliers: Mapping[str, float]
+    rates: Mapping[str, float]
+
+
+def band_decay_rate(closed_loop: np.ndarray, p_active: np.ndarray, others: Sequence[np.ndarray], band: float) -> tuple[float, float]:
+    """Best decay rate of ``V_i = x' P_i x`` along ``x' = A x`` on the band ``{x : x' P_i x <= band x' P_k x for all k != i}``.
+
+    The S-procedure: if ``A' P_i + P_i A + tau C + alpha P_i <= 0`` with
+    ``C = sum_k (band P_k - P_i)`` and ``tau >= 0``, then ``V_i' <= -alpha V_i`` wherever
+    every ``x' (band P_k - P_i) x >= 0``, i.e. on the band. With two modes (one k) the
+    S-lemma makes this exact. The largest alpha over tau is ``-max_tau lambda_max(L^-1 (M +
+    tau C) L^-T)`` (``P_i = L L'``, ``M = A' P_i + P_i A``), a concave function of tau
+    searched by golden section on ``[0, tau_max]``, beyond which the positive part of C dominates.
+    tau = 0 is the robust case: ``P_i`` certifies the loop for every state.
+
+    Parameters
+    ----------
+    closed_loop : numpy.ndarray, shape (n, n)
+        ``A + B_j K_i`` [1/s] (vertex j, gain i).
+    p_active : numpy.ndarray, shape (n, n)
+        P_i, symmetric positive definite.
+    others : sequence of numpy.ndarray, each (n, n)
+        P_k of the other modes.
+    band : float
+        mu_h >= 1.
+
+    Returns
+    -------
+    (float, float)
+        alpha [1/s] (certified iff > 0) and the multiplier tau achieving it.
+    """
+    chol = np.linalg.cholesky(p_active)
+    inv = np.linalg.inv(chol)
+    m = inv @ (closed_loop.T @ p_active + p_active @ closed_loop) @ inv.T
+    c = inv @ sum(band * pk - p_active for pk in others) @ inv.T
+
+    def top(tau: float) -> float:
+        return max_eig(m + tau * c)
+
+    positive = float(np.linalg.eigvalsh(0.5 * (c + c.T)).max())
+    # Past tau_max, tau * lambda_max(C) outweighs M: lambda_max(M + tau C) >= lambda_min(M) + tau lambda_max(C) > |top(0)|.
+    # (C <= 0, a band reduced to C's null space, has no such bound; 1e6 then stands for "large".)
+    low, high = 0.0, (2.0 * (abs(top(0.0)) + float(np.linalg.norm(m, 2))) / positive + 1.0) if positive > 0.0 else 1e6
+    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
+    a, b = high - ratio * (high - low), low + ratio * (high - low)
+    fa, fb = top(a), top(b)
+    for _ in range(_GOLDEN_STEPS):
+        if fa <= fb:
+            high, b, fb = b, a, fa
+            a = high - ratio * (high - low)
+            fa = top(a)
+        else:
+            low, a, fa = a, b, fb
+            b = low + ratio * (high - low)
+            fb = top(b)
+    candidates = [(top(0.0), 0.0), (fa, a), (fb, b)]
+    best, tau = min(candidates)
+    return -best, tau
+
+
+def verify_hysteresis_band(
+    gains: Sequence[np.ndarray],
+    lyapunov: Sequence[np.ndarray],
+    vertices: Sequence[tuple[np.ndarray, np.ndarray]],
+    band: float,
+    modes: Sequence[str] | None = None,
+    what: str = "design",
+) -> HysteresisCertificate:
+    """Certify the min-switching rule with a relative hysteresis band mu_h for state feedbacks on a polytope (seed 7.3, 7.4).
+
+    The rule keeps the active gain i while ``x' P_i x <= mu_h min_k x' P_k x`` and otherwise
+    takes the argmin (the form of the relaxed rule (7.28)/(7.75), applied to any design).
+    Then (i) at a switch ``V_sigma = x' P_sigma x`` drops by the factor mu_h at least (the rule
+    leaves i only for the argmin k, with ``mu_h V_k < V_i``), and (ii) if on every vertex j of the polytope the active V_i decays on its band
+    (:func:`band_decay_rate` > 0 for every ``A + B_j K_i``), it decays for every convex
+    combination (the condition is affine in the vertex weights) and for any time-varying
+    lambda(t). So ``V_sigma(x(t)) <= exp(-alpha t) V_sigma(x(0))``: globally exponentially
+    stable. This is the stability part of the relaxed Lyapunov-Metzler inequality (7.29)/(7.77)
+    with a multiplier free per (i, j) in place of gamma_i; with mu_h = 1 it is the
+    min-switching one (7.18)/(7.68). The design's H-inf / H2 bound is not re-established
+    by this check (its LMI was solved for the design's own mu).
+
+    Parameters
+    ----------
+    gains : sequence of numpy.ndarray, each (m, n)
+        K_i, ``u = K_i x``.
+    lyapunov : sequence of numpy.ndarray, each (n, n)
+        P_i of the rule, symmetric positive definite.
+    vertices : sequence of (numpy.ndarray (n, n), numpy.ndarray (n, m))
+        (A_j, B_j) of the polytope's vertices.
+    band : float
+        mu_h >= 1.
+    modes : sequence of str, optional
+        Names of the gains (in errors and keys).
+    what : str
+        Names the design in errors.
+
+    Returns
+    -------
+    HysteresisCertificate
+
+    Raises
+    ------
+    CertificateError
+        Some gain's V_i does not decay on its band on some vertex (names both, the band and the rate).
+    ValueError
+        Bad shapes or a band < 1.
+    """
+    if not (isinstance(band, (int, float)) and math.isfinite(band) and band >= 1.0):
+        raise ValueError(f"{what}: hysteresis band = {band!r}: expected a finite value >= 1")
+    ps = as_matrices(lyapunov, f"{what}: lyapunov")
+    names = mode_names(modes, len(ps))
+    if len(gains) != len(ps) or len(ps) < 2:
+        raise ValueError(f"{what}: expected one gain per Lyapunov matrix and at least two modes, got {len(gains)} gains, {len(ps)} matrices")
+    _positive_definite(ps, names, "P")
+    multipliers, rates = {}, {}
+    for i, k in enumerate(gains):
+        k = np.asarray(k, dtype=float)
+        for j, (a, b) in enumerate(vertices):
+            a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+            if k.shape != (b.shape[1], a.shape[0]) or ps[i].shape != a.shape:
+                raise ValueError(f"{what}: gain {names[i]} {k.shape}, P {ps[i].shape} do not fit vertex {j} (A {a.shape}, B {b.shape})")
+            key = f"{names[i]}@{j}"
+            rates[key], multipliers[key] = band_decay_rate(a + b @ k, ps[i], [p for n, p in enumerate(ps) if n != i], float(band))
+            if not rates[key] >= HYSTERESIS_DECAY_MARGIN:
+                raise CertificateError(
+                    f"{what}: hysteresis band mu_h = {band:g} not certified: on vertex {j} gain {names[i]}'s x' P_i x does not decay on its band "
+                    f"(best rate {rates[key]:.6g} 1/s at tau = {multipliers[key]:.6g}; needs >= {HYSTERESIS_DECAY_MARGIN:g})"
+                )
+    return HysteresisCertificate(float(band), min(rates.values()), MappingProxyType(multipliers), MappingProxyType(rates))
 
 
 # --- the gain-file load-time check -----------------------------------------------------------
@@ -439,7 +602,7 @@ def mode_names(modes: Sequence[str] | None, n: int) -> tuple[str, ...]:
     return names
 
 
-def _same_shape(mats, loops, names) -> None:
+def _same_shape(mats: Sequence[np.ndarray], loops: Sequence[np.ndarray], names: Sequence[str]) -> None:
     if len(mats) != len(loops):
         raise CertificateError(f"certificate has {len(mats)} Lyapunov matrices for {len(loops)} closed loops (modes {list(names)})")
     for name, m, a in zip(names, mats, loops):
@@ -447,7 +610,7 @@ def _same_shape(mats, loops, names) -> None:
             raise CertificateError(f"Lyapunov matrix of mode '{name}' has shape {m.shape}, its closed loop {a.shape}")
 
 
-def check_adt_parameters(alpha, beta, mu, t_d) -> None:
+def check_adt_parameters(alpha: float | None, beta: float, mu: float, t_d: float) -> None:
     """Theorem 6.4.2's hypotheses on the constants; `alpha` None when it is to be bisected."""
     if alpha is not None and not 0 < alpha < 1:
         raise ValueError(f"Theorem 6.4.2 needs 0 < alpha < 1; got alpha = {alpha}")
@@ -455,7 +618,7 @@ def check_adt_parameters(alpha, beta, mu, t_d) -> None:
         raise ValueError(f"Theorem 6.4.2 needs beta > 0, mu > 1, T_D >= 0 (finite); got beta = {beta}, mu = {mu}, T_D = {t_d}")
 
 
-def _positive_definite(mats, names, symbol) -> None:
+def _positive_definite(mats: Sequence[np.ndarray], names: Sequence[str], symbol: str) -> None:
     for name, m in zip(names, mats):
         scale = max(1.0, float(np.abs(m).max()))
         if np.abs(m - m.T).max() > 1e-9 * scale:

@@ -1,18 +1,9 @@
-"""Chapter-7 plant data: the loss-of-effectiveness polytope, integral states, the seed's weights.
+"""Chapter-7 performance weights: the seed's input, state and disturbance weights on the LOE polytope.
 
-The time-varying loss of effectiveness (LOE) of one motor is the polytope (7.2)
-with two vertices Omega_1 = I (healthy) and Omega_2 = diag(k) with k_f = 0.5 on
-the faulty motor (seed 7.2: k_{3,1} = 1, k_{3,2} = 0.5). Both vertices come from
-:func:`quad_sim.linearisation.rotational_model` (nothing is typed by hand):
-``B_j = B diag(Omega_j)``, A is common.
-
-State feedback (7.5.1, 7.5.2) uses the rotational model augmented with the
-integrals of the attitude errors, (7.83)/(7.84)::
-
-    x~ = [phi theta psi p q r  e_phi e_theta e_psi]   (e = integral of (r_ref - angle))
-    A~ = [[A, 0], [-[I3 0], 0]],  B~_j = [B_j; 0],  H~ = [H; 0]
-
-Output feedback (7.5.4) uses the plain 6-state model, y = [phi theta psi].
+The plant (the LOE polytope (7.2), its integral augmentation (7.83)/(7.84)) is
+:mod:`quad_control.gains.models`' (``ch7_rotational``, ``ch7_augmented_rotational``); this
+module attaches the performance channels of (7.24) to its vertices
+(:class:`WeightedPolytope`) and builds the seed's weights.
 
 Readings of the extracted seed text (each is a keyword of the weight builders,
 the default being the one that makes the dimensions consistent; the tests show
@@ -39,9 +30,6 @@ import numpy as np
 
 from quad_sim.linearisation import LinearModel
 
-ANGLES = ("phi", "theta", "psi")
-INTEGRAL_STATES = ("int_e_phi", "int_e_theta", "int_e_psi")
-
 # Rows of the seed's input weights (7.87), (7.92), (7.93): roll torque / L (f4 - f2),
 # pitch torque / L (f3 - f1) and total thrust. The yaw-torque direction
 # (1, -1, 1, -1) is in the null space: the seed does not penalise it.
@@ -50,42 +38,6 @@ FAULTY_COLUMN_FACTOR = 0.1  # (7.87) F~_2: the faulty motor's column is penalise
 F_READINGS = ("repeat", "pad")
 H2_DISTURBANCE_READINGS = ("column", "diagonal")
 H2_DISTURBANCE = (0.1, 0.1, 0.5, 0.0, 0.0, 0.0, 0.1, 0.1, 0.5)  # (7.5.2)
-
-
-def vertex_effectiveness(faulty_motor: int, effectiveness: float) -> tuple[float, ...]:
-    """Diagonal of Omega_2 (7.2): 1 for every motor, `effectiveness` for `faulty_motor` (1..4)."""
-    if faulty_motor not in (1, 2, 3, 4):
-        raise ValueError(f"faulty_motor = {faulty_motor!r}: expected 1..4")
-    if not (0.0 <= effectiveness < 1.0):
-        raise ValueError(f"degraded_effectiveness = {effectiveness!r}: expected a value in [0, 1) (1 is the healthy vertex)")
-    return tuple(float(effectiveness) if i == faulty_motor - 1 else 1.0 for i in range(4))
-
-
-def integral_augmented(model: LinearModel) -> LinearModel:
-    """Append the integrals of the attitude errors to a rotational model, seed (7.83).
-
-    Parameters
-    ----------
-    model : LinearModel
-        States ``[phi theta psi p q r]`` (shapes (6, 6), (6, 4)).
-
-    Returns
-    -------
-    LinearModel
-        9 states ``[phi theta psi p q r int_e_phi int_e_theta int_e_psi]`` with
-        ``d/dt int_e = r_ref - angles`` (r_ref = 0 in the design), full-state
-        output (C = I9), same inputs and trim.
-    """
-    if model.states[:3] != ANGLES or model.a.shape != (6, 6):
-        raise ValueError(f"integral_augmented: expected states (phi, theta, psi, p, q, r), got {model.states}")
-    n, m = 9, model.b.shape[1]
-    a = np.zeros((n, n))
-    a[:6, :6] = model.a
-    a[6:, :3] = -np.eye(3)
-    b = np.zeros((n, m))
-    b[:6] = model.b
-    states = tuple(model.states) + INTEGRAL_STATES
-    return LinearModel(a=a, b=b, c=np.eye(n), d=np.zeros((n, m)), states=states, inputs=model.inputs, outputs=states, trim=model.trim)
 
 
 def input_weight(copies: int, faulty_motor: int | None = None, reading: str = "repeat") -> np.ndarray:
@@ -184,7 +136,7 @@ class WeightedPolytope:
 
 
 def weighted_polytope(models: Sequence[LinearModel], modes: Sequence[str], weights: Mapping, measured: bool = False) -> WeightedPolytope:
-    """Attach performance weights to the vertex models of a :class:`~quad_control.synthesis.models.ModeSet`.
+    """Attach performance weights to the vertex models of a :class:`~quad_control.gains.models.ModeSet`.
 
     Parameters
     ----------
@@ -255,6 +207,46 @@ def seed_output_feedback_weights(h: np.ndarray, faulty_motor: int) -> dict:
     e1 = np.diag([8.3] * 3 + [0.01] * 3)
     e2 = np.diag([8.0] * 3 + [0.01] * 3)
     return {"h": np.asarray(h, dtype=float), "e": [e1, e2], "f": [f1, f2], "g": [0.85 * f1, 0.65 * f1], "d": 0.1 * COUPLING_BLOCK}
+
+
+def with_thrust_row_weight(weights: Mapping, faulty_motor: int, factor: float | Sequence[float | None] | None) -> dict:
+    """The weights with the faulty motor's entry of every thrust row of F set to `factor` x the other motors' entry.
+
+    A tuning of ours, not the seed's: (7.87) penalises the faulty motor's column 10x less
+    (:data:`FAULTY_COLUMN_FACTOR`) in F~_2 only, thrust rows included, so a gain that restores
+    the pitch torque of a loss of effectiveness partly by lowering the opposite rotor loses lift
+    (the healthy-mode weights: 14-19 % at LOE 0.4-0.5; F~_2's: 1.5 % for the H-inf design). A
+    smaller factor on the thrust rows makes the gain restore the torque with the faulty rotor,
+    which keeps the lift. The pitch and roll rows are left as the seed's.
+
+    Parameters
+    ----------
+    weights : mapping
+        ``f`` (list of (3 k, 4) input weights, one per mode) and the other weight matrices.
+    faulty_motor : int
+        1..4.
+    factor : float, sequence or None
+        >= 0, for every mode; or one entry per mode (None keeps that mode's seed weight);
+        None returns the seed's weights unchanged.
+    """
+    out = dict(weights)
+    count = len(weights["f"])
+    factors = [factor] * count if factor is None or isinstance(factor, (int, float)) else list(factor)
+    if len(factors) != count:
+        raise ValueError(f"thrust_row_faulty_factor = {factor!r}: expected a value or one per mode ({count})")
+    for value in factors:
+        if value is not None and (isinstance(value, bool) or not (np.isfinite(value) and value >= 0.0)):
+            raise ValueError(f"thrust_row_faulty_factor = {factor!r}: expected values >= 0 or None")
+    other = 0 if faulty_motor != 1 else 1
+    scaled = []
+    for f, value in zip(weights["f"], factors):
+        f = np.array(f, dtype=float)
+        if value is not None:
+            rows = np.arange(2, f.shape[0], 3)  # the thrust row of each 3-row block (COUPLING_BLOCK)
+            f[rows, faulty_motor - 1] = value * f[rows, other]
+        scaled.append(f)
+    out["f"] = scaled
+    return out
 
 
 def merge_spec(defaults: Mapping, spec: Mapping | None, design: str) -> dict:

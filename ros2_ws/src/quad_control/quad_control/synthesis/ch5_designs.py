@@ -1,7 +1,7 @@
 """Chapter 5 designs: attitude + altitude mixed-sensitivity H-infinity, three ways (seed Table 5.3).
 
 All designs share the plant (5.43)-(5.45), derived from the plant code by
-:func:`quad_control.synthesis.models.attitude_altitude`, and the weights of
+:func:`quad_control.gains.models.attitude_altitude`, and the weights of
 Table 5.2 (:data:`quad_control.synthesis.weights.TABLE_5_2`):
 
 - ``ch5_glover_doyle``: full order, Riccati (SLICOT, python-control's backend);
@@ -27,8 +27,8 @@ import copy
 from collections.abc import Callable, Mapping
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import attitude_altitude
 from quad_control.synthesis.full_order import glover_doyle, lmi_full_order
-from quad_control.synthesis.models import attitude_altitude
 from quad_control.synthesis.structured_hinf import Parametrisation, StructuredOptions, synthesise
 from quad_control.synthesis.weights import TABLE_5_2, TABLE_5_2_W2, MixedSensitivityWeights, loop_report, mixed_sensitivity_plant, weights_from_spec
 from quad_sim.linearisation import LinearModel

@@ -35,8 +35,8 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import ModeSet, closed_loop_matrix, iloc_rotational, ilom_rotational
 from quad_control.synthesis.full_order import reduced_glover_doyle
-from quad_control.synthesis.models import ModeSet, closed_loop_matrix, iloc_rotational, ilom_rotational
 from quad_control.synthesis.structured_hinf import Parametrisation, StructuredOptions, synthesise
 from quad_control.synthesis.weights import loop_report, mixed_sensitivity_plant, weights_from_spec
 from quad_sim.params import VehicleParams

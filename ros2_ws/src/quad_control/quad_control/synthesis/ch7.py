@@ -6,7 +6,7 @@ search, pole radius) -- and prints what each achieves beside the seed's value,
 with the solve time. ``--quick`` skips the line searches (seed settings only).
 
 :data:`ENTRIES` lists ``(name, build, verify)`` references in the form the
-design registry (:mod:`quad_control.synthesis.registry`) takes.
+design registry (:mod:`quad_control.gains.registry`) takes.
 """
 
 from __future__ import annotations

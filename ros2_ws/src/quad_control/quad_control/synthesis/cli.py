@@ -36,7 +36,7 @@ import yaml
 from quad_control.gains.catalogue import GAINS_DIR, PACKAGE_DIR
 from quad_control.gains.design import Design
 from quad_control.gains.gainfile import GainFileError, load_gain_file, write_gain_file
-from quad_control.synthesis.registry import builder, load_specs, spec_motors
+from quad_control.gains.registry import builder, load_specs, spec_motors
 from quad_sim.errors import ParameterError
 from quad_sim.params import VehicleParams
 
@@ -435,7 +435,7 @@ def _run(args: argparse.Namespace, names: list[str], specs: Mapping[str, Mapping
 
 def _committed(stem: str, specs: Mapping[str, Mapping], params: VehicleParams, out_dir: Path) -> SynthOutcome | None:
     """The report row of a gain file this run did not rebuild (``--only``): loaded as it is; None if absent or unloadable."""
-    from quad_control.synthesis.registry import base_design
+    from quad_control.gains.registry import base_design
 
     try:
         design = load_gain_file(out_dir / f"{stem}.yaml", params)

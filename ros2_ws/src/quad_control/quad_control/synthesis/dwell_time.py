@@ -62,6 +62,7 @@ import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from quad_control.gains.design import Design, DesignKind
+from quad_control.gains.models import build_model
 from quad_control.gains.switching_certificates import (
     AverageDwellTimeCertificate,
     CertificateError,
@@ -76,7 +77,6 @@ from quad_control.gains.switching_certificates import (
     switched_loops,
 )
 from quad_control.synthesis import lmi
-from quad_control.synthesis.models import build_model
 from quad_sim.params import VehicleParams
 
 KAPPA = 1e4  # bound on the condition number of each Lyapunov matrix, in balanced coordinates

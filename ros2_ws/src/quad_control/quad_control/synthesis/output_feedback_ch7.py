@@ -1,6 +1,6 @@
 """Switched H-inf dynamic output feedback with min-switching on the controller state (seed Theorem 7.3.4, 7.5.4).
 
-Plant: :func:`quad_control.synthesis.models.ch7_rotational` (6 states, y = [phi theta psi]),
+Plant: :func:`quad_control.gains.models.ch7_rotational` (6 states, y = [phi theta psi]),
 weights (7.92)-(7.93), H = B_1. Variables Y, X_i > 0, Z_ij, N_i, L_i, W_i; with
 ``Sigma_ij`` the 4x4-block matrix of (7.60)::
 
@@ -28,7 +28,7 @@ show where the seed's rho = 2 comes from. Either way (7.48) bounds Z_ij >= Z^_ij
 Controller (7.49)-(7.51) with V = I: ``A_Ki = (N_i - Y A X_i - Y B_i W_i - L_i C X_i)(I - Y X_i)^-1``,
 ``B_Ki = L_i``, ``C_Ki = W_i (I - Y X_i)^-1``; switching (7.42) on x_K with
 ``Y^_i = (Y - X_i^-1)^-1`` (certificates ``switching/<mode>``). Stored in the (6.24)
-convention of :func:`quad_control.synthesis.models.closed_loop_matrix`: the
+convention of :func:`quad_control.gains.models.closed_loop_matrix`: the
 controller input is e = r - y, so the stored B is -B_Ki.
 """
 
@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import ModeSet, ch7_rotational, closed_loop_matrix
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_output_feedback_weights, weighted_polytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -50,12 +51,12 @@ from quad_control.synthesis.certificates_ch7 import (
     certificate_scalar,
     require_equal,
     require_hurwitz,
+    require_in_disk,
     require_negative_definite,
     require_positive_definite,
     solve_preconditioned,
 )
 from quad_control.synthesis.line_search import line_search
-from quad_control.synthesis.models import ModeSet, ch7_rotational, closed_loop_matrix
 from quad_control.synthesis.switched_state_feedback import certified
 from quad_sim.params import VehicleParams
 
@@ -72,6 +73,7 @@ DEFAULT_SPECS: dict[str, dict] = {
         "gamma_grid": [10.0, 100.0, 700.0, 3000.0],
         "epsilon_grid": [1e-3, 3e-3, 1e-2, 0.063],
         "refine_steps": 0,
+        "pole_radius": None,  # rad/s; None = the seed's problem (no pole region)
     }
 }
 
@@ -134,6 +136,27 @@ def output_feedback_lmi(ps: WeightedPolytope, i: int, j: int, v: Mapping, rho, g
     return bmat([[sigma, a, b_t], [a.T, -np.eye(n) / eps, np.zeros((n, n))], [b_t.T, np.zeros((n, n)), -eps * np.eye(n)]])
 
 
+def disk_lmi(ps: WeightedPolytope, i: int, j: int, v: Mapping, radius: float, eps: float, bmat: Callable):
+    """Closed loop of controller i on vertex j with every pole in ``|s| < radius`` (not in the seed; cvxpy or numpy).
+
+    The disk region of Chilali and Gahinet, ``[[-r P, P A_cl], [*, -r P]] < 0``, with P~_i of (7.41),
+    after the congruence diag(Pi, Pi) of (7.52)-(7.55) and division by r: ``[[-Q_i, M_ij / r], [*, -Q_i]] < 0``
+    with ``Q_i = [[Y, I], [I, X_i]]`` and ``M_ij = [[Y A + L_i C, N_i + Y (B_j - B_i) W_i], [A, A X_i + B_j W_i]]``.
+    For i != j the bilinear ``Y (B_j - B_i) W_i`` is bounded as in (7.47) (Young, kept exact by a Schur
+    complement with the same eps, here in solver coordinates: pole locations do not depend on them).
+    """
+    n = ps.n
+    eye, zero = np.eye(n), np.zeros((n, n))
+    q = bmat([[v["Y"], eye], [eye, v["X"][i]]])
+    m = bmat([[v["Y"] @ ps.a + v["L"][i] @ ps.c, v["N"][i]], [ps.a, ps.a @ v["X"][i] + ps.b[j] @ v["W"][i]]])
+    region = bmat([[-q, m / radius], [m.T / radius, -q]])
+    if i == j:
+        return region
+    a = bmat([[v["Y"]], [zero], [zero], [zero]])
+    b = bmat([[zero, zero, zero, (ps.b[j] - ps.b[i]) @ v["W"][i] / radius]])
+    return bmat([[region, a, b.T], [a.T, -eye / eps, zero], [b, zero, -eps * eye]])
+
+
 def coupling_lmi(ps: WeightedPolytope, i: int, j: int, v: Mapping, bmat: Callable):
     """(7.48) for i != j: ``[[Z_ij + X_i, X_i, I], [X_i, X_j, I], [I, I, Y]] > 0``."""
     eye = np.eye(ps.n)
@@ -171,8 +194,12 @@ def reconstruct(ps: WeightedPolytope, v: Mapping) -> list[tuple[np.ndarray, ...]
     return out
 
 
-def solve_output_feedback(poly: WeightedPolytope, pre: Preconditioner, gamma: float, eps: float, young_bound: str = "schur") -> OutputFeedbackSolution:
+def solve_output_feedback(
+    poly: WeightedPolytope, pre: Preconditioner, gamma: float, eps: float, young_bound: str = "schur", pole_radius: float | None = None
+) -> OutputFeedbackSolution:
     """Minimise rho subject to (7.47) (in the `young_bound` form) and (7.48) at fixed gamma and eps.
+
+    With `pole_radius` [rad/s], also :func:`disk_lmi` for every pair (controller i, vertex j).
 
     Raises
     ------
@@ -205,6 +232,9 @@ def solve_output_feedback(poly: WeightedPolytope, pre: Preconditioner, gamma: fl
             if i != j:
                 c = coupling_lmi(ps, i, j, v, cp.bmat)
                 constraints.append(lmi.sym(c) >> lmi.MARGIN * np.eye(c.shape[0]))
+            if pole_radius is not None:
+                d = disk_lmi(ps, i, j, v, pole_radius, eps, cp.bmat)
+                constraints.append(lmi.sym(d) << -lmi.MARGIN * np.eye(d.shape[0]))
     stats = lmi.solve(cp.Problem(cp.Minimize(rho), constraints), f"Theorem 7.3.4 ({young_bound}) at gamma = {gamma:g}, eps = {eps:g}")
     values = {
         "Y": _sym(v["Y"].value),
@@ -229,15 +259,18 @@ def design_ch7_switched_hinf_output_feedback(params: VehicleParams, spec: Mappin
     weights = seed_output_feedback_weights(modeset.models[0].b, settings["faulty_motor"])
     poly = weighted_polytope(modeset.models, modeset.modes, weights, measured=True)
     young = settings["young_bound"]
+    radius = None if settings["pole_radius"] is None else float(settings["pole_radius"])
     scalings = candidate_scalings(modeset.models[0], OUTPUT_FEEDBACK_BANDWIDTHS, identity_first=True)
     traces = []
 
     def over_epsilon(gamma: float):
         def evaluate(eps: float):
-            solution = solve_preconditioned(lambda pre: solve_output_feedback(poly, pre, gamma, eps, young), scalings)
+            solution = solve_preconditioned(lambda pre: solve_output_feedback(poly, pre, gamma, eps, young, radius), scalings)
             pre = solution.preconditioner
             certified(
-                lambda: check_output_feedback(NAME, modeset.modes, modeset.models, pre, pre.polytope(poly), solution.variables, solution.rho, gamma, eps, young)
+                lambda: check_output_feedback(
+                    NAME, modeset.modes, modeset.models, pre, pre.polytope(poly), solution.variables, solution.rho, gamma, eps, young, radius
+                )
             )
             return solution.rho, solution
 
@@ -310,7 +343,8 @@ def verify_switched_hinf_output_feedback(design: Design, modeset: ModeSet) -> No
     if young not in YOUNG_BOUNDS or not (gamma > 0 and eps > 0 and rho > 0):
         raise CertificateError(f"{design.name}: young_bound = {young!r}, gamma = {gamma}, epsilon = {eps}, rho = {rho}")
     v = _certificates_to_variables(design, ps)
-    check_output_feedback(design.name, design.modes, modeset.models, pre, ps, v, rho, gamma, eps, young)
+    radius = design.settings.get("pole_radius")
+    check_output_feedback(design.name, design.modes, modeset.models, pre, ps, v, rho, gamma, eps, young, None if radius is None else float(radius))
     for mode, (controller, p_tilde, y_hat) in zip(design.modes, physical_controllers(pre, ps, v)):
         stored = design.controllers[mode]
         for label in ("a", "b", "c", "d"):
@@ -326,13 +360,24 @@ def verify_switched_hinf_output_feedback(design: Design, modeset: ModeSet) -> No
 
 
 def check_output_feedback(
-    what: str, modes, plants, pre: Preconditioner, ps: WeightedPolytope, v: Mapping, rho: float, gamma: float, eps: float, young_bound: str
+    what: str,
+    modes,
+    plants,
+    pre: Preconditioner,
+    ps: WeightedPolytope,
+    v: Mapping,
+    rho: float,
+    gamma: float,
+    eps: float,
+    young_bound: str,
+    pole_radius: float | None = None,
 ) -> None:
     """The numpy core of :func:`verify_switched_hinf_output_feedback`, on LMI variables in solver coordinates.
 
     (7.47) (stored form) and (7.48) with the strictness margin, (7.18) via
     :func:`exact_condition`, P~_i > 0, and the reconstructed controllers stabilise
-    every vertex model in `plants`.
+    every vertex model in `plants` (with `pole_radius`: :func:`disk_lmi` holds and every frozen closed-loop
+    pole is inside the disk).
     """
     count = len(modes)
     for i in range(count):
@@ -342,11 +387,16 @@ def check_output_feedback(
             if i != j:
                 require_negative_definite(-coupling_lmi(ps, i, j, v, np.block), f"{what}: (7.48) for {pair}")
             require_negative_definite(exact_condition(ps, i, j, v, rho, gamma), f"{what}: (7.18) for {pair}", margin=0.0)
+            if pole_radius is not None:
+                require_negative_definite(disk_lmi(ps, i, j, v, pole_radius, eps, np.block), f"{what}: pole disk LMI for {pair}")
     for mode, (controller, p_tilde, y_hat) in zip(modes, physical_controllers(pre, ps, v)):
         require_positive_definite(p_tilde, f"{what}: P~ of (7.41) for {mode}")
         require_positive_definite(y_hat, f"{what}: switching matrix of (7.42) for {mode}")
         for vertex, plant in zip(modes, plants):
-            require_hurwitz(closed_loop_matrix(plant, controller), f"{what}: controller {mode} on vertex {vertex}")
+            closed = closed_loop_matrix(plant, controller)
+            require_hurwitz(closed, f"{what}: controller {mode} on vertex {vertex}")
+            if pole_radius is not None:
+                require_in_disk(closed, pole_radius, f"{what}: controller {mode} on vertex {vertex}")
 
 
 def physical_controllers(pre: Preconditioner, ps: WeightedPolytope, v: Mapping) -> list[tuple[StateSpace, np.ndarray, np.ndarray]]:

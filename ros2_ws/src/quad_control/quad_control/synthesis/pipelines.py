@@ -7,12 +7,13 @@ and returns the finished :class:`Design` that ``quad synth`` writes.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Mapping
 from typing import Any
 
 from quad_control.gains.design import Design
-from quad_control.synthesis.discretisation import discretise_design
+from quad_control.gains.discretisation import discretise_design
 from quad_sim.params import VehicleParams
 
 
@@ -28,6 +29,19 @@ def ch6_outer_pi(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
 
     design = design_outer_pi(params, _section(spec, "design", "ch6_outer_pi"))
     return discretise_design(design, params, _section(spec, "discretisation", "ch6_outer_pi"))
+
+
+def ch7_outer_pi(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
+    """Outer velocity PI of chapter 7 (7.5: the chapter-6 procedure, 6.3.3, for the chapter-7 inner loops' bandwidth), discretised."""
+    from quad_control.synthesis.outer_pi import design_outer_pi
+
+    design = design_outer_pi(params, _section(spec, "design", "ch7_outer_pi"))
+    design = dataclasses.replace(
+        design,
+        name="ch7_outer_pi",
+        description="Outer translational-velocity PI loop of chapter 7 (7.5), bandwidth-separated from the chapter-7 inner loops (seed 6.3.3)",
+    )
+    return discretise_design(design, params, _section(spec, "discretisation", "ch7_outer_pi"))
 
 
 def _direct(module: str, name: str, what: str):
@@ -50,6 +64,21 @@ ch7_switched_h2_min = _direct("ch7", "ch7_switched_h2_min", "Chapter 7 design")
 ch7_switched_h2_relaxed = _direct("ch7", "ch7_switched_h2_relaxed", "Chapter 7 design")
 ch7_robust_h2_constant = _direct("ch7", "ch7_robust_h2_constant", "Chapter 7 design")
 ch7_switched_hinf_output_feedback = _direct("ch7", "ch7_switched_hinf_output_feedback", "Chapter 7 design")
+
+
+def ch7_switched_hinf_output_feedback_poles(params: VehicleParams, spec: Mapping[str, Any]) -> Design:
+    """Chapter 7 design: Theorem 7.3.4 with every frozen closed-loop pole in a disk (``design.pole_radius``), beside the seed's problem."""
+    from quad_control.synthesis.output_feedback_ch7 import design_ch7_switched_hinf_output_feedback
+
+    settings = _section(spec, "design", "ch7_switched_hinf_output_feedback_poles")
+    if settings.get("pole_radius") is None:
+        raise ValueError("designs.yaml: design 'ch7_switched_hinf_output_feedback_poles' needs design.pole_radius [rad/s]")
+    design = design_ch7_switched_hinf_output_feedback(params, settings)
+    return dataclasses.replace(
+        design,
+        name="ch7_switched_hinf_output_feedback_poles",
+        description=design.description + f", closed-loop poles in |s| < {float(settings['pole_radius']):g} rad/s",
+    )
 
 
 def _ch6_inner(name: str):

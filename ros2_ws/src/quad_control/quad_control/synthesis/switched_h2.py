@@ -32,8 +32,9 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis import lmi
-from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_h2_weights, weighted_polytope
+from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_h2_weights, weighted_polytope, with_thrust_row_weight
 from quad_control.synthesis.certificates_ch7 import (
     CertificateError,
     Preconditioner,
@@ -47,7 +48,6 @@ from quad_control.synthesis.certificates_ch7 import (
     solve_preconditioned,
 )
 from quad_control.synthesis.line_search import line_search
-from quad_control.synthesis.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis.switched_state_feedback import (
     StateFeedbackSolution,
     block_scales,
@@ -75,6 +75,7 @@ _COMMON = {
     "h2_disturbance": "column",  # 7.5.2: H~ printed as a row
     "f_reading": "repeat",
     "pole_radius": 200.0,  # rad/s; None = the seed's unregularised problem
+    "thrust_row_faulty_factor": None,  # None = the seed's F; see augmented_model.with_thrust_row_weight
 }
 _SWITCHED = {**_COMMON, "gamma_grid": [1.0, 10.0, 30.0, 100.0, 200.0, 400.0], "refine_steps": 3}
 
@@ -356,6 +357,7 @@ def _cost_bound(poly: WeightedPolytope, p) -> float:
 def _plant(params: VehicleParams, settings: Mapping):
     modeset = ch7_augmented_rotational(params, settings["faulty_motor"], settings["degraded_effectiveness"])
     weights = seed_h2_weights(settings["faulty_motor"], settings["h2_disturbance"], settings["f_reading"])
+    weights = with_thrust_row_weight(weights, settings["faulty_motor"], settings["thrust_row_faulty_factor"])
     return modeset, weights, weighted_polytope(modeset.models, modeset.modes, weights)
 
 

@@ -31,8 +31,9 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from quad_control.gains.design import Design
+from quad_control.gains.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis import lmi
-from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_hinf_weights, weighted_polytope
+from quad_control.synthesis.augmented_model import WeightedPolytope, merge_spec, seed_hinf_weights, weighted_polytope, with_thrust_row_weight
 from quad_control.synthesis.certificates_ch7 import (
     CertificateError,
     Preconditioner,
@@ -42,7 +43,6 @@ from quad_control.synthesis.certificates_ch7 import (
     solve_preconditioned,
 )
 from quad_control.synthesis.line_search import line_search
-from quad_control.synthesis.models import ModeSet, ch7_augmented_rotational
 from quad_control.synthesis.switched_state_feedback import (
     StateFeedbackSolution,
     certified,
@@ -66,6 +66,7 @@ _COMMON = {
     "g2_factor": 0.05,  # (7.89) "0.0.5"
     "f_reading": "repeat",  # (7.87): 9-row F~
     "pole_radius": 200.0,  # rad/s; None = the seed's unregularised problem
+    "thrust_row_faulty_factor": None,  # None = the seed's F; see augmented_model.with_thrust_row_weight
     "gamma_grid": [10.0, 30.0, 100.0, 200.0, 400.0, 1000.0],
     "refine_steps": 3,
 }
@@ -202,6 +203,7 @@ def _design(name: str, params: VehicleParams, spec: Mapping | None, relaxed: boo
     settings = merge_spec(DEFAULT_SPECS[name], spec, name)
     modeset = ch7_augmented_rotational(params, settings["faulty_motor"], settings["degraded_effectiveness"])
     weights = seed_hinf_weights(modeset.models[0].b, settings["faulty_motor"], settings["g2_factor"], settings["f_reading"])
+    weights = with_thrust_row_weight(weights, settings["faulty_motor"], settings["thrust_row_faulty_factor"])
     poly = weighted_polytope(modeset.models, modeset.modes, weights)
     mu = float(settings["mu"]) if relaxed else 1.0
     on_diagonal = bool(settings.get("mu_on_diagonal", True))

@@ -1,7 +1,7 @@
 """What the chapter-7 state-feedback designs share: the solution record, the Design they become, its checks.
 
 Convention (seed 7.3): ``u = +K_sigma x~`` with the 9-state augmented model of
-:func:`quad_control.synthesis.models.ch7_augmented_rotational`; sigma is chosen
+:func:`quad_control.gains.models.ch7_augmented_rotational`; sigma is chosen
 by :mod:`quad_control.switching_rules` from the ``lyapunov/<mode>``
 certificates (and ``mu`` for the relaxed rule). Frozen closed loops are
 ``A + B_j K_i`` for every controller i and vertex j.
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import ModeSet
 from quad_control.synthesis import lmi
 from quad_control.synthesis.augmented_model import WeightedPolytope
 from quad_control.synthesis.certificates_ch7 import (
@@ -37,7 +38,6 @@ from quad_control.synthesis.certificates_ch7 import (
     require_positive_definite,
 )
 from quad_control.synthesis.line_search import SearchResult
-from quad_control.synthesis.models import ModeSet
 
 FEEDBACK_CONVENTION = "u = +K_sigma x, sigma from certificates lyapunov/<mode> (seed 7.12 / 7.28)"
 

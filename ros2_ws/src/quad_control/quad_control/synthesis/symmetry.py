@@ -37,7 +37,7 @@ A rotation by 90 degrees alone is not one: it puts each propeller where one of t
 spin direction was (``tau_r`` would change sign, r does not).
 
 Nothing is assumed: :func:`model_symmetry_error` compares the transformed model of motor
-s with the plant code's linearisation (:func:`quad_control.synthesis.models.build_model`)
+s with the plant code's linearisation (:func:`quad_control.gains.models.build_model`)
 for motor ``pi(s)``, and :func:`derive_for_motor` uses a symmetry only when that error is
 below :data:`SYMMETRY_RTOL`; otherwise the caller synthesises that motor's design.
 
@@ -76,7 +76,7 @@ import numpy as np
 
 from quad_control.gains.design import Design, DesignKind, StateSpace
 from quad_control.gains.gainfile import is_lyapunov_key
-from quad_control.synthesis.models import ModeSet, build_model
+from quad_control.gains.models import ModeSet, build_model
 from quad_sim.params import VehicleParams
 
 MOTORS = (1, 2, 3, 4)
@@ -219,7 +219,7 @@ def derive_for_motor(design: Design, motor: int, params: VehicleParams, name: st
         :data:`SYMMETRY_RTOL`: synthesise that motor instead), or the design family has
         no transform.
     """
-    from quad_control.synthesis.discretisation import discretise_design
+    from quad_control.gains.discretisation import discretise_design
 
     source_motor = int(design.model_args["faulty_motor"])
     symmetry = symmetry_between(source_motor, motor)

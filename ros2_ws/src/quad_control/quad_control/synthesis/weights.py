@@ -17,7 +17,7 @@ The generalised plant is the one of python-control's ``augw`` (and MATLAB's
 ``augw``/``mixsyn``), with w the reference, u the plant input, v = w - y the
 controller input and z = [W1 (w - y); W2 u; W3 y]; its closed loop with u = K v is
 ``[W1 S; W2 K S; W3 T]`` (5.6) and ``u = K (r - y)`` is the sign convention of
-(6.24) / :func:`quad_control.synthesis.models.closed_loop_matrix`.
+(6.24) / :func:`quad_control.gains.models.closed_loop_matrix`.
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_control.gains.models import closed_loop_matrix
 from quad_control.synthesis.hinf_norm import hinf_norm, spectral_abscissa
-from quad_control.synthesis.models import closed_loop_matrix
 from quad_sim.linearisation import LinearModel
 
 
@@ -293,7 +293,7 @@ def mixed_sensitivity_plant(model: LinearModel, weights: MixedSensitivityWeights
 def sensitivities(model: LinearModel, controller) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """Realisations (A, B, C, D) of the output sensitivity S = (I + G K)^-1 and of T = I - S.
 
-    The loop is ``u = K (r - y)`` (:func:`quad_control.synthesis.models.closed_loop_matrix`
+    The loop is ``u = K (r - y)`` (:func:`quad_control.gains.models.closed_loop_matrix`
     convention); S maps r to e = r - y and T maps r to y. States [plant, controller].
     """
     a = closed_loop_matrix(model, controller)

@@ -1,8 +1,15 @@
-"""Every design `quad synth` knows: its build function, its load-time verifier, its seed section.
+"""Every design by name: its build function (offline) and the load-time check of its gain files (runtime).
 
-Entries name their functions as ``"module:function"`` strings, resolved on use,
-so importing the registry (as the gain-file loader does) stays cheap. The
-settings each design is built with live in ``designs.yaml`` next to the gains.
+Entries name their functions as ``"module:function"`` strings, resolved on use, so
+importing the registry (as the gain-file loader does) imports neither a build function
+nor a solver: :func:`builder` resolves the :mod:`quad_control.synthesis` function that
+``quad synth`` runs; :func:`verifier_for` the check every load runs (solver-free: the
+per-mode stability check here, the switching certificates of
+:mod:`quad_control.gains.switching_certificates`, the outer PI's of
+:mod:`quad_control.gains.outer_pi`, and the chapter-7 certificate checks, which still sit
+beside their syntheses in :mod:`quad_control.synthesis`).
+The settings each design is built with live in ``designs.yaml`` next to the gains
+(:func:`load_specs`).
 """
 
 from __future__ import annotations
@@ -10,11 +17,14 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from quad_control.gains.design import Design, DesignKind
-from quad_control.synthesis.models import ModeSet, closed_loop_matrix
+from quad_control.gains.design import Design, DesignKind, StateSpace
+from quad_control.gains.models import ModeSet, closed_loop_matrix
+from quad_sim.linearisation import LinearModel
 
 STABILITY_MARGIN = 1e-6  # [1/s]; closed-loop eigenvalues must have Re < -margin
 
@@ -39,9 +49,12 @@ class DesignEntry:
     verify: str | None = None
 
 
-def _resolve(ref: str) -> Callable:
+def _resolve(ref: str) -> Callable[..., Any]:
     module, _, attr = ref.partition(":")
-    return getattr(importlib.import_module(module), attr)
+    function: Callable[..., Any] = getattr(importlib.import_module(module), attr)
+    if not callable(function):
+        raise TypeError(f"design registry: {ref} is not a function")
+    return function
 
 
 DESIGNS: dict[str, DesignEntry] = {}
@@ -99,8 +112,8 @@ def verify_modes_stable(design: Design, modeset: ModeSet) -> None:
         _verify_discrete(mode, modeset[mode], controller, design.kind)
 
 
-def _verify_discrete(mode: str, plant, controller, kind: DesignKind) -> None:
-    from quad_control.synthesis.discretisation import zoh_plant
+def _verify_discrete(mode: str, plant: LinearModel, controller: StateSpace, kind: DesignKind) -> None:
+    from quad_control.gains.discretisation import zoh_plant
 
     if controller.dt is None:
         raise ValueError(f"discrete_controllers.{mode}: discrete controller without a sample time")
@@ -130,7 +143,7 @@ def verifier_for(design: Design) -> Callable[[Design, ModeSet], None]:
     return verify_modes_stable
 
 
-def load_specs(path) -> dict[str, Mapping]:
+def load_specs(path: str | Path) -> dict[str, dict[str, Any]]:
     """``designs.yaml``: ``{design name: spec mapping}`` in file order; every name must be registered.
 
     A spec's optional ``motors`` (e.g. ``[1, 2, 3, 4]``) asks for the design for a fault of
@@ -155,7 +168,7 @@ def load_specs(path) -> dict[str, Mapping]:
     return specs
 
 
-def spec_motors(spec: Mapping) -> tuple[tuple[int, ...], int | None]:
+def spec_motors(spec: Mapping[str, Any]) -> tuple[tuple[int, ...], int | None]:
     """(motors, the synthesised design's motor) of a ``designs.yaml`` spec; ((), None) for a design without ``motors``."""
     if "motors" not in spec:
         return (), None
@@ -163,12 +176,13 @@ def spec_motors(spec: Mapping) -> tuple[tuple[int, ...], int | None]:
     if not isinstance(motors, list) or not motors or any(isinstance(m, bool) or m not in (1, 2, 3, 4) for m in motors) or len(set(motors)) != len(motors):
         raise ValueError(f"key 'motors' = {motors!r}: expected a list of distinct motors among 1, 2, 3, 4")
     base = (spec.get("design") or {}).get("faulty_motor")
-    if base not in motors:
+    if isinstance(base, bool) or not isinstance(base, int) or base not in motors:
         raise ValueError(f"key 'motors' = {motors!r} must include design.faulty_motor = {base!r}, the motor the design itself is built for")
     return tuple(motors), int(base)
 
 
-register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi", "quad_control.synthesis.outer_pi:verify_outer_pi"))
+register(DesignEntry("ch6_outer_pi", "quad_control.synthesis.pipelines:ch6_outer_pi", "quad_control.gains.outer_pi:verify_outer_pi"))
+register(DesignEntry("ch7_outer_pi", "quad_control.synthesis.pipelines:ch7_outer_pi", "quad_control.gains.outer_pi:verify_outer_pi"))
 for _name in ("ch5_glover_doyle", "ch5_lmi_full_order", "ch5_structured"):
     register(DesignEntry(_name, f"quad_control.synthesis.pipelines:{_name}"))
 for _name in ("ch6_iloc_inner", "ch6_ilom_inner"):
@@ -185,6 +199,7 @@ def _register_chapter7() -> None:
         "ch7_switched_h2_relaxed": "quad_control.synthesis.switched_h2:verify_switched_h2",
         "ch7_robust_h2_constant": "quad_control.synthesis.switched_h2:verify_robust_h2_constant",
         "ch7_switched_hinf_output_feedback": "quad_control.synthesis.output_feedback_ch7:verify_switched_hinf_output_feedback",
+        "ch7_switched_hinf_output_feedback_poles": "quad_control.synthesis.output_feedback_ch7:verify_switched_hinf_output_feedback",
     }
     for name, verify in entries.items():
         register(DesignEntry(name, f"quad_control.synthesis.pipelines:{name}", verify))

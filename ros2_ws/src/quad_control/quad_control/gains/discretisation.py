@@ -36,7 +36,7 @@ import numpy as np
 from scipy import linalg
 
 from quad_control.gains.design import Design, StateSpace
-from quad_control.synthesis.models import build_model, closed_loop_matrix
+from quad_control.gains.models import StateMatrices, build_model, closed_loop_matrix
 from quad_sim.params import VehicleParams
 
 METHODS = ("tustin", "zoh")
@@ -137,13 +137,14 @@ def _bilinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, step_s
     return ad, bd, cd, dd
 
 
-def zoh_plant(plant, dt_s: float) -> StateSpace:
-    """Zero-order-hold discretisation of a plant with attributes a, b, c, d (e.g. a LinearModel)."""
-    a, b, c, d = _zoh(*(np.asarray(m, dtype=float) for m in (plant.a, plant.b, plant.c, plant.d)), dt_s)
-    return StateSpace(a, b, c, d, dt_s)
+def zoh_plant(plant: StateMatrices, dt_s: float) -> StateSpace:
+    """Zero-order-hold discretisation of a plant with attributes a, b, c, d (e.g. a LinearModel), step `dt_s` [s]."""
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (plant.a, plant.b, plant.c, plant.d))
+    a_d, b_d, c_d, d_d = _zoh(a, b, c, d, dt_s)
+    return StateSpace(a_d, b_d, c_d, d_d, dt_s)
 
 
-def discrete_closed_loop_radius(plant, controller: StateSpace) -> float:
+def discrete_closed_loop_radius(plant: StateMatrices, controller: StateSpace) -> float:
     """Spectral radius of the ZOH plant in closed loop with a discrete controller (stable iff < 1).
 
     Parameters

@@ -1,4 +1,4 @@
-"""Plant models the designs are synthesised for, all derived from quad_sim's plant code.
+"""The plant's linear design models, all derived from quad_sim's plant code: what a gain file is designed for.
 
 Nothing here is typed by hand: each model is a selection of the numerical
 Jacobian of :mod:`quad_sim.dynamics` (see :mod:`quad_sim.linearisation`), so a
@@ -6,14 +6,30 @@ change of vehicle parameters changes every design model consistently. The faulty
 motor is a parameter everywhere (the seed uses motor 3).
 
 :data:`MODELS` maps a model name (stored in each gain file) to its function;
-a gain-file loader rebuilds the model from the name, its arguments and the
-vehicle parameters and re-checks the stored controllers against it.
+the gain-file loader (:mod:`quad_control.gains.gainfile`) rebuilds the model from
+the name, its arguments and the vehicle parameters and re-checks the stored
+controllers against it; :mod:`quad_control.synthesis` designs for the same models.
+
+Chapter 7's plant: the time-varying loss of effectiveness (LOE) of one motor is the
+polytope (7.2) with two vertices Omega_1 = I (healthy) and Omega_2 = diag(k) with
+k_f = 0.5 on the faulty motor (seed 7.2: k_{3,1} = 1, k_{3,2} = 0.5), ``B_j = B
+diag(Omega_j)`` with A common (:func:`vertex_effectiveness`). State feedback (7.5.1,
+7.5.2) uses the rotational model augmented with the integrals of the attitude errors,
+(7.83)/(7.84) (:func:`integral_augmented`)::
+
+    x~ = [phi theta psi p q r  e_phi e_theta e_psi]   (e = integral of (r_ref - angle))
+    A~ = [[A, 0], [-[I3 0], 0]],  B~_j = [B_j; 0],  H~ = [H; 0]
+
+Output feedback (7.5.4) uses the plain 6-state model, y = [phi theta psi]. The
+performance weights of the chapter-7 designs are synthesis's
+(:mod:`quad_control.synthesis.augmented_model`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -25,6 +41,25 @@ from quad_sim.linearisation import (
     translational_model,
 )
 from quad_sim.params import VehicleParams
+
+ANGLES = ("phi", "theta", "psi")
+INTEGRAL_STATES = ("int_e_phi", "int_e_theta", "int_e_psi")
+
+
+class StateMatrices(Protocol):
+    """Anything with the matrices of ``x' = A x + B u, y = C x + D u``: a plant (``LinearModel``) or a controller (``StateSpace``).
+
+    Shapes (n, n), (n, m), (p, n), (p, m).
+    """
+
+    @property
+    def a(self) -> np.ndarray: ...
+    @property
+    def b(self) -> np.ndarray: ...
+    @property
+    def c(self) -> np.ndarray: ...
+    @property
+    def d(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -90,9 +125,43 @@ def translational(params: VehicleParams) -> ModeSet:
     return ModeSet("translational", ("healthy",), (translational_model(params),))
 
 
-# --- chapter 7 models are registered below this line ---------------------------------
+# --- chapter 7: the LOE polytope (7.2) and its integral augmentation (7.83) -------------
 
-from quad_control.synthesis.augmented_model import integral_augmented, vertex_effectiveness  # noqa: E402
+
+def vertex_effectiveness(faulty_motor: int, effectiveness: float) -> tuple[float, ...]:
+    """Diagonal of Omega_2 (7.2): 1 for every motor, `effectiveness` for `faulty_motor` (1..4)."""
+    if faulty_motor not in (1, 2, 3, 4):
+        raise ValueError(f"faulty_motor = {faulty_motor!r}: expected 1..4")
+    if not (0.0 <= effectiveness < 1.0):
+        raise ValueError(f"degraded_effectiveness = {effectiveness!r}: expected a value in [0, 1) (1 is the healthy vertex)")
+    return tuple(float(effectiveness) if i == faulty_motor - 1 else 1.0 for i in range(4))
+
+
+def integral_augmented(model: LinearModel) -> LinearModel:
+    """Append the integrals of the attitude errors to a rotational model, seed (7.83).
+
+    Parameters
+    ----------
+    model : LinearModel
+        States ``[phi theta psi p q r]`` (shapes (6, 6), (6, 4)).
+
+    Returns
+    -------
+    LinearModel
+        9 states ``[phi theta psi p q r int_e_phi int_e_theta int_e_psi]`` with
+        ``d/dt int_e = r_ref - angles`` (r_ref = 0 in the design), full-state
+        output (C = I9), same inputs and trim.
+    """
+    if model.states[:3] != ANGLES or model.a.shape != (6, 6):
+        raise ValueError(f"integral_augmented: expected states (phi, theta, psi, p, q, r), got {model.states}")
+    n, m = 9, model.b.shape[1]
+    a = np.zeros((n, n))
+    a[:6, :6] = model.a
+    a[6:, :3] = -np.eye(3)
+    b = np.zeros((n, m))
+    b[:6] = model.b
+    states = tuple(model.states) + INTEGRAL_STATES
+    return LinearModel(a=a, b=b, c=np.eye(n), d=np.zeros((n, m)), states=states, inputs=model.inputs, outputs=states, trim=model.trim)
 
 
 def ch7_rotational(params: VehicleParams, faulty_motor: int = 3, degraded_effectiveness: float = 0.5) -> ModeSet:
@@ -120,14 +189,14 @@ MODELS: dict[str, Callable[..., ModeSet]] = {
 }
 
 
-def build_model(name: str, params: VehicleParams | None = None, **kwargs) -> ModeSet:
+def build_model(name: str, params: VehicleParams | None = None, **kwargs: Any) -> ModeSet:
     """Build model `name` with `kwargs` for vehicle `params` (Table 4.1 by default)."""
     if name not in MODELS:
         raise KeyError(f"unknown model {name!r}; known: {sorted(MODELS)}")
     return MODELS[name](params or VehicleParams(), **kwargs)
 
 
-def closed_loop_matrix(plant: LinearModel, controller, negative_feedback: bool = True) -> np.ndarray:
+def closed_loop_matrix(plant: StateMatrices, controller: StateMatrices, negative_feedback: bool = True) -> np.ndarray:
     """Evolution matrix of plant + output-feedback controller, seed (6.24).
 
     With ``u = -(C_k x_k + D_k y)``-style sign convention of (6.24) when
