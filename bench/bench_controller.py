@@ -36,38 +36,27 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
+from _kernel_bench import kernels_off, shipped_scenario
 
 from quad_bringup import harness
-from quad_bringup.scenario import scenario_from_mapping
 from quad_control import kernels
 from quad_control.flight_controller import FlightController
 from quad_control.inner_loop import InnerLoop
 from quad_control.outer_loop import VelocityLoop
 from quad_control.pipeline import ControllerPipeline
 
-SCENARIOS = Path(harness.__file__).resolve().parents[1] / "scenarios"
 #: The methods timed apiece by the breakdown replay (outermost first).
 SECTIONS = {"FlightController.step": (FlightController, "step"), "InnerLoop.step": (InnerLoop, "step"), "VelocityLoop.step": (VelocityLoop, "step")}
 
 
-@contextlib.contextmanager
-def readable() -> Iterator[None]:
+def readable() -> contextlib.AbstractContextManager[None]:
     """The controller's kernels off (read by the cores at construction), restored on exit."""
-    saved = kernels.ENABLED
-    kernels.ENABLED = False
-    try:
-        yield
-    finally:
-        kernels.ENABLED = saved
+    return kernels_off(kernels)
 
 
 def recorded_flight(name: str, duration: float) -> tuple[dict[str, Any], list[tuple[str, int, Any]], Any]:
     """Fly the scenario; its controller parameters, inputs ("sensor"/"decision", stamp [ns], value) in order, and streams."""
-    path = SCENARIOS / f"{name}.yaml"
-    data = yaml.safe_load(path.read_text())
-    data["duration_s"] = duration
-    sc = scenario_from_mapping(data, str(path), base_dir=path.parent)
+    sc, _ = shipped_scenario(name, duration)
     inputs: list[tuple[str, int, Any]] = []
     add_sensor, add_decision = ControllerPipeline.add_sensor, ControllerPipeline.add_decision
 

@@ -28,38 +28,26 @@ import json
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import yaml
+from _kernel_bench import kernels_off, shipped_scenario
 
 from quad_bringup import harness
-from quad_bringup.scenario import scenario_from_mapping
 from quad_fdd import detector_kernel, observer_kernel
 from quad_fdd.detector import FaultDetector
 from quad_fdd.pipeline import DetectorPipeline, cores_from_parameters
 
-SCENARIOS = Path(harness.__file__).resolve().parents[1] / "scenarios"
 
-
-@contextlib.contextmanager
-def readable() -> Iterator[None]:
+def readable() -> contextlib.AbstractContextManager[None]:
     """The detector's kernels off (read by the cores at construction), restored on exit."""
-    saved = observer_kernel.ENABLED, detector_kernel.ENABLED
-    observer_kernel.ENABLED = detector_kernel.ENABLED = False
-    try:
-        yield
-    finally:
-        observer_kernel.ENABLED, detector_kernel.ENABLED = saved
+    return kernels_off(observer_kernel, detector_kernel)
 
 
 def recorded_flight(name: str, duration: float) -> tuple[dict[str, Any], list[tuple[str, int, Any]], Any]:
     """Fly the scenario; its detector parameters, inputs ("sensor"/"command", stamp [ns], value) in order, and streams."""
-    path = SCENARIOS / f"{name}.yaml"
-    data = yaml.safe_load(path.read_text())
-    data["duration_s"] = duration
-    sc = scenario_from_mapping(data, str(path), base_dir=path.parent)
+    sc, _ = shipped_scenario(name, duration)
     inputs: list[tuple[str, int, Any]] = []
     add_sensor, add_command = DetectorPipeline.add_sensor, DetectorPipeline.add_command
 

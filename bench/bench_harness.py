@@ -34,22 +34,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
+from _kernel_bench import kernels_off, shipped_scenario
 
 from quad_bringup import harness, wire_kernel
-from quad_bringup.scenario import scenario_from_mapping
 from quad_control import kernels
 from quad_fdd import detector_kernel, observer_kernel
-
-SCENARIOS = Path(harness.__file__).resolve().parents[1] / "scenarios"
-
-
-def scenario(name: str, duration: float | None):
-    path = SCENARIOS / f"{name}.yaml"
-    data = yaml.safe_load(path.read_text())
-    if duration is not None:
-        data["duration_s"] = duration
-    return scenario_from_mapping(data, str(path), base_dir=path.parent), float(data.get("duration_s", 10.0))
 
 
 @contextlib.contextmanager
@@ -65,26 +54,14 @@ def readable():
         observer_kernel.ENABLED, kernels.ENABLED, harness.wire_state, wire_kernel.wire_states = saved
 
 
-@contextlib.contextmanager
-def readable_detector():
+def readable_detector() -> contextlib.AbstractContextManager[None]:
     """Detector section: only the detector's kernels off (observer and decision logic), restored on exit."""
-    saved = observer_kernel.ENABLED, detector_kernel.ENABLED
-    observer_kernel.ENABLED = detector_kernel.ENABLED = False
-    try:
-        yield
-    finally:
-        observer_kernel.ENABLED, detector_kernel.ENABLED = saved
+    return kernels_off(observer_kernel, detector_kernel)
 
 
-@contextlib.contextmanager
-def readable_controller():
+def readable_controller() -> contextlib.AbstractContextManager[None]:
     """Controller section: only the controller's kernels off, restored on exit."""
-    saved = kernels.ENABLED
-    kernels.ENABLED = False
-    try:
-        yield
-    finally:
-        kernels.ENABLED = saved
+    return kernels_off(kernels)
 
 
 def timed(sc) -> tuple[float, float, harness.HarnessFlight]:
@@ -106,11 +83,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
-    sc, duration = scenario(args.scenario, args.duration)
+    sc, duration = shipped_scenario(args.scenario, args.duration)
     print(f"load average before: {os.getloadavg()}  (cores: {os.cpu_count()})", flush=True)
-    harness.fly(scenario(args.scenario, 1.0)[0])  # warm-up
+    harness.fly(shipped_scenario(args.scenario, 1.0)[0])  # warm-up
     with readable():
-        harness.fly(scenario(args.scenario, 1.0)[0])
+        harness.fly(shipped_scenario(args.scenario, 1.0)[0])
     best = {"compiled": (float("inf"), float("inf")), "readable": (float("inf"), float("inf"))}
     identical = True
     for _ in range(args.repeats):
