@@ -8,6 +8,7 @@ flight log must be the same bytes. (The harness is the multi-process graph's fli
 for byte, ``test_harness.py``, so this holds for the graph too.)
 """
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -50,21 +51,12 @@ def readable(monkeypatch):
 
 
 def assert_same_flight(a: harness.HarnessFlight, b: harness.HarnessFlight) -> None:
-    for name in (
-        "stamps_ns",
-        "measured",
-        "truth",
-        "rotor_forces",
-        "command_stamps_ns",
-        "commands",
-        "control",
-        "decision_stamps_ns",
-        "decision_residuals",
-        "estimated_forces",
-    ):
-        x, y = getattr(a.streams, name), getattr(b.streams, name)
-        assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
-    assert a.streams.faulty == b.streams.faulty
+    for field in dataclasses.fields(a.streams):  # every stream, new ones included
+        x, y = getattr(a.streams, field.name), getattr(b.streams, field.name)
+        if isinstance(x, np.ndarray):
+            assert x.shape == y.shape and x.tobytes() == y.tobytes(), field.name
+        else:
+            assert x == y, field.name
     for name in ("t", "truth", "measured", "rotor_forces", "commands", "control", "decisions", "residuals"):
         assert getattr(a.log, name).tobytes() == getattr(b.log, name).tobytes(), name
     assert a.log.fault_events == b.log.fault_events and a.log.node_status == b.log.node_status

@@ -274,20 +274,10 @@ def test_whole_flights_give_the_same_streams(flight, readable):
     compiled = harness.fly(sc)
     with readable():
         reference = harness.fly(sc)
-    streams = (
-        "stamps_ns",
-        "measured",
-        "truth",
-        "rotor_forces",
-        "command_stamps_ns",
-        "commands",
-        "control",
-        "decision_stamps_ns",
-        "decision_residuals",
-        "estimated_forces",
-    )
-    for name in streams:
-        x, y = getattr(compiled.streams, name), getattr(reference.streams, name)
-        assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
-    assert compiled.streams.faulty == reference.streams.faulty
+    for field in dataclasses.fields(compiled.streams):  # every stream, new ones included
+        x, y = getattr(compiled.streams, field.name), getattr(reference.streams, field.name)
+        if isinstance(x, np.ndarray):
+            assert x.shape == y.shape and x.tobytes() == y.tobytes(), field.name
+        else:
+            assert x == y, field.name
     assert any(compiled.streams.faulty)
