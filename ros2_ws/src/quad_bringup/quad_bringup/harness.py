@@ -30,7 +30,7 @@ reads from a bag, so the KPIs of a harness flight are computed by the same code
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -97,6 +97,16 @@ class FlightStreams:
     faulty: tuple[tuple[int, ...], ...]
     decision_residuals: np.ndarray
     estimated_forces: np.ndarray
+
+    def differing(self, other: FlightStreams) -> tuple[str, ...]:
+        """The names of the streams that are not the same as `other`'s: arrays byte for byte (shape and dtype too), tuples by value."""
+
+        def same(x: Any, y: Any) -> bool:
+            if isinstance(x, np.ndarray):
+                return isinstance(y, np.ndarray) and x.shape == y.shape and x.dtype == y.dtype and x.tobytes() == y.tobytes()
+            return bool(x == y)
+
+        return tuple(f.name for f in fields(self) if not same(getattr(self, f.name), getattr(other, f.name)))
 
 
 @dataclass(frozen=True)

@@ -51,12 +51,7 @@ def readable(monkeypatch):
 
 
 def assert_same_flight(a: harness.HarnessFlight, b: harness.HarnessFlight) -> None:
-    for field in dataclasses.fields(a.streams):  # every stream, new ones included
-        x, y = getattr(a.streams, field.name), getattr(b.streams, field.name)
-        if isinstance(x, np.ndarray):
-            assert x.shape == y.shape and x.tobytes() == y.tobytes(), field.name
-        else:
-            assert x == y, field.name
+    assert a.streams.differing(b.streams) == ()  # every stream, new ones included
     for name in ("t", "truth", "measured", "rotor_forces", "commands", "control", "decisions", "residuals"):
         assert getattr(a.log, name).tobytes() == getattr(b.log, name).tobytes(), name
     assert a.log.fault_events == b.log.fault_events and a.log.node_status == b.log.node_status
@@ -123,3 +118,14 @@ def test_the_wire_kernel_leaves_refusals_to_the_readable_code(bad):
     assert refusal(lambda x: wire_kernel.wire_states(np.array([x]), harness._wire_state_readable), state) == expected
     if expected is None:  # converted: the same numbers
         assert harness.wire_state(state).tobytes() == harness._wire_state_readable(state).tobytes()
+
+
+def test_differing_names_every_stream_that_differs():
+    def streams(**change):
+        base = {f.name: np.zeros((2, 4)) for f in dataclasses.fields(harness.FlightStreams)} | {"faulty": ((), (3,))}
+        return harness.FlightStreams(**(base | change))
+
+    assert streams().differing(streams()) == ()
+    assert streams().differing(streams(commands=np.array([[0.0, 0, 0, 1e-300], [0, 0, 0, 0]]))) == ("commands",)
+    assert streams().differing(streams(control=np.zeros((2, 4), dtype=np.float32))) == ("control",)  # dtype counts
+    assert streams().differing(streams(truth=np.zeros((4, 2)), faulty=((), (1,)))) == ("truth", "faulty")

@@ -274,10 +274,5 @@ def test_whole_flights_give_the_same_streams(flight, readable):
     compiled = harness.fly(sc)
     with readable():
         reference = harness.fly(sc)
-    for field in dataclasses.fields(compiled.streams):  # every stream, new ones included
-        x, y = getattr(compiled.streams, field.name), getattr(reference.streams, field.name)
-        if isinstance(x, np.ndarray):
-            assert x.shape == y.shape and x.tobytes() == y.tobytes(), field.name
-        else:
-            assert x == y, field.name
+    assert compiled.streams.differing(reference.streams) == ()  # every stream, new ones included
     assert any(compiled.streams.faulty)
